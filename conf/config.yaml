@@ -1,0 +1,31 @@
+# ssrs_torchrl: the top-level config. Every key can be overridden on the command line, e.g.
+#   python train.py env=fetch_reach algo=sac shaping=none seed=3 total_frames=40000
+defaults:
+  - env: fetch_reach
+  - algo: ddpg
+  - shaping: ssrs
+  - augment: entropy
+  - logger: csv
+  - _self_
+
+seed: 0                 # seeds torch, numpy, random, the envs (eval env: seed + 10000) and the transforms
+total_frames: 20000     # env steps (agent steps) to collect; Atari emulator frames = env steps × env.frame_skip
+init_random_frames: 1000  # env steps of uniform-random actions before learning starts
+frames_per_batch: 50    # env steps per collector batch (one Fetch episode)
+utd: 1.0                # backbone gradient updates per collected env step
+batch_size: 256         # replay-buffer sample size
+buffer_size: 1000000    # replay-buffer capacity (transitions)
+eval_every: 2000        # env steps between deterministic evaluations
+eval_episodes: 10       # episodes per evaluation
+threads: 1              # torch CPU threads; 1 is fastest for these small MLPs
+device: cpu             # cpu | cuda | cuda:N
+progress: true          # tqdm progress bar
+
+hydra:
+  run:
+    dir: runs/${env.name}/${algo.name}-${shaping.name}/seed${seed}_${now:%Y%m%d-%H%M%S}
+  sweep:
+    dir: multirun/${now:%Y%m%d-%H%M%S}
+    subdir: ${hydra.job.num}_${hydra.job.override_dirname}
+  job:
+    chdir: false

@@ -1,0 +1,7 @@
+# FetchReach-v4: goal-conditioned, state = [observation, achieved_goal, desired_goal] (float32), 50-step episodes.
+name: fetch_reach
+family: fetch
+id: FetchReach-v4
+action_type: continuous
+base_reward: -1.0       # r0: the "nothing happened" reward (failure is -1, success 0)
+n_z: 2                  # default N_z for SSRS: the rewards are binary

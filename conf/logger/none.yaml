@@ -1,0 +1,2 @@
+# No metric files (summary.json is still written).
+backend: ""

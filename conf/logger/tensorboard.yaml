@@ -1,0 +1,2 @@
+# torchrl TensorboardLogger (pip install "ssrs_torchrl[tensorboard]")
+backend: tensorboard

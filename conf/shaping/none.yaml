@@ -1,0 +1,2 @@
+# The plain backbone: same loop, no reward shaping.
+name: none

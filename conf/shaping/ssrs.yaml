@@ -1,0 +1,17 @@
+# Semi-Supervised Reward Shaping. Symbols follow the paper (Methodology, Algorithm 1).
+name: ssrs
+n_z: ${env.n_z}         # N_z, capacity of the reward set Z (>= 2)
+threshold: 0.8          # λ in (0, 1]: confidence needed to shape a reward / to pseudo-label
+beta: 0.5               # β in [0, 1]: L = L_QV + β·L_s + (1−β)·L_r
+p_u: 0.1                # probability that a sampled unlabelled transition is shaped
+c: 0.5                  # q = c·R_Q(s,a) + (1−c)·R_V(s')
+base_supervision: balanced  # balanced | uniform | none (none = the literal paper; it collapses)
+monotonicity: true      # include L_QV (false = the paper's SSRS-NST ablation)
+strong_mask: false      # also require max q_strong >= λ in L_s, as the paper writes
+labelled_confidence_mask: false  # the paper's indicator max q >= λ on L_r
+update_every: 1         # K: one estimator step every K backbone updates
+lr: 1e-3                # Adam learning rate of the estimator
+hidden: [128, 64, 32]   # MLP widths of both heads
+dropout: 0.2            # dropout of both heads while training (off at inference)
+labelled_capacity: 100000    # size of the labelled store (rewarded transitions only)
+labelled_batch_size: 64      # labelled rows added to each estimator batch

@@ -1,0 +1,22 @@
+"""Backbone builders, keyed by the ``algo.name`` config value, with the action type each one needs."""
+from __future__ import annotations
+
+from ssrs_torchrl.algos.base import Backbone
+from ssrs_torchrl.algos.ddpg import make_ddpg
+from ssrs_torchrl.algos.sac import make_sac
+
+#: name -> (builder, action type it supports)
+ALGOS = {
+    "ddpg": (make_ddpg, "continuous"),
+    "sac": (make_sac, "continuous"),
+}
+
+
+def make_backbone(env, cfg) -> Backbone:
+    """Build the backbone named by ``cfg.name`` for ``env``."""
+    if cfg.name not in ALGOS:
+        raise ValueError(f"Unknown algo {cfg.name!r}; choose one of {sorted(ALGOS)} (algo=<name>).")
+    return ALGOS[cfg.name][0](env, cfg)
+
+
+__all__ = ["ALGOS", "Backbone", "make_backbone"]

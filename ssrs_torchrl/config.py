@@ -1,0 +1,62 @@
+"""Checks on the composed config, run before any env or network is built."""
+from __future__ import annotations
+
+from omegaconf import DictConfig
+
+from ssrs_torchrl.algos import ALGOS
+
+
+class ConfigError(ValueError):
+    """A config value that cannot work; the message names the key and the fix."""
+
+
+def _check(ok: bool, message: str) -> None:
+    if not ok:
+        raise ConfigError(message)
+
+
+def _in(value, lo, hi, *, lo_open=False, hi_open=False) -> bool:
+    above = value > lo if lo_open else value >= lo
+    below = value < hi if hi_open else value <= hi
+    return above and below
+
+
+def validate_config(cfg: DictConfig) -> None:
+    """Raise :class:`ConfigError` on the first value that cannot work."""
+    _check(int(cfg.total_frames) > 0, f"total_frames={cfg.total_frames} must be > 0 (env steps to collect).")
+    for key in ("frames_per_batch", "batch_size", "buffer_size", "eval_every", "eval_episodes", "threads"):
+        _check(int(cfg[key]) > 0, f"{key}={cfg[key]} must be a positive integer.")
+    _check(int(cfg.init_random_frames) >= 0, f"init_random_frames={cfg.init_random_frames} must be >= 0.")
+    _check(float(cfg.utd) > 0, f"utd={cfg.utd} must be > 0 (gradient updates per collected env step).")
+    _check(str(cfg.device).startswith(("cpu", "cuda", "mps")), f"device={cfg.device!r}: use cpu, cuda or cuda:N.")
+    if str(cfg.device).startswith("cuda"):
+        import torch
+
+        _check(torch.cuda.is_available(), f"device={cfg.device!r} but CUDA is not available here; set device=cpu.")
+
+    algo = cfg.algo.name
+    _check(algo in ALGOS, f"algo={algo!r} is unknown; choose one of {sorted(ALGOS)}.")
+    needs = ALGOS[algo][1]
+    _check(
+        needs == cfg.env.action_type,
+        f"algo={algo} needs {needs} actions but env={cfg.env.name} has {cfg.env.action_type} actions; "
+        f"choose an algo for {cfg.env.action_type} actions: "
+        f"{sorted(n for n, (_, t) in ALGOS.items() if t == cfg.env.action_type) or 'none yet'}.",
+    )
+
+    sh = cfg.shaping
+    _check(sh.name in ("none", "ssrs"), f"shaping={sh.name!r} is unknown; choose none or ssrs.")
+    if sh.name == "ssrs":
+        _check(int(sh.n_z) >= 2, f"shaping.n_z={sh.n_z} is below 2: Z needs r0 and at least one other reward.")
+        _check(_in(float(sh.threshold), 0, 1, lo_open=True), f"shaping.threshold={sh.threshold} (λ) must lie in (0, 1].")
+        _check(_in(float(sh.p_u), 0, 1), f"shaping.p_u={sh.p_u} must lie in [0, 1].")
+        _check(_in(float(sh.beta), 0, 1), f"shaping.beta={sh.beta} must lie in [0, 1].")
+        _check(_in(float(sh.c), 0, 1), f"shaping.c={sh.c} must lie in [0, 1].")
+        _check(_in(float(sh.dropout), 0, 1, hi_open=True), f"shaping.dropout={sh.dropout} must lie in [0, 1).")
+        _check(int(sh.update_every) >= 1, f"shaping.update_every={sh.update_every} must be >= 1.")
+        _check(
+            sh.base_supervision in ("balanced", "uniform", "none"),
+            f"shaping.base_supervision={sh.base_supervision!r}; choose balanced, uniform or none.",
+        )
+        for key in ("labelled_capacity", "labelled_batch_size"):
+            _check(int(sh[key]) > 0, f"shaping.{key}={sh[key]} must be a positive integer.")

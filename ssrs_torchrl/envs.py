@@ -1,0 +1,123 @@
+"""Environment factory: Fetch (goal-conditioned, flattened) and Atari RAM, with a base reward r0.
+
+Every env exposes one flat float32 state under ``"state"``, counts its steps, sums its episode
+rewards and, where the game reports it, carries ``is_success``.
+"""
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import torch
+from torchrl.envs import (
+    CatTensors,
+    Compose,
+    DoubleToFloat,
+    EnvBase,
+    GymEnv,
+    RewardSum,
+    StepCounter,
+    TransformedEnv,
+)
+from torchrl.envs.libs.gym import default_info_dict_reader
+from torchrl.envs.transforms import Transform
+
+FAMILIES = ("fetch", "atari")
+STATE_KEY = "state"
+FETCH_KEYS = ["observation", "achieved_goal", "desired_goal"]
+
+
+@dataclass(frozen=True)
+class EnvInfo:
+    """What the rest of the pipeline needs to know about an env, read off its specs."""
+
+    obs_dim: int
+    action_dim: int
+    discrete_actions: bool
+    has_success: bool
+    frame_skip: int
+
+
+class ScaleRAM(Transform):
+    """uint8 RAM bytes to float32 in [0, 1]."""
+
+    def _apply_transform(self, obs: torch.Tensor) -> torch.Tensor:
+        return obs.to(torch.float32) / 255.0
+
+    def transform_observation_spec(self, observation_spec):
+        from torchrl.data import Bounded
+
+        for in_key, out_key in zip(self.in_keys, self.out_keys):
+            spec = observation_spec[in_key]
+            observation_spec[out_key] = Bounded(0.0, 1.0, shape=spec.shape, dtype=torch.float32, device=spec.device)
+        return observation_spec
+
+
+def _register_fetch() -> None:
+    import gymnasium as gym
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        import gymnasium_robotics
+
+    gym.register_envs(gymnasium_robotics)
+
+
+def make_env(cfg, *, seed: int | None = None, device: str = "cpu") -> TransformedEnv:
+    """Build the env described by an ``env/`` config (``family``, ``id`` and family options).
+
+    Fetch: the dict observation is flattened into ``state`` = [observation, achieved_goal,
+    desired_goal] (float32, the originals kept for HER) and ``is_success`` is read from info.
+    Atari: ``ALE/<Game>-v5`` RAM, ``frame_skip`` passed explicitly (torchrl's default of 1 would
+    silently replace v5's 4), sticky actions, RAM scaled to [0, 1].
+    """
+    family = cfg.family
+    if family == "fetch":
+        _register_fetch()
+        base = GymEnv(cfg.id, device=device)
+        base.set_info_dict_reader(default_info_dict_reader(["is_success"]))
+        transforms = [DoubleToFloat(), CatTensors(FETCH_KEYS, STATE_KEY, del_keys=False)]
+    elif family == "atari":
+        base = GymEnv(
+            cfg.id, obs_type="ram", frame_skip=int(cfg.frame_skip),
+            repeat_action_probability=float(cfg.sticky_actions), device=device,
+        )
+        transforms = [ScaleRAM(in_keys=["observation"], out_keys=[STATE_KEY])]
+    else:
+        raise ValueError(f"Unknown env family {family!r} for env {cfg.id!r}; choose one of {FAMILIES}.")
+    env = TransformedEnv(base, Compose(*transforms, StepCounter(), RewardSum()))
+    if seed is not None:
+        env.set_seed(int(seed))
+    return env
+
+
+def describe_env(env: EnvBase, frame_skip: int = 1) -> EnvInfo:
+    """Dimensions and action type of an env made by :func:`make_env`."""
+    from torchrl.data import Categorical, OneHot
+
+    action_spec = env.full_action_spec[env.action_key]
+    discrete = isinstance(action_spec, (OneHot, Categorical))
+    action_dim = int(action_spec.space.n) if discrete else int(action_spec.shape[-1])
+    return EnvInfo(
+        obs_dim=int(env.observation_spec[STATE_KEY].shape[-1]),
+        action_dim=action_dim,
+        discrete_actions=discrete,
+        has_success="is_success" in env.observation_spec.keys(),
+        frame_skip=frame_skip,
+    )
+
+
+def check_base_reward(env: EnvBase, base_reward: float, *, steps: int = 200, atol: float = 1e-6) -> None:
+    """Refuse an env whose configured base reward r0 never occurs under a random policy.
+
+    r0 is the "nothing happened" reward every unlabelled transition carries; if random play never
+    produces it, it is almost surely misconfigured (e.g. 0 on Fetch, where failure is −1).
+    """
+    rollout = env.rollout(steps, break_when_any_done=False)
+    rewards = rollout["next", "reward"]
+    if not ((rewards - base_reward).abs() <= atol).any():
+        seen = sorted({round(float(r), 6) for r in rewards.unique()})
+        raise ValueError(
+            f"env.base_reward={base_reward} never occurred in {steps} random steps "
+            f"(rewards seen: {seen}). Set env.base_reward to the env's 'nothing happened' reward."
+        )

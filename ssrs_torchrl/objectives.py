@@ -1,0 +1,168 @@
+"""SSRSLoss: the semi-supervised objective of the reward estimator, L = L_QV + β·L_s + (1 − β)·L_r."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import torch
+from tensordict import TensorDict, TensorDictBase
+from torchrl.objectives import LossModule
+
+from ssrs_torchrl.estimator import RewardEstimator
+
+BASE_SUPERVISION = ("balanced", "uniform", "none")
+
+
+class SSRSLoss(LossModule):
+    """The SSRS estimator loss on a batch of labelled and unlabelled transitions.
+
+    * **L_r** (supervised) — cross-entropy between q and the class of the env reward in Z, on the weak
+      view. With ``base_supervision="balanced"`` (default) unlabelled rows are supervised as the base
+      class r0 too, each class present in the batch weighing equally (positive-unlabelled learning:
+      without it the estimator learns that every state is rewarded). ``"uniform"`` weighs every row
+      alike; ``"none"`` is the literal paper (labelled rows only) and collapses.
+    * **L_s** (consistency, FixMatch) — on unlabelled rows, the stop-gradient argmax of the weak view's
+      q is the target of the strong view's log q, masked to rows with ``max q_weak ≥ λ`` (and
+      ``max q_strong ≥ λ`` with ``strong_mask=True``, as the paper writes); averaged over all
+      unlabelled rows.
+    * **L_QV** (monotonicity) — ``δ = E_{R_Q(s,a)}[z] − E_{R_V(s)}[z]``; ``mean(min(δ, 0)²)``.
+      ``monotonicity=False`` is the paper's SSRS-NST ablation.
+
+    The env reward is read from ``reward_env_key`` when present (the relabel transform writes the
+    shaped reward under ``("next", "reward")``), so the estimator never learns from its own labels.
+
+    Args:
+        estimator (RewardEstimator): the estimator to train.
+
+    Keyword Args:
+        threshold (float): λ in (0, 1]. Defaults to ``0.8``.
+        beta (float): β in [0, 1]. Defaults to ``0.5``.
+        base_supervision (str): ``"balanced"``, ``"uniform"`` or ``"none"``. Defaults to ``"balanced"``.
+        monotonicity (bool): include L_QV. Defaults to ``True``.
+        strong_mask (bool): also require ``max q_strong ≥ λ`` in L_s. Defaults to ``False``.
+        labelled_confidence_mask (bool): the paper's indicator ``max q ≥ λ`` on L_r. Defaults to ``False``.
+
+    Returns a TensorDict with ``loss`` (the total), ``loss_r``, ``loss_s``, ``loss_qv`` and the
+    diagnostics ``mask_rate``, ``accuracy`` (labelled rows), ``decoded_sq_error`` (the paper's
+    ``(r − α(q, λ))²`` on labelled rows) and ``n_labelled``.
+
+    Examples:
+        >>> from ssrs_torchrl.estimator import RewardSet
+        >>> est = RewardEstimator(3, 2, RewardSet(2, base_reward=0.0))
+        >>> est.reward_set.update(torch.tensor([1.0]))
+        1
+        >>> loss_fn = SSRSLoss(est)
+        >>> s, s2 = torch.randn(4, 3), torch.randn(4, 3)
+        >>> td = TensorDict({"state_weak": s, "state_strong": 2 * s, "action": torch.randn(4, 2),
+        ...     ("next", "state_weak"): s2, ("next", "state_strong"): 2 * s2,
+        ...     ("next", "reward"): torch.tensor([[1.0], [0.0], [0.0], [0.0]])}, [4])
+        >>> loss_fn(td)["loss"].backward()
+    """
+
+    @dataclass
+    class _AcceptedKeys:
+        weak_state: object = "state_weak"
+        strong_state: object = "state_strong"
+        next_weak_state: object = ("next", "state_weak")
+        next_strong_state: object = ("next", "state_strong")
+        action: object = "action"
+        reward: object = ("next", "reward")
+        reward_env: object = ("next", "reward_env")
+
+    default_keys = _AcceptedKeys
+    out_keys = ["loss", "loss_r", "loss_s", "loss_qv", "mask_rate", "accuracy", "decoded_sq_error", "n_labelled"]
+
+    def __init__(
+        self,
+        estimator: RewardEstimator,
+        *,
+        threshold: float = 0.8,
+        beta: float = 0.5,
+        base_supervision: str = "balanced",
+        monotonicity: bool = True,
+        strong_mask: bool = False,
+        labelled_confidence_mask: bool = False,
+    ):
+        super().__init__()
+        if not 0.0 < threshold <= 1.0:
+            raise ValueError(f"SSRSLoss threshold λ={threshold} must lie in (0, 1]; set shaping.threshold.")
+        if not 0.0 <= beta <= 1.0:
+            raise ValueError(f"SSRSLoss beta={beta} must lie in [0, 1]; set shaping.beta.")
+        if base_supervision not in BASE_SUPERVISION:
+            raise ValueError(f"base_supervision={base_supervision!r}; choose one of {BASE_SUPERVISION}.")
+        self.estimator = estimator
+        self.threshold, self.beta = float(threshold), float(beta)
+        self.base_supervision = base_supervision
+        self.monotonicity, self.strong_mask = monotonicity, strong_mask
+        self.labelled_confidence_mask = labelled_confidence_mask
+
+    def _forward_value_estimator_keys(self, **kwargs) -> None:
+        pass
+
+    def _env_reward(self, td: TensorDictBase) -> torch.Tensor:
+        key = self.tensor_keys.reward_env if self.tensor_keys.reward_env in td.keys(True) else self.tensor_keys.reward
+        return td.get(key).reshape(-1)
+
+    def _supervised(self, log_q: torch.Tensor, target: torch.Tensor, labelled: torch.Tensor) -> torch.Tensor:
+        ce = -log_q.gather(-1, target.unsqueeze(-1)).squeeze(-1)
+        if self.labelled_confidence_mask:
+            ce = ce * ((log_q.max(-1).values.exp() >= self.threshold) | ~labelled)
+        if self.base_supervision == "none":
+            weight = labelled.float()
+        elif self.base_supervision == "uniform":
+            weight = torch.ones_like(ce)
+        else:  # each class present in the batch weighs the same
+            counts = torch.bincount(target, minlength=log_q.shape[-1]).float()
+            weight = 1.0 / counts[target]
+        return (weight * ce).sum() / weight.sum().clamp_min(1e-12)
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        keys = self.tensor_keys
+        z = self.estimator.reward_set
+        net = self.estimator.net
+        reward = self._env_reward(tensordict)
+        target = z.index_of(reward)
+        if (target < 0).any():
+            raise ValueError(
+                "SSRSLoss got rewards that are not in the reward set Z "
+                f"({reward[target < 0].unique().tolist()}); call reward_set.update() on collected data first."
+            )
+        labelled = ~z.is_base(reward)
+        unlabelled = ~labelled
+        action = tensordict.get(keys.action)
+
+        weak = net(tensordict.get(keys.weak_state), action, tensordict.get(keys.next_weak_state))
+        loss_r = self._supervised(weak.log_q, target, labelled)
+
+        # FixMatch consistency on unlabelled rows: stop-gradient weak pseudo-label, strong prediction
+        strong_log_q = net.combine(
+            net.log_rq(tensordict.get(keys.strong_state), action), net.log_rv(tensordict.get(keys.next_strong_state))
+        )
+        conf_w, pseudo = weak.log_q.detach().max(-1)
+        mask = (conf_w.exp() >= self.threshold) & unlabelled
+        if self.strong_mask:
+            mask &= strong_log_q.detach().max(-1).values.exp() >= self.threshold
+        n_unl = unlabelled.sum().clamp_min(1)
+        loss_s = -(strong_log_q.gather(-1, pseudo.unsqueeze(-1)).squeeze(-1) * mask).sum() / n_unl
+
+        if self.monotonicity:
+            delta = z.expectation(weak.log_rq.exp()) - z.expectation(weak.log_rv.exp())
+            loss_qv = delta.clamp_max(0).pow(2).mean()
+        else:
+            loss_qv = torch.zeros((), device=reward.device)
+
+        loss = loss_qv + self.beta * loss_s + (1 - self.beta) * loss_r
+        with torch.no_grad():
+            probs = weak.log_q.exp()
+            n_lab = labelled.sum()
+            denom = n_lab.clamp_min(1)
+            accuracy = ((probs.argmax(-1) == target) & labelled).sum() / denom
+            sq_err = (((reward - z.decode(probs, self.threshold)) ** 2) * labelled).sum() / denom
+            mask_rate = mask.sum() / n_unl
+        return TensorDict(
+            {
+                "loss": loss, "loss_r": loss_r, "loss_s": loss_s, "loss_qv": loss_qv,
+                "mask_rate": mask_rate.float(), "accuracy": accuracy.float(),
+                "decoded_sq_error": sq_err.float(), "n_labelled": n_lab.float(),
+            },
+            [],
+        )

@@ -1,0 +1,116 @@
+"""The SSRS relabel transform: shapes the rewards of sampled batches with the reward estimator."""
+from __future__ import annotations
+
+import torch
+from tensordict import TensorDictBase
+from torchrl.envs import EnvBase
+from torchrl.envs.transforms import Transform
+
+from ssrs_torchrl.estimator import RewardEstimator
+
+
+class SSRSRelabel(Transform):
+    """Replay-buffer transform that shapes a ``p_u`` fraction of the sampled unlabelled rewards.
+
+    At every ``sample()`` each unlabelled transition (env reward equal to r0) is picked with
+    probability ``p_u`` and its reward replaced by the estimator's decoded reward α(q, λ); labelled
+    transitions keep their true reward. The sampled batch is a copy, so the stored env rewards are
+    never changed; the env reward is also kept beside the shaped one under ``reward_env_key`` and
+    the rows whose reward changed are flagged under ``shaped_key``.
+
+    The estimator is held as a plain reference, not a submodule: appending this transform to a buffer
+    must neither switch the live estimator to eval mode nor put its weights in the buffer's
+    ``state_dict``. Inference runs in eval mode (no dropout) and under ``torch.no_grad()`` so the
+    backbone's loss never reaches the estimator.
+
+    Args:
+        estimator (RewardEstimator): the reward estimator (its reward set gives r0 and Z).
+
+    Keyword Args:
+        threshold (float): λ in (0, 1]. Defaults to ``0.8``.
+        p_u (float): shaping probability of an unlabelled transition, in [0, 1]. Defaults to ``0.1``.
+        reward_key (NestedKey): the reward the backbone reads. Defaults to ``("next", "reward")``.
+        reward_env_key (NestedKey): where the env reward is kept. Defaults to ``("next", "reward_env")``.
+        shaped_key (NestedKey): boolean flag of the shaped rows. Defaults to ``("next", "shaped")``.
+        seed (int, optional): seed of the transform's own generator.
+
+    Examples:
+        >>> from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
+        >>> from ssrs_torchrl.estimator import RewardEstimator, RewardSet
+        >>> est = RewardEstimator(3, 2, RewardSet(2, base_reward=-1.0))
+        >>> rb = TensorDictReplayBuffer(storage=LazyTensorStorage(100), batch_size=8)
+        >>> rb.append_transform(SSRSRelabel(est, threshold=0.8, p_u=0.5, seed=0))
+        >>> # rb.sample() now returns ("next", "reward") shaped, ("next", "reward_env") and ("next", "shaped")
+
+    """
+
+    ENV_ERR = (
+        "SSRSRelabel shapes rewards of sampled replay-buffer batches and cannot be attached to an env: "
+        "append it to a replay buffer with `rb.append_transform(...)`."
+    )
+
+    def __init__(
+        self,
+        estimator: RewardEstimator,
+        *,
+        threshold: float = 0.8,
+        p_u: float = 0.1,
+        reward_key=("next", "reward"),
+        reward_env_key=("next", "reward_env"),
+        shaped_key=("next", "shaped"),
+        seed: int | None = None,
+    ):
+        if not 0.0 < threshold <= 1.0:
+            raise ValueError(f"SSRSRelabel threshold λ={threshold} must lie in (0, 1]; set shaping.threshold.")
+        if not 0.0 <= p_u <= 1.0:
+            raise ValueError(f"SSRSRelabel p_u={p_u} must lie in [0, 1]; set shaping.p_u.")
+        super().__init__(in_keys=[reward_key], out_keys=[reward_key, reward_env_key, shaped_key])
+        self.__dict__["_estimator"] = estimator  # unregistered on purpose, see the class docstring
+        self.threshold, self.p_u = float(threshold), float(p_u)
+        self.reward_key, self.reward_env_key, self.shaped_key = reward_key, reward_env_key, shaped_key
+        self.generator = torch.Generator()
+        if seed is None:
+            self.generator.seed()
+        else:
+            self.generator.manual_seed(int(seed))
+
+    @property
+    def estimator(self) -> RewardEstimator:
+        return self.__dict__["_estimator"]
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        reward = tensordict.get(self.reward_key)
+        z = self.estimator.reward_set
+        unlabelled = z.is_base(reward)
+        pick = torch.rand(reward.shape, generator=self.generator).to(reward.device) < self.p_u
+        candidates = (unlabelled & pick).reshape(-1)
+        shaped_reward = reward.clone()
+        if candidates.any():
+            # infer on the picked rows only: with p_u = 0.1 that is a tenth of the work
+            rows = tensordict.reshape(-1)[candidates]
+            est = self.estimator
+            decoded = est.infer(rows.get(est.obs_key), rows.get(est.action_key), rows.get(est.next_obs_key), self.threshold)
+            shaped_reward.view(-1)[candidates] = decoded.to(reward.dtype)
+        tensordict.set(self.reward_env_key, reward)
+        tensordict.set(self.reward_key, shaped_reward)
+        tensordict.set(self.shaped_key, shaped_reward != reward)
+        return tensordict
+
+    def _call(self, next_tensordict: TensorDictBase) -> TensorDictBase:
+        raise ValueError(self.ENV_ERR)
+
+    def _inv_call(self, tensordict: TensorDictBase) -> TensorDictBase:
+        if self.parent is not None:
+            raise ValueError(self.ENV_ERR)
+        return tensordict
+
+    def set_container(self, container) -> None:
+        if isinstance(container, EnvBase) or getattr(container, "parent", None) is not None:
+            raise ValueError(self.ENV_ERR)
+        super().set_container(container)
+
+    def __repr__(self) -> str:
+        return (
+            f"{type(self).__name__}(threshold={self.threshold}, p_u={self.p_u}, "
+            f"reward_key={self.reward_key}, reward_env_key={self.reward_env_key})"
+        )

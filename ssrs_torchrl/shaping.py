@@ -1,0 +1,144 @@
+"""Reward-shaping plug-ins for the training loop: ``none`` and ``ssrs``.
+
+A shaping plug-in gives the replay buffer its transforms, sees every collected batch (``observe``),
+takes its own gradient steps beside the backbone's (``update``) and reports held-out diagnostics on
+evaluation rollouts (``evaluate``). ``none`` does nothing, so the plain backbone runs through exactly
+the same loop.
+"""
+from __future__ import annotations
+
+import torch
+from tensordict import TensorDictBase
+from torch import nn
+from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
+from torchrl.envs.transforms import Compose, Transform
+
+from ssrs_torchrl.augment import make_view
+from ssrs_torchrl.envs import STATE_KEY, EnvInfo
+from ssrs_torchrl.estimator import RewardEstimator, RewardSet
+from ssrs_torchrl.objectives import SSRSLoss
+from ssrs_torchrl.relabel import SSRSRelabel
+
+ESTIMATOR_KEYS = ["state_weak", "state_strong", "action", ("next", "state_weak"), ("next", "state_strong"), ("next", "reward")]
+
+
+class NoShaping(nn.Module):
+    """The plain backbone: no transform, no extra work."""
+
+    name = "none"
+
+    def transforms(self) -> list[Transform]:
+        return []
+
+    def observe(self, data: TensorDictBase) -> None:
+        pass
+
+    def update(self, batch: TensorDictBase, step: int) -> dict:
+        return {}
+
+    def evaluate(self, rollout: TensorDictBase) -> dict:
+        return {}
+
+
+class SSRSShaping(nn.Module):
+    """SSRS: reward set, estimator, its loss and optimiser, the labelled store and the buffer transforms.
+
+    * ``transforms()`` — weak view, strong view, relabel: appended to the replay buffer, they run at
+      every ``sample()``, so each sampled batch carries the views and the shaped reward.
+    * ``observe(data)`` — Z grows from the collected rewards; labelled transitions also go to a small
+      labelled store, because a sampled batch often holds none.
+    * ``update(batch, step)`` — every ``update_every`` backbone steps, one estimator step on the
+      sampled batch plus a draw from the labelled store (views for those rows come from the store's
+      own view transforms). The estimator reads the env reward, never the shaped one.
+    * ``evaluate(rollout)`` — estimator accuracy on evaluation transitions, which it never trained on.
+    """
+
+    name = "ssrs"
+
+    def __init__(self, cfg, augment_cfg, info: EnvInfo, base_reward: float, *, seed: int = 0):
+        super().__init__()
+        self.reward_set = RewardSet(int(cfg.n_z), base_reward)
+        self.estimator = RewardEstimator(
+            info.obs_dim, info.action_dim, self.reward_set, obs_key=STATE_KEY,
+            discrete_actions=info.discrete_actions, hidden=list(cfg.hidden), dropout=float(cfg.dropout), c=float(cfg.c),
+        )
+        self.loss = SSRSLoss(
+            self.estimator, threshold=float(cfg.threshold), beta=float(cfg.beta),
+            base_supervision=cfg.base_supervision, monotonicity=bool(cfg.monotonicity),
+            strong_mask=bool(cfg.strong_mask), labelled_confidence_mask=bool(cfg.labelled_confidence_mask),
+        )
+        self.optimizer = torch.optim.Adam(self.estimator.parameters(), lr=float(cfg.lr))
+        self.update_every = int(cfg.update_every)
+        self.threshold = float(cfg.threshold)
+        self._views = [self._make_views(augment_cfg, seed), self._make_views(augment_cfg, seed + 1)]
+        self.relabel = SSRSRelabel(self.estimator, threshold=self.threshold, p_u=float(cfg.p_u), seed=seed + 2)
+        self.labelled = TensorDictReplayBuffer(
+            storage=LazyTensorStorage(int(cfg.labelled_capacity)),
+            batch_size=int(cfg.labelled_batch_size),
+            transform=Compose(*self._views[1]),
+        )
+
+    @staticmethod
+    def _make_views(augment_cfg, seed: int) -> list[Transform]:
+        def view(spec, kind, s):
+            kwargs = {k: v for k, v in spec.items() if k != "name"}
+            return make_view(spec.name, STATE_KEY, view=kind, seed=s, **kwargs)
+
+        return [view(augment_cfg.weak, "weak", seed), view(augment_cfg.strong, "strong", seed + 100)]
+
+    def transforms(self) -> list[Transform]:
+        return [*self._views[0], self.relabel]
+
+    def observe(self, data: TensorDictBase) -> None:
+        reward = data.get(("next", "reward"))
+        self.reward_set.update(reward)
+        labelled = ~self.reward_set.is_base(reward).reshape(-1)
+        if labelled.any():
+            self.labelled.extend(data.reshape(-1)[labelled])
+
+    def update(self, batch: TensorDictBase, step: int) -> dict:
+        if step % self.update_every or len(self.labelled) == 0:
+            return {}
+        keys = ESTIMATOR_KEYS + [("next", "reward_env")]
+        est_batch = torch.cat([batch.select(*keys), self._labelled_sample().select(*keys)])
+        self.estimator.train()
+        out = self.loss(est_batch)
+        self.optimizer.zero_grad(set_to_none=True)
+        out["loss"].backward()
+        self.optimizer.step()
+        metrics = {f"ssrs/{k}": v.detach() for k, v in out.items()}
+        shaped = batch.get(("next", "shaped"))
+        metrics["ssrs/shaped_fraction"] = shaped.float().mean()
+        metrics["ssrs/reward_set_size"] = torch.tensor(float(len(self.reward_set)))
+        return metrics
+
+    def _labelled_sample(self) -> TensorDictBase:
+        sample = self.labelled.sample()
+        # the labelled store holds env rewards only: its reward *is* the env reward
+        sample.set(("next", "reward_env"), sample.get(("next", "reward")))
+        return sample
+
+    @torch.no_grad()
+    def evaluate(self, rollout: TensorDictBase) -> dict:
+        """Accuracy of α(q, λ) on held-out (evaluation) transitions: recall on labelled ones,
+        specificity on unlabelled ones, and their mean (balanced accuracy)."""
+        rollout = rollout.reshape(-1)
+        reward = rollout.get(("next", "reward")).reshape(-1)
+        est = self.estimator
+        decoded = est.infer(rollout.get(est.obs_key), rollout.get(est.action_key), rollout.get(est.next_obs_key), self.threshold)
+        correct = (decoded.reshape(-1) - reward).abs() <= self.reward_set.atol
+        labelled = ~self.reward_set.is_base(reward)
+        metrics = {"ssrs/heldout_specificity": correct[~labelled].float().mean()}
+        if labelled.any():
+            metrics["ssrs/heldout_recall"] = correct[labelled].float().mean()
+            metrics["ssrs/heldout_balanced_accuracy"] = (metrics["ssrs/heldout_recall"] + metrics["ssrs/heldout_specificity"]) / 2
+        return metrics
+
+
+def make_shaping(cfg, augment_cfg, info: EnvInfo, base_reward: float, *, seed: int = 0) -> nn.Module:
+    """Build the shaping plug-in named by ``cfg.name``."""
+    if cfg.name == "none":
+        return NoShaping()
+    if cfg.name == "ssrs":
+        return SSRSShaping(cfg, augment_cfg, info, base_reward, seed=seed)
+    raise ValueError(f"Unknown shaping {cfg.name!r}; choose one of ['none', 'ssrs'] (shaping=<name>).")
