@@ -12,7 +12,7 @@ seed: 0                 # seeds torch, numpy, random, the envs (eval env: seed +
 total_frames: 20000     # env steps (agent steps) to collect; Atari emulator frames = env steps × env.frame_skip
 init_random_frames: 1000  # env steps of uniform-random actions before learning starts
 frames_per_batch: 50    # env steps per collector batch (one Fetch episode)
-utd: 1.0                # backbone gradient updates per collected env step
+utd: 0.5                # backbone gradient updates per collected env step (25 per 50-step episode)
 batch_size: 256         # replay-buffer sample size
 buffer_size: 1000000    # replay-buffer capacity (transitions)
 eval_every: 2000        # env steps between deterministic evaluations

@@ -15,6 +15,7 @@ from torchrl.envs import (
     DoubleToFloat,
     EnvBase,
     GymEnv,
+    ObservationNorm,
     RewardSum,
     StepCounter,
     TransformedEnv,
@@ -63,20 +64,24 @@ def _register_fetch() -> None:
     gym.register_envs(gymnasium_robotics)
 
 
-def make_env(cfg, *, seed: int | None = None, device: str = "cpu") -> TransformedEnv:
+def make_env(cfg, *, seed: int | None = None, device: str = "cpu", obs_stats: dict | None = None) -> TransformedEnv:
     """Build the env described by an ``env/`` config (``family``, ``id`` and family options).
 
     Fetch: the dict observation is flattened into ``state`` = [observation, achieved_goal,
     desired_goal] (float32, the originals kept for HER) and ``is_success`` is read from info.
     Atari: ``ALE/<Game>-v5`` RAM, ``frame_skip`` passed explicitly (torchrl's default of 1 would
     silently replace v5's 4), sticky actions, RAM scaled to [0, 1].
+
+    With ``normalize_obs`` the state is standardised by an :class:`ObservationNorm` whose statistics
+    come from ``norm_init_steps`` random steps of this env, or from ``obs_stats`` (see
+    :func:`obs_norm_stats`) so that the evaluation env uses the training env's statistics.
     """
     family = cfg.family
     if family == "fetch":
         _register_fetch()
         base = GymEnv(cfg.id, device=device)
         base.set_info_dict_reader(default_info_dict_reader(["is_success"]))
-        transforms = [DoubleToFloat(), CatTensors(FETCH_KEYS, STATE_KEY, del_keys=False)]
+        transforms = [DoubleToFloat(), CatTensors(FETCH_KEYS, STATE_KEY, del_keys=False, sort=False)]
     elif family == "atari":
         base = GymEnv(
             cfg.id, obs_type="ram", frame_skip=int(cfg.frame_skip),
@@ -88,7 +93,22 @@ def make_env(cfg, *, seed: int | None = None, device: str = "cpu") -> Transforme
     env = TransformedEnv(base, Compose(*transforms, StepCounter(), RewardSum()))
     if seed is not None:
         env.set_seed(int(seed))
+    if cfg.get("normalize_obs", False):
+        if obs_stats is None:
+            norm = ObservationNorm(in_keys=[STATE_KEY], standard_normal=True, eps=1e-2)
+            env.append_transform(norm)
+            norm.init_stats(num_iter=int(cfg.norm_init_steps), reduce_dim=0, cat_dim=0)
+        else:
+            env.append_transform(ObservationNorm(**obs_stats, in_keys=[STATE_KEY], standard_normal=True))
     return env
+
+
+def obs_norm_stats(env: TransformedEnv) -> dict | None:
+    """The ``loc``/``scale`` of an env's state normaliser (``None`` if it has none)."""
+    for t in env.transform:
+        if isinstance(t, ObservationNorm):
+            return {"loc": t.loc.clone(), "scale": t.scale.clone()}
+    return None
 
 
 def describe_env(env: EnvBase, frame_skip: int = 1) -> EnvInfo:

@@ -130,14 +130,18 @@ class SSRSLoss(LossModule):
         unlabelled = ~labelled
         action = tensordict.get(keys.action)
 
-        weak = net(tensordict.get(keys.weak_state), action, tensordict.get(keys.next_weak_state))
-        loss_r = self._supervised(weak.log_q, target, labelled)
+        # one pass per head over both views (weak and strong rows stacked): half the kernel launches
+        s_w, s_s = tensordict.get(keys.weak_state), tensordict.get(keys.strong_state)
+        log_rq_w, log_rq_s = net.log_rq(torch.cat([s_w, s_s]), torch.cat([action, action])).chunk(2)
+        log_rv_w, log_rv_next_w, log_rv_next_s = net.log_rv(
+            torch.cat([s_w, tensordict.get(keys.next_weak_state), tensordict.get(keys.next_strong_state)])
+        ).chunk(3)
+        log_q_w = net.combine(log_rq_w, log_rv_next_w)
+        loss_r = self._supervised(log_q_w, target, labelled)
 
         # FixMatch consistency on unlabelled rows: stop-gradient weak pseudo-label, strong prediction
-        strong_log_q = net.combine(
-            net.log_rq(tensordict.get(keys.strong_state), action), net.log_rv(tensordict.get(keys.next_strong_state))
-        )
-        conf_w, pseudo = weak.log_q.detach().max(-1)
+        strong_log_q = net.combine(log_rq_s, log_rv_next_s)
+        conf_w, pseudo = log_q_w.detach().max(-1)
         mask = (conf_w.exp() >= self.threshold) & unlabelled
         if self.strong_mask:
             mask &= strong_log_q.detach().max(-1).values.exp() >= self.threshold
@@ -145,14 +149,14 @@ class SSRSLoss(LossModule):
         loss_s = -(strong_log_q.gather(-1, pseudo.unsqueeze(-1)).squeeze(-1) * mask).sum() / n_unl
 
         if self.monotonicity:
-            delta = z.expectation(weak.log_rq.exp()) - z.expectation(weak.log_rv.exp())
+            delta = z.expectation(log_rq_w.exp()) - z.expectation(log_rv_w.exp())
             loss_qv = delta.clamp_max(0).pow(2).mean()
         else:
             loss_qv = torch.zeros((), device=reward.device)
 
         loss = loss_qv + self.beta * loss_s + (1 - self.beta) * loss_r
         with torch.no_grad():
-            probs = weak.log_q.exp()
+            probs = log_q_w.exp()
             n_lab = labelled.sum()
             denom = n_lab.clamp_min(1)
             accuracy = ((probs.argmax(-1) == target) & labelled).sum() / denom

@@ -21,7 +21,7 @@ from tqdm.auto import tqdm
 import ssrs_torchrl
 from ssrs_torchrl.algos import make_backbone
 from ssrs_torchrl.config import validate_config
-from ssrs_torchrl.envs import check_base_reward, describe_env, make_env
+from ssrs_torchrl.envs import check_base_reward, describe_env, make_env, obs_norm_stats
 from ssrs_torchrl.shaping import make_shaping
 
 
@@ -104,7 +104,7 @@ def train(cfg: DictConfig, run_dir: str | Path) -> dict:
     seed_everything(seed)
 
     env = make_env(cfg.env, seed=seed, device=cfg.device)
-    eval_env = make_env(cfg.env, seed=seed + 10_000, device=cfg.device)
+    eval_env = make_env(cfg.env, seed=seed + 10_000, device=cfg.device, obs_stats=obs_norm_stats(env))
     check_base_reward(eval_env, float(cfg.env.base_reward))
     frame_skip = int(cfg.env.get("frame_skip", 1))
     info = describe_env(env, frame_skip)

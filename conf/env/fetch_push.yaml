@@ -5,3 +5,5 @@ id: FetchPush-v4
 action_type: continuous
 base_reward: -1.0       # r0: the "nothing happened" reward (failure is -1, success 0)
 n_z: 2                  # default N_z for SSRS: the rewards are binary
+normalize_obs: true     # standardise the state with statistics from random play (shared with the eval env)
+norm_init_steps: 2000   # random env steps used for those statistics

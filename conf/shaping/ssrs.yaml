@@ -9,7 +9,7 @@ base_supervision: balanced  # balanced | uniform | none (none = the literal pape
 monotonicity: true      # include L_QV (false = the paper's SSRS-NST ablation)
 strong_mask: false      # also require max q_strong >= λ in L_s, as the paper writes
 labelled_confidence_mask: false  # the paper's indicator max q >= λ on L_r
-update_every: 1         # K: one estimator step every K backbone updates
+update_every: 2         # K: one estimator step every K backbone updates
 lr: 1e-3                # Adam learning rate of the estimator
 hidden: [128, 64, 32]   # MLP widths of both heads
 dropout: 0.2            # dropout of both heads while training (off at inference)

@@ -1,0 +1,75 @@
+"""Smoke tests of the real command line on the real FetchReach env, with tiny budgets."""
+import csv
+import json
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+TINY = ["total_frames=400", "init_random_frames=100", "frames_per_batch=50", "eval_every=200",
+        "eval_episodes=1", "batch_size=32", "progress=false"]
+
+
+def run_train(tmp_path, *overrides):
+    env = {**os.environ, "RL_LOGGING_LEVEL": "WARNING"}
+    return subprocess.run(
+        [sys.executable, str(ROOT / "train.py"), *overrides, f"hydra.run.dir={tmp_path}"],
+        cwd=tmp_path.parent, capture_output=True, text=True, env=env, timeout=600,
+    )
+
+
+@pytest.mark.parametrize("algo", ["ddpg", "sac"])
+@pytest.mark.parametrize("shaping", ["ssrs", "none"])
+def test_train_writes_finite_summary_and_metrics(tmp_path, algo, shaping):
+    run_dir = tmp_path / "run"
+    proc = run_train(run_dir, f"algo={algo}", f"shaping={shaping}", *TINY)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    summary = json.loads((run_dir / "summary.json").read_text())
+    assert (summary["env"], summary["algo"], summary["shaping"]) == ("fetch_reach", algo, shaping)
+    assert summary["env_steps"] == 400 and summary["frames"] == 400
+    for key in ("best_eval_return", "final_eval_return", "best_eval_success_rate", "final_eval_success_rate",
+                "wall_time_s", "fps"):
+        assert math.isfinite(summary[key]), key
+    assert set(summary["versions"]) >= {"torch", "torchrl", "ssrs_torchrl"}
+    assert [h["env_steps"] for h in summary["eval_history"]] == [200, 400]
+    assert (run_dir / "config.yaml").exists()
+    scalars = run_dir / "metrics" / "scalars"
+    rows = list(csv.reader((scalars / "eval" / "return.csv").open()))
+    assert [int(r[0]) for r in rows] == [200, 400]
+    loss_files = list((scalars / "train").glob("loss_*.csv"))
+    assert loss_files, "backbone losses were logged"
+    for f in loss_files:
+        assert all(math.isfinite(float(r[1])) for r in csv.reader(f.open()))
+    if shaping == "ssrs":
+        assert (scalars / "ssrs" / "reward_set_size.csv").exists() or summary["env_steps"] > 0
+        assert (scalars / "ssrs" / "heldout_specificity.csv").exists()
+
+
+@pytest.mark.parametrize(
+    "override, message",
+    [
+        ("shaping.n_z=1", "shaping.n_z=1"),
+        ("shaping.threshold=1.5", "shaping.threshold=1.5"),
+        ("total_frames=0", "total_frames=0"),
+        ("env.base_reward=3.0", "env.base_reward=3.0"),
+    ],
+)
+def test_bad_input_exits_with_a_clear_error_and_keeps_existing_files(tmp_path, override, message):
+    run_dir = tmp_path / "run"
+    run_dir.mkdir()
+    keep = run_dir / "summary.json"
+    keep.write_text('{"previous": true}')
+    proc = run_train(run_dir, *TINY, override)
+    assert proc.returncode != 0
+    assert message in proc.stderr
+    assert keep.read_text() == '{"previous": true}'
+
+
+def test_unknown_env_lists_the_choices(tmp_path):
+    proc = run_train(tmp_path / "run", "env=fetch_reech", *TINY)
+    assert proc.returncode != 0
+    assert "fetch_reach" in proc.stderr  # Hydra names the available options

@@ -1,0 +1,67 @@
+"""Compose every config option (without running it) and check validation messages."""
+from pathlib import Path
+
+import pytest
+from hydra import compose, initialize_config_dir
+from omegaconf import OmegaConf
+
+from ssrs_torchrl.config import ConfigError, validate_config
+
+CONF = Path(__file__).resolve().parents[1] / "conf"
+GROUPS = {g: sorted(p.stem for p in (CONF / g).glob("*.yaml")) for g in ("env", "algo", "shaping", "augment", "logger")}
+
+
+def make_cfg(*overrides):
+    with initialize_config_dir(str(CONF), version_base="1.3"):
+        return compose("config", overrides=list(overrides))
+
+
+def test_defaults():
+    cfg = make_cfg()
+    assert (cfg.env.name, cfg.algo.name, cfg.shaping.name) == ("fetch_reach", "ddpg", "ssrs")
+    for key in ("seed", "total_frames", "eval_every", "eval_episodes", "threads", "device"):
+        assert key in cfg
+    validate_config(cfg)
+
+
+@pytest.mark.parametrize("group, option", [(g, o) for g, opts in GROUPS.items() for o in opts])
+def test_every_option_composes_and_resolves(group, option):
+    cfg = make_cfg(f"{group}={option}")
+    OmegaConf.to_container(cfg, resolve=True)  # every interpolation resolves
+    if group == "env":
+        assert cfg.env.name == option
+    if group in ("algo", "shaping"):
+        assert cfg[group].name == option
+    validate_config(cfg)
+
+
+def test_n_z_follows_the_env_unless_overridden():
+    assert make_cfg().shaping.n_z == make_cfg().env.n_z
+    assert make_cfg("shaping.n_z=5").shaping.n_z == 5
+
+
+@pytest.mark.parametrize(
+    "override, key",
+    [
+        ("total_frames=0", "total_frames"),
+        ("total_frames=-5", "total_frames"),
+        ("shaping.n_z=1", "shaping.n_z"),
+        ("shaping.threshold=0", "shaping.threshold"),
+        ("shaping.threshold=1.5", "shaping.threshold"),
+        ("shaping.p_u=1.2", "shaping.p_u"),
+        ("shaping.p_u=-0.1", "shaping.p_u"),
+        ("shaping.beta=2", "shaping.beta"),
+        ("shaping.base_supervision=sometimes", "shaping.base_supervision"),
+        ("eval_episodes=0", "eval_episodes"),
+        ("utd=0", "utd"),
+        ("device=tpu", "device"),
+        ("env.action_type=discrete", "algo=ddpg"),
+    ],
+)
+def test_bad_values_are_refused_with_the_key_named(override, key):
+    with pytest.raises(ConfigError, match=key.replace(".", r"\.")):
+        validate_config(make_cfg(override))
+
+
+def test_threshold_of_one_is_allowed():
+    validate_config(make_cfg("shaping.threshold=1.0", "shaping.p_u=0", "shaping.beta=1"))

@@ -1,0 +1,67 @@
+import pytest
+import torch
+
+from ssrs_torchrl.estimator import RewardEstimator, RewardSet
+from conftest import make_batch, set_constant_logits
+
+
+def test_output_shapes_and_probabilities(estimator):
+    td = estimator(make_batch(8))
+    for key in RewardEstimator.OUT_KEYS:
+        assert td[key].shape == (8, 3)
+        assert torch.allclose(td[key].exp().sum(-1), torch.ones(8), atol=1e-5)
+
+
+def test_q_is_the_c_mixture_of_rq_and_next_rv(estimator):
+    estimator.eval()
+    td = estimator(make_batch(8))
+    rq, rv_next = td["ssrs", "log_rq"].exp(), td["ssrs", "log_rv_next"].exp()
+    assert torch.allclose(td["ssrs", "log_q"].exp(), 0.5 * rq + 0.5 * rv_next, atol=1e-6)
+    # R_V of s' really is R_V evaluated on the next state
+    assert torch.allclose(td["ssrs", "log_rv_next"], estimator.net.log_rv(td["next", "state"]), atol=1e-6)
+
+
+def test_c_weights_the_heads():
+    z = RewardSet(2, base_reward=0.0)
+    z.update(torch.tensor([1.0]))
+    est = RewardEstimator(4, 2, z, c=0.25, dropout=0.0)
+    out = est.net(*(make_batch(5)[k] for k in ("state", "action", ("next", "state"))))
+    q = 0.25 * out.log_rq.exp() + 0.75 * out.log_rv_next.exp()
+    assert torch.allclose(out.log_q.exp(), q, atol=1e-6)
+
+
+def test_unused_slots_get_no_probability():
+    z = RewardSet(4, base_reward=0.0)
+    z.update(torch.tensor([1.0]))
+    est = RewardEstimator(4, 2, z)
+    td = est(make_batch(6))
+    assert (td["ssrs", "log_q"].exp()[:, 2:] < 1e-6).all()
+
+
+def test_discrete_actions_enter_one_hot():
+    z = RewardSet(2, base_reward=0.0)
+    est = RewardEstimator(4, 5, z, discrete_actions=True, dropout=0.0)
+    obs = torch.randn(3, 4)
+    idx = torch.tensor([0, 4, 2])
+    one_hot = torch.nn.functional.one_hot(idx, 5)
+    assert torch.allclose(est.net.log_rq(obs, idx), est.net.log_rq(obs, one_hot.float()))
+    assert torch.allclose(est.net.log_rq(obs, idx.unsqueeze(-1)), est.net.log_rq(obs, one_hot.bool().long().float()))
+
+
+def test_infer_decodes_without_dropout_or_grad(estimator):
+    set_constant_logits(estimator, [0.0, 10.0, 0.0])
+    estimator.train()
+    b = make_batch(4)
+    out = estimator.infer(b["state"], b["action"], b["next", "state"], 0.8)
+    assert out.tolist() == [1.0] * 4
+    assert estimator.training  # mode restored
+    assert not out.requires_grad
+    # dropout off: two calls agree exactly even with a random net
+    torch.nn.init.normal_(estimator.net.q_head[0].weight)
+    a = estimator.infer(b["state"], b["action"], b["next", "state"], 0.3)
+    assert torch.equal(a, estimator.infer(b["state"], b["action"], b["next", "state"], 0.3))
+
+
+def test_bad_c_is_refused(reward_set):
+    with pytest.raises(ValueError, match="c=1.5"):
+        RewardEstimator(4, 2, reward_set, c=1.5)
