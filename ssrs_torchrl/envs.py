@@ -45,6 +45,9 @@ class ScaleRAM(Transform):
     def _apply_transform(self, obs: torch.Tensor) -> torch.Tensor:
         return obs.to(torch.float32) / 255.0
 
+    def _reset(self, tensordict, tensordict_reset):
+        return self._call(tensordict_reset)
+
     def transform_observation_spec(self, observation_spec):
         from torchrl.data import Bounded
 

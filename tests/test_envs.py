@@ -3,13 +3,13 @@ import torch
 from omegaconf import OmegaConf
 from torchrl.envs.utils import check_env_specs
 
-from ssrs_torchrl.envs import check_base_reward, describe_env, make_env
+from ssrs_torchrl.envs import check_base_reward, describe_env, make_env, obs_norm_stats
 from test_config import make_cfg
 
 
 @pytest.fixture(scope="module")
 def fetch():
-    return make_env(make_cfg().env, seed=0)
+    return make_env(make_cfg("env.normalize_obs=false").env, seed=0)
 
 
 def test_fetch_reach_state_and_success(fetch):
@@ -36,10 +36,37 @@ def test_eval_env_is_seeded_separately():
 
 def test_base_reward_that_never_occurs_is_refused(fetch):
     check_base_reward(fetch, -1.0, steps=50)
-    with pytest.raises(ValueError, match="env.base_reward=0.0 never occurred"):
-        check_base_reward(fetch, 0.0, steps=50)
+    with pytest.raises(ValueError, match="env.base_reward=5.0 never occurred"):
+        check_base_reward(fetch, 5.0, steps=50)
 
 
 def test_unknown_family_is_refused():
     with pytest.raises(ValueError, match="Unknown env family"):
         make_env(OmegaConf.create({"family": "mujoco", "id": "Hopper-v5"}))
+
+
+def test_normalised_state_uses_the_training_env_statistics():
+    cfg = make_cfg("env.norm_init_steps=500").env
+    env = make_env(cfg, seed=0)
+    stats = obs_norm_stats(env)
+    torch.manual_seed(0)  # random actions come from torch's global generator
+    raw = make_env(make_cfg("env.normalize_obs=false").env, seed=3).rollout(100, break_when_any_done=False)
+    assert (stats["scale"] >= 1e-2).all()  # near-constant features are not blown up
+    eval_env = make_env(cfg, seed=3, obs_stats=stats)
+    assert torch.equal(obs_norm_stats(eval_env)["loc"], stats["loc"])
+    torch.manual_seed(0)
+    td = eval_env.rollout(100, break_when_any_done=False)
+    assert torch.allclose(td["state"], (raw["state"] - stats["loc"]) / stats["scale"], atol=1e-4)
+    assert torch.equal(td["desired_goal"], raw["desired_goal"])  # the raw goal keys stay raw
+
+
+def test_atari_ram_env_is_scaled_and_skips_four_frames():
+    cfg = OmegaConf.create({"family": "atari", "id": "ALE/Venture-v5", "frame_skip": 4, "sticky_actions": 0.25})
+    env = make_env(cfg, seed=0)
+    td = env.rollout(20)
+    assert td["state"].shape == (20, 128) and td["state"].dtype == torch.float32
+    assert 0.0 <= td["state"].min() and td["state"].max() <= 1.0
+    assert torch.allclose(td["state"], td["observation"].float() / 255)
+    assert env.base_env._env.unwrapped._frameskip == 4  # not torchrl's default of 1
+    info = describe_env(env, frame_skip=4)
+    assert info.discrete_actions and info.action_dim == 18 and not info.has_success

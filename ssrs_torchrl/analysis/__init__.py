@@ -1,0 +1,1 @@
+"""Aggregation of run directories: tables over seeds and best-score curves."""
