@@ -4,10 +4,11 @@ from __future__ import annotations
 from omegaconf import DictConfig
 
 from ssrs_torchrl.algos import ALGOS
+from ssrs_torchrl.augment import AUGMENTATIONS
+from ssrs_torchrl.envs import FAMILIES
+from ssrs_torchrl.errors import ConfigError
 
-
-class ConfigError(ValueError):
-    """A config value that cannot work; the message names the key and the fix."""
+__all__ = ["ConfigError", "validate_config"]
 
 
 def _check(ok: bool, message: str) -> None:
@@ -34,6 +35,7 @@ def validate_config(cfg: DictConfig) -> None:
 
         _check(torch.cuda.is_available(), f"device={cfg.device!r} but CUDA is not available here; set device=cpu.")
 
+    _check(cfg.env.family in FAMILIES, f"env.family={cfg.env.family!r} is unknown; choose one of {list(FAMILIES)}.")
     algo = cfg.algo.name
     _check(algo in ALGOS, f"algo={algo!r} is unknown; choose one of {sorted(ALGOS)}.")
     needs = ALGOS[algo][1]
@@ -58,5 +60,8 @@ def validate_config(cfg: DictConfig) -> None:
             sh.base_supervision in ("balanced", "uniform", "none"),
             f"shaping.base_supervision={sh.base_supervision!r}; choose balanced, uniform or none.",
         )
+        for view in ("weak", "strong"):
+            name = cfg.augment[view].name
+            _check(name in AUGMENTATIONS, f"augment.{view}.name={name!r} is unknown; choose one of {sorted(AUGMENTATIONS)}.")
         for key in ("labelled_capacity", "labelled_batch_size"):
             _check(int(sh[key]) > 0, f"shaping.{key}={sh[key]} must be a positive integer.")

@@ -23,6 +23,8 @@ from torchrl.envs import (
 from torchrl.envs.libs.gym import default_info_dict_reader
 from torchrl.envs.transforms import Transform
 
+from ssrs_torchrl.errors import ConfigError
+
 FAMILIES = ("fetch", "atari")
 STATE_KEY = "state"
 FETCH_KEYS = ["observation", "achieved_goal", "desired_goal"]
@@ -92,7 +94,7 @@ def make_env(cfg, *, seed: int | None = None, device: str = "cpu", obs_stats: di
         )
         transforms = [ScaleRAM(in_keys=["observation"], out_keys=[STATE_KEY])]
     else:
-        raise ValueError(f"Unknown env family {family!r} for env {cfg.id!r}; choose one of {FAMILIES}.")
+        raise ConfigError(f"Unknown env family {family!r} for env {cfg.id!r}; choose one of {FAMILIES}.")
     env = TransformedEnv(base, Compose(*transforms, StepCounter(), RewardSum()))
     if seed is not None:
         env.set_seed(int(seed))
@@ -140,7 +142,7 @@ def check_base_reward(env: EnvBase, base_reward: float, *, steps: int = 200, ato
     rewards = rollout["next", "reward"]
     if not ((rewards - base_reward).abs() <= atol).any():
         seen = sorted({round(float(r), 6) for r in rewards.unique()})
-        raise ValueError(
+        raise ConfigError(
             f"env.base_reward={base_reward} never occurred in {steps} random steps "
             f"(rewards seen: {seen}). Set env.base_reward to the env's 'nothing happened' reward."
         )

@@ -56,6 +56,11 @@ def test_n_z_follows_the_env_unless_overridden():
         ("utd=0", "utd"),
         ("device=tpu", "device"),
         ("env.action_type=discrete", "algo=ddpg"),
+        ("env.family=mujoco", "env.family"),
+        ("augment.strong.name=rotate", "augment.strong.name"),
+        ("shaping.update_every=0", "shaping.update_every"),
+        ("shaping.dropout=1.0", "shaping.dropout"),
+        ("batch_size=0", "batch_size"),
     ],
 )
 def test_bad_values_are_refused_with_the_key_named(override, key):

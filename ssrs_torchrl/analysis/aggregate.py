@@ -34,7 +34,8 @@ def describe(values: list) -> str:
     reached = [v for v in values if v is not None]
     if not reached:
         return "never"
-    text = f"{np.mean(reached):.3g} ± {np.std(reached):.2g}"
+    mean, std = np.mean(reached), np.std(reached)
+    text = f"{mean:.0f} ± {std:.0f}" if abs(mean) >= 100 else f"{mean:.3g} ± {std:.2g}"
     return text if len(reached) == len(values) else f"{text} ({len(reached)}/{len(values)} reached)"
 
 
