@@ -17,6 +17,8 @@ batch_size: 256         # replay-buffer sample size
 buffer_size: 1000000    # replay-buffer capacity (transitions)
 eval_every: 2000        # env steps between deterministic evaluations
 eval_episodes: 10       # episodes per evaluation
+reward_scale: ${env.reward_scale}  # backbone reward after shaping: clip (sign) | scale | none; Z keeps raw rewards
+reward_scale_factor: 0.01  # multiplier for reward_scale=scale
 threads: 1              # torch CPU threads; 1 is fastest for these small MLPs
 device: cpu             # cpu | cuda | cuda:N
 progress: true          # tqdm progress bar

@@ -10,9 +10,11 @@ A new augmentation is one small subclass of :class:`ViewTransform` that implemen
 """
 from __future__ import annotations
 
+import math
 from typing import Sequence
 
 import torch
+from torch.nn import functional as F
 from tensordict import TensorDictBase
 from torchrl.envs.transforms import Transform
 
@@ -107,6 +109,21 @@ def chunk_ids(num_features: int, n_chunks: int) -> torch.Tensor:
     return (torch.arange(num_features) // width).clamp_max(n - 1)
 
 
+def chunk_entropy_histogram(x: torch.Tensor, ids: torch.Tensor, bins: int = 256) -> torch.Tensor:
+    """Entropy (bits) of the histogram of each ``batch × chunk`` submatrix: ``bins`` equal-width bins
+    between the chunk's min and max (the authors' later variant). A constant chunk has entropy 0."""
+    n = int(ids.max()) + 1
+    flat = x.reshape(-1, x.shape[-1])
+    lo = torch.full((n,), float("inf"), dtype=x.dtype, device=x.device).scatter_reduce(0, ids, flat.amin(0), reduce="amin")
+    hi = torch.full((n,), -float("inf"), dtype=x.dtype, device=x.device).scatter_reduce(0, ids, flat.amax(0), reduce="amax")
+    width = torch.where(hi > lo, hi - lo, 1.0)
+    b = ((flat - lo[ids]) / width[ids] * bins).long().clamp_(0, bins - 1)  # [B, d] bin of each entry
+    counts = torch.zeros(n * bins, dtype=x.dtype, device=x.device)
+    counts.index_add_(0, (ids * bins + b).reshape(-1), torch.ones(b.numel(), dtype=x.dtype, device=x.device))
+    p = counts.view(n, bins) / counts.view(n, bins).sum(-1, keepdim=True)
+    return -torch.xlogy(p, p).sum(-1) / torch.log(torch.tensor(2.0, dtype=x.dtype))
+
+
 def chunk_entropy(x: torch.Tensor, ids: torch.Tensor) -> torch.Tensor:
     """Shannon entropy (nats) of each ``batch × chunk`` submatrix of ``x`` [B, d], read as a distribution.
 
@@ -133,6 +150,9 @@ class EntropyAugmentation(ViewTransform):
 
     Keyword Args:
         n_chunks (int): the paper's n. Defaults to ``16``.
+        mode (str): ``"direct"`` (default, the paper's normalisation) or ``"histogram"`` (entropy in
+            bits of a ``bins``-bin histogram of the chunk, :func:`chunk_entropy_histogram`).
+        bins (int): histogram bins. Defaults to ``256``.
 
     Examples:
         >>> from tensordict import TensorDict
@@ -145,21 +165,92 @@ class EntropyAugmentation(ViewTransform):
 
     view = "strong"
 
-    def __init__(self, in_keys=None, out_keys=None, *, n_chunks: int = 16, seed=None):
+    def __init__(self, in_keys=None, out_keys=None, *, n_chunks: int = 16, mode: str = "direct", bins: int = 256,
+                 seed=None):
         if int(n_chunks) < 1:
             raise ValueError(f"EntropyAugmentation n_chunks={n_chunks} must be >= 1.")
+        if mode not in ("direct", "histogram"):
+            raise ValueError(f"EntropyAugmentation mode={mode!r}; choose 'direct' or 'histogram'.")
+        if int(bins) < 2:
+            raise ValueError(f"EntropyAugmentation bins={bins} must be >= 2.")
         super().__init__(in_keys, out_keys, seed=seed)
-        self.n_chunks = int(n_chunks)
+        self.n_chunks, self.mode, self.bins = int(n_chunks), mode, int(bins)
 
     def augment(self, x: torch.Tensor) -> torch.Tensor:
         ids = chunk_ids(x.shape[-1], self.n_chunks).to(x.device)
-        return x * chunk_entropy(x, ids)[ids]
+        h = chunk_entropy(x, ids) if self.mode == "direct" else chunk_entropy_histogram(x, ids, self.bins)
+        return x * h[ids]
 
     def __repr__(self) -> str:
-        return f"{type(self).__name__}(n_chunks={self.n_chunks}, in_keys={self.in_keys})"
+        return f"{type(self).__name__}(n_chunks={self.n_chunks}, mode={self.mode!r}, in_keys={self.in_keys})"
 
 
-AUGMENTATIONS = {"gaussian": GaussianNoise, "entropy": EntropyAugmentation}
+class Cutout(ViewTransform):
+    """Zero ``n_features`` randomly chosen features of each row (default ⌊log₂ d⌋).
+
+    Examples:
+        >>> from tensordict import TensorDict
+        >>> td = Cutout(n_features=2, seed=0)(TensorDict({"state": torch.ones(3, 8), ("next", "state"): torch.ones(3, 8)}, [3]))
+        >>> (td["state_strong"] == 0).sum(-1)
+        tensor([2, 2, 2])
+    """
+
+    def __init__(self, in_keys=None, out_keys=None, *, n_features: int | None = None, seed=None):
+        if n_features is not None and int(n_features) < 0:
+            raise ValueError(f"Cutout n_features={n_features} must be >= 0.")
+        super().__init__(in_keys, out_keys, seed=seed)
+        self.n_features = None if n_features is None else int(n_features)
+
+    def draw_mask(self, shape: torch.Size) -> torch.Tensor:
+        """Boolean mask of the features to zero: exactly ``k`` per row, uniformly without replacement."""
+        d = shape[-1]
+        k = min(d, self.n_features if self.n_features is not None else int(math.log2(d)) if d > 1 else 0)
+        rank = torch.rand(shape, generator=self.generator).argsort(-1).argsort(-1)
+        return rank < k
+
+    def augment(self, x: torch.Tensor) -> torch.Tensor:
+        return x.masked_fill(self.draw_mask(x.shape).to(x.device), 0.0)
+
+
+class Smooth(ViewTransform):
+    """Moving average over the feature axis (window ``window``, edges replicated): a constant vector
+    is unchanged, sharp features are blurred. Deterministic."""
+
+    def __init__(self, in_keys=None, out_keys=None, *, window: int = 3, seed=None):
+        if int(window) < 1 or int(window) % 2 == 0:
+            raise ValueError(f"Smooth window={window} must be a positive odd integer.")
+        super().__init__(in_keys, out_keys, seed=seed)
+        self.window = int(window)
+
+    def augment(self, x: torch.Tensor) -> torch.Tensor:
+        flat = x.reshape(-1, 1, x.shape[-1])
+        padded = F.pad(flat, (self.window // 2, self.window // 2), mode="replicate")
+        return F.avg_pool1d(padded, self.window, stride=1).reshape(x.shape)
+
+
+class Translate(ViewTransform):
+    """Shift each row along the feature axis by a random offset in ``[-max_shift, max_shift]``
+    (default 10 % of the features), filling the vacated features with 0."""
+
+    def __init__(self, in_keys=None, out_keys=None, *, max_fraction: float = 0.1, seed=None):
+        if not 0.0 <= max_fraction < 1.0:
+            raise ValueError(f"Translate max_fraction={max_fraction} must lie in [0, 1).")
+        super().__init__(in_keys, out_keys, seed=seed)
+        self.max_fraction = float(max_fraction)
+
+    def draw_offsets(self, shape: torch.Size) -> torch.Tensor:
+        m = int(self.max_fraction * shape[-1])
+        return torch.randint(-m, m + 1, shape[:-1], generator=self.generator)
+
+    def augment(self, x: torch.Tensor) -> torch.Tensor:
+        offsets = self.draw_offsets(x.shape).to(x.device)
+        src = torch.arange(x.shape[-1], device=x.device) - offsets.unsqueeze(-1)  # out[j] = x[j - offset]
+        valid = (src >= 0) & (src < x.shape[-1])
+        return torch.gather(x, -1, src.clamp(0, x.shape[-1] - 1)).masked_fill(~valid, 0.0)
+
+
+AUGMENTATIONS = {"gaussian": GaussianNoise, "entropy": EntropyAugmentation, "cutout": Cutout, "smooth": Smooth,
+                 "translate": Translate}
 
 
 def make_view(name: str, obs_key="state", *, view: str, seed: int | None = None, **kwargs) -> ViewTransform:

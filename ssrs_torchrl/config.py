@@ -29,6 +29,7 @@ def validate_config(cfg: DictConfig) -> None:
         _check(int(cfg[key]) > 0, f"{key}={cfg[key]} must be a positive integer.")
     _check(int(cfg.init_random_frames) >= 0, f"init_random_frames={cfg.init_random_frames} must be >= 0.")
     _check(float(cfg.utd) > 0, f"utd={cfg.utd} must be > 0 (gradient updates per collected env step).")
+    _check(cfg.reward_scale in ("clip", "scale", "none"), f"reward_scale={cfg.reward_scale!r}; choose clip, scale or none.")
     _check(str(cfg.device).startswith(("cpu", "cuda", "mps")), f"device={cfg.device!r}: use cpu, cuda or cuda:N.")
     if str(cfg.device).startswith("cuda"):
         import torch
@@ -60,6 +61,8 @@ def validate_config(cfg: DictConfig) -> None:
             sh.base_supervision in ("balanced", "uniform", "none"),
             f"shaping.base_supervision={sh.base_supervision!r}; choose balanced, uniform or none.",
         )
+        _check(sh.mode in ("sample", "buffer"), f"shaping.mode={sh.mode!r}; choose sample or buffer.")
+        _check(int(sh.relabel_every) >= 1, f"shaping.relabel_every={sh.relabel_every} must be >= 1.")
         for view in ("weak", "strong"):
             name = cfg.augment[view].name
             _check(name in AUGMENTATIONS, f"augment.{view}.name={name!r} is unknown; choose one of {sorted(AUGMENTATIONS)}.")

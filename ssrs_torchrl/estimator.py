@@ -154,12 +154,12 @@ class RewardNet(nn.Module):
         self.q_head = MLP(in_features=obs_dim + action_dim, out_features=n_z, **kwargs)
         self.v_head = MLP(in_features=obs_dim, out_features=n_z, **kwargs)
 
-    def _encode_action(self, action: torch.Tensor) -> torch.Tensor:
-        if self.discrete_actions and not action.is_floating_point():
-            if action.shape[-1:] == (1,):
-                action = action.squeeze(-1)
-            return F.one_hot(action.long(), self.action_dim).float()
-        return action.float()
+    def _encode_action(self, action: torch.Tensor, obs: torch.Tensor) -> torch.Tensor:
+        if self.discrete_actions and action.ndim < obs.ndim:  # indices [...]
+            return F.one_hot(action.long(), self.action_dim).to(obs.dtype)
+        if self.discrete_actions and action.shape[-1] != self.action_dim:  # indices [..., 1]
+            return F.one_hot(action.squeeze(-1).long(), self.action_dim).to(obs.dtype)
+        return action.to(obs.dtype)  # one-hot (any dtype) or continuous
 
     def _log_softmax(self, logits: torch.Tensor) -> torch.Tensor:
         return logits.masked_fill(~self.reward_set.mask, MASKED_LOGIT).log_softmax(-1)
@@ -168,7 +168,7 @@ class RewardNet(nn.Module):
         return self._log_softmax(self.v_head(obs))
 
     def log_rq(self, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
-        return self._log_softmax(self.q_head(torch.cat([obs, self._encode_action(action)], -1)))
+        return self._log_softmax(self.q_head(torch.cat([obs, self._encode_action(action, obs)], -1)))
 
     def combine(self, log_rq: torch.Tensor, log_rv_next: torch.Tensor) -> torch.Tensor:
         """log q in log space: logsumexp(log c + log R_Q, log(1 − c) + log R_V'), stable and never NaN."""

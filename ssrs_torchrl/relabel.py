@@ -114,3 +114,86 @@ class SSRSRelabel(Transform):
             f"{type(self).__name__}(threshold={self.threshold}, p_u={self.p_u}, "
             f"reward_key={self.reward_key}, reward_env_key={self.reward_env_key})"
         )
+
+
+def adaptive_p_u(n_labelled: int, n_stored: int, progress: float) -> float:
+    """The authors' schedule: 0.01 while fewer than 50 labelled transitions exist, then
+    ``min(10·N_r/|D|, 0.1)`` in the first third of training and ``min(8·N_r/|D|, 0.1)`` after."""
+    if n_labelled < 50 or n_stored == 0:
+        return 0.01
+    factor = 10.0 if progress < 1 / 3 else 8.0
+    return min(factor * n_labelled / n_stored, 0.1)
+
+
+class BufferRelabel:
+    """Algorithm 1 literally: shape a ``p_u`` fraction of the *stored* unlabelled transitions.
+
+    Each call draws exactly ``round(p_u · N_unlabelled)`` stored unlabelled rows, decodes α(q, λ) for
+    them with the current estimator (vectorised, ``chunk_size`` rows at a time) and writes the result
+    to ``shaped_key`` in storage; every other unlabelled row's shaped value is reset to r0, so a new
+    call with a newer estimator replaces the old labels. Labelled rows and the env reward are never
+    touched; ``shaped_key`` of a labelled row always equals its env reward. The backbone's loss reads
+    ``shaped_key`` (see :meth:`Backbone.use_reward_key`).
+
+    Use :meth:`init_keys` on collected data before ``rb.extend`` so the keys exist in storage.
+
+    Args:
+        estimator (RewardEstimator): the reward estimator.
+
+    Keyword Args:
+        threshold (float): λ in (0, 1]. Defaults to ``0.8``.
+        p_u (float): fraction of stored unlabelled transitions shaped per call, in [0, 1]. Defaults to ``0.1``.
+        reward_key, shaped_key, flag_key (NestedKey): env reward, persisted shaped reward, and the flag of
+            rows whose shaped reward differs from the env's.
+        chunk_size (int): rows per inference pass. Defaults to ``65536``.
+        seed (int, optional): seed of the row draw.
+    """
+
+    def __init__(self, estimator: RewardEstimator, *, threshold: float = 0.8, p_u: float = 0.1,
+                 reward_key=("next", "reward"), shaped_key=("next", "reward_shaped"), flag_key=("next", "shaped"),
+                 chunk_size: int = 65536, seed: int | None = None):
+        if not 0.0 < threshold <= 1.0:
+            raise ValueError(f"BufferRelabel threshold λ={threshold} must lie in (0, 1]; set shaping.threshold.")
+        if not 0.0 <= p_u <= 1.0:
+            raise ValueError(f"BufferRelabel p_u={p_u} must lie in [0, 1]; set shaping.p_u.")
+        self.estimator, self.threshold, self.p_u = estimator, float(threshold), float(p_u)
+        self.reward_key, self.shaped_key, self.flag_key = reward_key, shaped_key, flag_key
+        self.chunk_size = int(chunk_size)
+        self.generator = torch.Generator()
+        if seed is None:
+            self.generator.seed()
+        else:
+            self.generator.manual_seed(int(seed))
+
+    def init_keys(self, data: TensorDictBase) -> TensorDictBase:
+        """Give freshly collected data its shaped reward (= env reward) and flag (False)."""
+        reward = data.get(self.reward_key)
+        data.set(self.shaped_key, reward.clone())
+        data.set(self.flag_key, torch.zeros_like(reward, dtype=torch.bool))
+        return data
+
+    @torch.no_grad()
+    def __call__(self, rb) -> torch.Tensor:
+        """Relabel the buffer in place; returns the storage indices that were drawn."""
+        n = len(rb)
+        stored = rb.storage.get(slice(0, n))
+        reward = stored.get(self.reward_key)
+        z = self.estimator.reward_set
+        unlabelled = z.is_base(reward).reshape(-1).nonzero().squeeze(-1)
+        k = round(self.p_u * unlabelled.numel())
+        chosen = unlabelled[torch.randperm(unlabelled.numel(), generator=self.generator)[:k].to(unlabelled.device)]
+        shaped = torch.full((unlabelled.numel(), *reward.shape[1:]), z.base_reward, dtype=reward.dtype)
+        rb.set_at_(self.shaped_key, shaped, unlabelled)  # forget the previous call's labels
+        rb.set_at_(self.flag_key, torch.zeros_like(shaped, dtype=torch.bool), unlabelled)
+        est = self.estimator
+        for start in range(0, k, self.chunk_size):
+            idx = chosen[start : start + self.chunk_size]
+            rows = stored[idx]
+            value = est.infer(rows.get(est.obs_key), rows.get(est.action_key), rows.get(est.next_obs_key), self.threshold)
+            value = value.reshape(-1, *reward.shape[1:]).to(reward.dtype)
+            rb.set_at_(self.shaped_key, value, idx)
+            rb.set_at_(self.flag_key, ~z.is_base(value), idx)
+        return chosen
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}(threshold={self.threshold}, p_u={self.p_u}, shaped_key={self.shaped_key})"

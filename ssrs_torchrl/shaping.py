@@ -17,7 +17,7 @@ from ssrs_torchrl.augment import make_view
 from ssrs_torchrl.envs import STATE_KEY, EnvInfo
 from ssrs_torchrl.estimator import RewardEstimator, RewardSet
 from ssrs_torchrl.objectives import SSRSLoss
-from ssrs_torchrl.relabel import SSRSRelabel
+from ssrs_torchrl.relabel import BufferRelabel, SSRSRelabel, adaptive_p_u
 
 ESTIMATOR_KEYS = ["state_weak", "state_strong", "action", ("next", "state_weak"), ("next", "state_strong"), ("next", "reward")]
 
@@ -26,12 +26,16 @@ class NoShaping(nn.Module):
     """The plain backbone: no transform, no extra work."""
 
     name = "none"
+    backbone_reward_key = ("next", "reward")
 
     def transforms(self) -> list[Transform]:
         return []
 
     def observe(self, data: TensorDictBase) -> None:
         pass
+
+    def after_extend(self, rb, env_steps: int, progress: float) -> dict:
+        return {}
 
     def update(self, batch: TensorDictBase, step: int) -> dict:
         return {}
@@ -50,6 +54,10 @@ class SSRSShaping(nn.Module):
     * ``update(batch, step)`` — every ``update_every`` backbone steps, one estimator step on the
       sampled batch plus a draw from the labelled store (views for those rows come from the store's
       own view transforms). The estimator reads the env reward, never the shaped one.
+    * ``after_extend(rb, env_steps, progress)`` — in ``mode=buffer`` (Algorithm 1 literally), every
+      ``relabel_every`` env steps a p_u fraction of the stored unlabelled transitions gets a persisted
+      shaped reward (:class:`BufferRelabel`) and the backbone reads that key; with ``adaptive_p_u`` the
+      authors' p_u schedule replaces the constant.
     * ``evaluate(rollout)`` — estimator accuracy on evaluation transitions, which it never trained on.
     """
 
@@ -71,7 +79,13 @@ class SSRSShaping(nn.Module):
         self.update_every = int(cfg.update_every)
         self.threshold = float(cfg.threshold)
         self._views = [self._make_views(augment_cfg, seed), self._make_views(augment_cfg, seed + 1)]
-        self.relabel = SSRSRelabel(self.estimator, threshold=self.threshold, p_u=float(cfg.p_u), seed=seed + 2)
+        self.mode = cfg.mode
+        self.adaptive = bool(cfg.adaptive_p_u)
+        self.relabel_every = int(cfg.relabel_every)
+        self._next_relabel = self.relabel_every
+        relabel_cls = SSRSRelabel if self.mode == "sample" else BufferRelabel
+        self.relabel = relabel_cls(self.estimator, threshold=self.threshold, p_u=float(cfg.p_u), seed=seed + 2)
+        self.backbone_reward_key = ("next", "reward") if self.mode == "sample" else self.relabel.shaped_key
         self.labelled = TensorDictReplayBuffer(
             storage=LazyTensorStorage(int(cfg.labelled_capacity)),
             batch_size=int(cfg.labelled_batch_size),
@@ -87,20 +101,38 @@ class SSRSShaping(nn.Module):
         return [view(augment_cfg.weak, "weak", seed), view(augment_cfg.strong, "strong", seed + 100)]
 
     def transforms(self) -> list[Transform]:
-        return [*self._views[0], self.relabel]
+        return [*self._views[0], self.relabel] if self.mode == "sample" else list(self._views[0])
 
     def observe(self, data: TensorDictBase) -> None:
+        if self.mode == "buffer":
+            self.relabel.init_keys(data)
         reward = data.get(("next", "reward"))
         self.reward_set.update(reward)
         labelled = ~self.reward_set.is_base(reward).reshape(-1)
         if labelled.any():
             self.labelled.extend(data.reshape(-1)[labelled])
 
+    def after_extend(self, rb, env_steps: int, progress: float) -> dict:
+        metrics = {}
+        if self.adaptive:
+            n_labelled = len(self.labelled)
+            if self.mode == "buffer":
+                n_labelled = int((~self.reward_set.is_base(rb.storage.get(slice(0, len(rb)))["next", "reward"])).sum())
+            self.relabel.p_u = adaptive_p_u(n_labelled, len(rb), progress)
+            metrics["ssrs/p_u"] = self.relabel.p_u
+        if self.mode == "buffer" and env_steps >= self._next_relabel and len(self.labelled):
+            self._next_relabel += self.relabel_every
+            chosen = self.relabel(rb)
+            flags = rb.storage.get(slice(0, len(rb))).get(self.relabel.flag_key)
+            metrics["ssrs/buffer_relabelled"] = float(chosen.numel())
+            metrics["ssrs/buffer_shaped_fraction"] = flags.float().mean().item()
+        return metrics
+
     def update(self, batch: TensorDictBase, step: int) -> dict:
         if step % self.update_every or len(self.labelled) == 0:
             return {}
-        keys = ESTIMATOR_KEYS + [("next", "reward_env")]
-        est_batch = torch.cat([batch.select(*keys), self._labelled_sample().select(*keys)])
+        keys = ESTIMATOR_KEYS + [("next", "reward_env")]  # reward_env exists in sample mode only
+        est_batch = torch.cat([batch.select(*keys, strict=False), self._labelled_sample().select(*keys, strict=False)])
         self.estimator.train()
         out = self.loss(est_batch)
         self.optimizer.zero_grad(set_to_none=True)
@@ -114,8 +146,8 @@ class SSRSShaping(nn.Module):
 
     def _labelled_sample(self) -> TensorDictBase:
         sample = self.labelled.sample()
-        # the labelled store holds env rewards only: its reward *is* the env reward
-        sample.set(("next", "reward_env"), sample.get(("next", "reward")))
+        if self.mode == "sample":  # the store holds env rewards only: its reward *is* the env reward
+            sample.set(("next", "reward_env"), sample.get(("next", "reward")))
         return sample
 
     @torch.no_grad()

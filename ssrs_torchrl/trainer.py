@@ -14,7 +14,7 @@ from tensordict import TensorDictBase
 from torchrl.collectors import Collector
 from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
 from torchrl.envs import EnvBase, ExplorationType, set_exploration_type
-from torchrl.envs.transforms import Compose
+from torchrl.envs.transforms import Compose, RewardScaling, SignTransform
 from torchrl.record.loggers import get_logger
 from tqdm.auto import tqdm
 
@@ -29,6 +29,19 @@ def seed_everything(seed: int) -> None:
     random.seed(seed)
     np.random.seed(seed)
     torch.manual_seed(seed)
+
+
+def make_reward_scale(cfg: DictConfig, reward_key) -> list:
+    """What the backbone sees after shaping: sign (``clip``), ``× reward_scale_factor`` (``scale``) or raw.
+
+    Appended after the relabel transform, so Z and the estimator keep the raw env rewards.
+    """
+    mode = cfg.reward_scale
+    if mode == "clip":
+        return [SignTransform(in_keys=[reward_key])]
+    if mode == "scale":
+        return [RewardScaling(loc=0.0, scale=float(cfg.reward_scale_factor), in_keys=[reward_key])]
+    return []
 
 
 def make_replay_buffer(cfg: DictConfig, transforms) -> TensorDictReplayBuffer:
@@ -60,12 +73,12 @@ def make_logger(cfg: DictConfig, run_dir: Path):
 
 
 @torch.no_grad()
-def evaluate(env: EnvBase, policy, episodes: int) -> tuple[dict, TensorDictBase]:
+def evaluate(env: EnvBase, policy, episodes: int, max_steps: int = 100_000) -> tuple[dict, TensorDictBase]:
     """Deterministic evaluation: mean episode return and, where reported, the final-step success rate."""
     returns, successes, rollouts = [], [], []
     with set_exploration_type(ExplorationType.DETERMINISTIC):
         for _ in range(episodes):
-            rollout = env.rollout(100_000, policy, break_when_any_done=True)
+            rollout = env.rollout(max_steps, policy, break_when_any_done=True)
             returns.append(rollout["next", "reward"].sum().item())
             if ("next", "is_success") in rollout.keys(True):
                 successes.append(float(rollout["next", "is_success"][-1]))
@@ -111,7 +124,9 @@ def train(cfg: DictConfig, run_dir: str | Path) -> dict:
 
     backbone = make_backbone(env, cfg.algo)
     shaping = make_shaping(cfg.shaping, cfg.augment, info, float(cfg.env.base_reward), seed=seed)
-    rb = make_replay_buffer(cfg, shaping.transforms())
+    if shaping.backbone_reward_key != backbone.reward_key:
+        backbone.use_reward_key(shaping.backbone_reward_key)
+    rb = make_replay_buffer(cfg, shaping.transforms() + make_reward_scale(cfg, backbone.reward_key))
     collector = make_collector(cfg, env, backbone.explore_policy)
     logger = make_logger(cfg, run_dir)
     OmegaConf.save(cfg, run_dir / "config.yaml", resolve=True)
@@ -119,6 +134,7 @@ def train(cfg: DictConfig, run_dir: str | Path) -> dict:
     # locals for the hot loop
     updates_per_batch = max(1, round(int(cfg.frames_per_batch) * float(cfg.utd)))
     init_random, eval_every, eval_episodes = int(cfg.init_random_frames), int(cfg.eval_every), int(cfg.eval_episodes)
+    eval_max_steps = int(cfg.env.eval_max_steps)
     env_steps, updates, next_eval = 0, 0, eval_every
     history, best = [], {"eval/return": -float("inf"), "eval/success_rate": -float("inf")}
     start = time.perf_counter()
@@ -129,6 +145,7 @@ def train(cfg: DictConfig, run_dir: str | Path) -> dict:
         shaping.observe(data)
         rb.extend(data)
         env_steps += data.numel()
+        shaping_metrics = shaping.after_extend(rb, env_steps, env_steps / int(cfg.total_frames))
         backbone.step_exploration(data.numel())
         sums = defaultdict(float)
         n = defaultdict(int)
@@ -142,13 +159,14 @@ def train(cfg: DictConfig, run_dir: str | Path) -> dict:
                     sums[k] += float(v)
                     n[k] += 1
         metrics = {k: sums[k] / n[k] for k in sums}
+        metrics.update(shaping_metrics)
         metrics.update({k: float(v) for k, v in _episode_metrics(data).items()})
         elapsed = time.perf_counter() - start
         metrics["time/fps"] = env_steps / elapsed
         metrics["train/updates"] = updates
         if env_steps >= next_eval or env_steps >= int(cfg.total_frames):
             next_eval += eval_every
-            eval_metrics, rollout = evaluate(eval_env, backbone.eval_policy, eval_episodes)
+            eval_metrics, rollout = evaluate(eval_env, backbone.eval_policy, eval_episodes, eval_max_steps)
             eval_metrics.update({k: float(v) for k, v in shaping.evaluate(rollout).items()})
             for key in ("eval/return", "eval/success_rate"):
                 if key in eval_metrics:

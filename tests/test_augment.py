@@ -5,17 +5,32 @@ import torch
 from tensordict import TensorDict
 from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
 
-from ssrs_torchrl.augment import EntropyAugmentation, GaussianNoise, chunk_entropy, chunk_ids, make_view
+from ssrs_torchrl.augment import (
+    Cutout,
+    EntropyAugmentation,
+    GaussianNoise,
+    Smooth,
+    Translate,
+    chunk_entropy,
+    chunk_entropy_histogram,
+    chunk_ids,
+    make_view,
+)
 from conftest import make_batch
 
-VIEWS = [lambda seed: GaussianNoise(sigma=0.1, seed=seed), lambda seed: EntropyAugmentation(n_chunks=3, seed=seed)]
+VIEWS = [
+    lambda seed: GaussianNoise(sigma=0.1, seed=seed),
+    lambda seed: EntropyAugmentation(n_chunks=3, seed=seed),
+    lambda seed: EntropyAugmentation(n_chunks=3, mode="histogram", bins=4, seed=seed),
+    lambda seed: Cutout(seed=seed),
+    lambda seed: Smooth(window=3, seed=seed),
+    lambda seed: Translate(max_fraction=0.3, seed=seed),
+]
 
 
 @pytest.mark.parametrize("make", VIEWS)
 def test_shape_and_keys(make):
     td = make(0)(make_batch(10, obs_dim=7))
-    for key in ("state", ("next", "state")):
-        view_key = key + "_" if isinstance(key, str) else key
     out_keys = make(0).out_keys
     for key in out_keys:
         assert td[key].shape == (10, 7)
@@ -88,7 +103,7 @@ def test_works_as_replay_buffer_transform(make):
     rb.extend(data)
     sample = rb.sample()
     assert sample[t.out_keys[0]].shape == (8, 7)
-    assert t.out_keys[0] not in rb[:].keys(True) or True  # storage keeps the env data
+    assert t.out_keys[0] not in rb.storage[:32].keys(True)  # views exist in samples only
     assert torch.equal(rb.storage[:32]["state"], data["state"])
 
 
@@ -101,3 +116,45 @@ def test_make_view_names_and_errors():
         EntropyAugmentation(n_chunks=0)
     with pytest.raises(ValueError, match="sigma"):
         GaussianNoise(sigma=-1)
+
+
+def test_cutout_zeroes_exactly_the_chosen_features():
+    x = torch.rand(50, 16) + 1.0  # no zeros before cutout
+    out = Cutout(seed=4).augment(x)
+    mask = Cutout(seed=4).draw_mask(x.shape)  # the same draw
+    assert (mask.sum(-1) == 4).all()  # floor(log2 16)
+    assert (out[mask] == 0).all() and torch.equal(out[~mask], x[~mask])
+    assert Cutout(n_features=3, seed=0).draw_mask(torch.Size([5, 10])).sum(-1).tolist() == [3] * 5
+
+
+def test_smoothing_preserves_a_constant_vector_and_averages_neighbours():
+    assert torch.equal(Smooth(window=5).augment(torch.full((3, 9), 2.5)), torch.full((3, 9), 2.5))
+    out = Smooth(window=3).augment(torch.tensor([[0.0, 0.0, 3.0, 0.0, 6.0]]))
+    assert torch.allclose(out, torch.tensor([[0.0, 1.0, 1.0, 3.0, 4.0]]))  # edges replicated
+    with pytest.raises(ValueError, match="window"):
+        Smooth(window=2)
+
+
+def test_translation_shifts_by_the_drawn_offset():
+    x = torch.arange(1.0, 21.0).repeat(64, 1)  # d = 20, max shift 2
+    out = Translate(max_fraction=0.1, seed=7).augment(x)
+    offsets = Translate(max_fraction=0.1, seed=7).draw_offsets(x.shape)
+    assert set(offsets.tolist()) == {-2, -1, 0, 1, 2}
+    for row, k in zip(out, offsets.tolist()):
+        expected = torch.zeros(20)
+        if k >= 0:
+            expected[k:] = x[0, : 20 - k]
+        else:
+            expected[:k] = x[0, -k:]
+        assert torch.equal(row, expected)
+
+
+def test_histogram_entropy_matches_hand_computation():
+    # one chunk of 4 values over 2 bins between min 0 and max 1: {0, 0.2} -> bin 0, {0.9, 1} -> bin 1: 1 bit
+    x = torch.tensor([[0.0], [0.2], [0.9], [1.0]])
+    assert torch.allclose(chunk_entropy_histogram(x, chunk_ids(1, 1), bins=2), torch.tensor([1.0]))
+    # 3 of 4 in one bin: -(3/4 log2 3/4 + 1/4 log2 1/4)
+    x = torch.tensor([[0.0], [0.1], [0.2], [1.0]])
+    h = -(0.75 * math.log2(0.75) + 0.25 * math.log2(0.25))
+    assert torch.allclose(chunk_entropy_histogram(x, chunk_ids(1, 1), bins=2), torch.tensor([h]))
+    assert chunk_entropy_histogram(torch.ones(5, 2), chunk_ids(2, 2)).tolist() == [0.0, 0.0]

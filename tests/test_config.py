@@ -35,6 +35,21 @@ def test_every_option_composes_and_resolves(group, option):
     validate_config(cfg)
 
 
+@pytest.mark.parametrize("preset", sorted(p.stem for p in (CONF / "experiment").glob("*.yaml")))
+def test_every_experiment_preset_composes(preset):
+    cfg = make_cfg(f"+experiment={preset}")
+    OmegaConf.to_container(cfg, resolve=True)
+    validate_config(cfg)
+
+
+def test_paper_presets_follow_the_paper():
+    for game, algo in [("kangaroo", "c51"), ("seaquest", "c51"), ("montezuma", "discrete_sac"),
+                       ("venture", "discrete_sac"), ("hero", "discrete_sac")]:
+        cfg = make_cfg(f"+experiment=paper_{game}")
+        assert (cfg.env.name, cfg.algo.name, cfg.buffer_size) == (game, algo, 30000)
+        assert cfg.total_frames * cfg.env.frame_skip == 1_000_000
+
+
 def test_n_z_follows_the_env_unless_overridden():
     assert make_cfg().shaping.n_z == make_cfg().env.n_z
     assert make_cfg("shaping.n_z=5").shaping.n_z == 5
@@ -61,6 +76,9 @@ def test_n_z_follows_the_env_unless_overridden():
         ("shaping.update_every=0", "shaping.update_every"),
         ("shaping.dropout=1.0", "shaping.dropout"),
         ("batch_size=0", "batch_size"),
+        ("reward_scale=log", "reward_scale"),
+        ("shaping.mode=online", "shaping.mode"),
+        ("shaping.relabel_every=0", "shaping.relabel_every"),
     ],
 )
 def test_bad_values_are_refused_with_the_key_named(override, key):

@@ -7,3 +7,5 @@ base_reward: -1.0       # r0: the "nothing happened" reward (failure is -1, succ
 n_z: 2                  # default N_z for SSRS: the rewards are binary
 normalize_obs: true     # standardise the state with statistics from random play (shared with the eval env)
 norm_init_steps: 2000   # random env steps used for those statistics
+reward_scale: none      # what the backbone sees after shaping: clip (sign) | scale | none
+eval_max_steps: 50

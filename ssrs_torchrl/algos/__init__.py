@@ -2,13 +2,19 @@
 from __future__ import annotations
 
 from ssrs_torchrl.algos.base import Backbone
+from ssrs_torchrl.algos.c51 import make_c51
 from ssrs_torchrl.algos.ddpg import make_ddpg
+from ssrs_torchrl.algos.discrete_sac import make_discrete_sac
+from ssrs_torchrl.algos.dqn import make_dqn
 from ssrs_torchrl.algos.sac import make_sac
 
 #: name -> (builder, action type it supports)
 ALGOS = {
     "ddpg": (make_ddpg, "continuous"),
     "sac": (make_sac, "continuous"),
+    "c51": (make_c51, "discrete"),
+    "dqn": (make_dqn, "discrete"),
+    "discrete_sac": (make_discrete_sac, "discrete"),
 }
 
 

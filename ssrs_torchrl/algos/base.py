@@ -1,7 +1,7 @@
 """What every backbone builder returns: one object the training loop can drive without knowing the algo."""
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import torch
 from tensordict import TensorDictBase
@@ -13,7 +13,7 @@ from torchrl.objectives import LossModule
 class Backbone:
     """An RL backbone: its loss, policies, optimiser and target-network updater.
 
-    ``update(batch)`` runs one gradient step on the sum of the loss's ``loss_*`` terms (torchrl's
+    ``update(batch)`` runs one gradient step on the sum of the loss's ``loss*`` terms (torchrl's
     losses detach what each term must not move, so one backward pass is correct) and returns the
     terms as floats.
     """
@@ -25,11 +25,15 @@ class Backbone:
     target_updater: object | None = None
     exploration_module: object | None = None
     max_grad_norm: float | None = None
-    extras: dict = field(default_factory=dict)
+    #: (low, high) the rewards fed to the loss must lie in (C51's support), checked on every batch
+    reward_bounds: tuple[float, float] | None = None
+    reward_key: object = ("next", "reward")
 
     def update(self, batch: TensorDictBase) -> dict[str, torch.Tensor]:
+        if self.reward_bounds is not None:
+            self._check_reward_bounds(batch.get(self.reward_key))
         out = self.loss(batch)
-        terms = {k: v for k, v in out.items() if k.startswith("loss_")}
+        terms = {k: v for k, v in out.items() if k.startswith("loss")}
         total = sum(terms.values())
         self.optimizer.zero_grad(set_to_none=True)
         total.backward()
@@ -40,6 +44,28 @@ class Backbone:
             self.target_updater.step()
         return {f"train/{k}": v.detach() for k, v in terms.items()}
 
+    def _check_reward_bounds(self, reward: torch.Tensor) -> None:
+        low, high = self.reward_bounds
+        if reward.min() < low or reward.max() > high:
+            raise ValueError(
+                f"the backbone was fed rewards in [{reward.min().item():g}, {reward.max().item():g}] but its support "
+                f"is [{low:g}, {high:g}]: set reward_scale=clip (or a smaller reward_scale_factor), or widen "
+                "algo.v_min / algo.v_max."
+            )
+
+    def use_reward_key(self, key) -> None:
+        """Make the loss read its reward from ``("next", key[-1])`` (buffer-mode shaping)."""
+        self.reward_key = key
+        self.loss.set_keys(reward=key[-1] if isinstance(key, tuple) else key)
+
     def step_exploration(self, frames: int) -> None:
         if self.exploration_module is not None and hasattr(self.exploration_module, "step"):
             self.exploration_module.step(frames)
+
+
+def make_egreedy(action_spec, cfg):
+    """ε-greedy exploration annealed linearly from ``eps_init`` to ``eps_end`` over ``eps_steps`` env steps."""
+    from torchrl.modules import EGreedyModule
+
+    return EGreedyModule(action_spec, eps_init=float(cfg.eps_init), eps_end=float(cfg.eps_end),
+                         annealing_num_steps=int(cfg.eps_steps))

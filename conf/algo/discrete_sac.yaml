@@ -1,0 +1,12 @@
+# Discrete SAC (torchrl.objectives.DiscreteSACLoss): categorical actor, twin Q over actions.
+name: discrete_sac
+hidden_sizes: [256, 256]
+gamma: 0.99
+tau: 0.005
+lr_actor: 3e-4
+lr_critic: 3e-4
+lr_alpha: 3e-4
+alpha_init: 1.0
+target_entropy_weight: 0.5    # target entropy = weight × log(num_actions)
+loss_function: l2
+max_grad_norm: 10.0

@@ -1,0 +1,41 @@
+"""C51 (discrete actions): a distributional Q network over a fixed support, ε-greedy, hard target updates."""
+from __future__ import annotations
+
+import torch
+from tensordict.nn import TensorDictSequential
+from torch import nn
+from torchrl.modules import MLP, DistributionalQValueActor
+from torchrl.objectives import DistributionalDQNLoss, HardUpdate
+
+from ssrs_torchrl.algos.base import Backbone, make_egreedy
+from ssrs_torchrl.envs import STATE_KEY
+
+
+def make_c51_network(obs_dim: int, num_actions: int, num_atoms: int, hidden) -> nn.Module:
+    """MLP whose output is reshaped to ``[..., num_atoms, num_actions]`` logits, as torchrl expects."""
+    return nn.Sequential(
+        MLP(in_features=obs_dim, num_cells=list(hidden), out_features=num_atoms * num_actions, activation_class=nn.ReLU),
+        nn.Unflatten(-1, (num_atoms, num_actions)),
+    )
+
+
+def make_c51(env, cfg) -> Backbone:
+    action_spec = env.action_spec_unbatched
+    support = torch.linspace(float(cfg.v_min), float(cfg.v_max), int(cfg.num_atoms))
+    net = make_c51_network(
+        env.observation_spec[STATE_KEY].shape[-1], action_spec.space.n, int(cfg.num_atoms), cfg.hidden_sizes
+    )
+    actor = DistributionalQValueActor(net, support=support, in_keys=[STATE_KEY], spec=action_spec)
+    greedy = make_egreedy(action_spec, cfg)
+    loss = DistributionalDQNLoss(actor, gamma=float(cfg.gamma), delay_value=True)
+    return Backbone(
+        loss=loss,
+        explore_policy=TensorDictSequential(actor, greedy),
+        eval_policy=actor,
+        optimizer=torch.optim.Adam(loss.value_network_params.flatten_keys().values(), lr=float(cfg.lr)),
+        target_updater=HardUpdate(loss, value_network_update_interval=int(cfg.target_update_interval)),
+        exploration_module=greedy,
+        max_grad_norm=float(cfg.max_grad_norm),
+        reward_bounds=(float(cfg.v_min), float(cfg.v_max)),
+    )
+

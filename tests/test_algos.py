@@ -1,0 +1,78 @@
+import pytest
+import torch
+from tensordict import TensorDict
+
+from ssrs_torchrl.algos import ALGOS, make_backbone
+from ssrs_torchrl.algos.c51 import make_c51_network
+from ssrs_torchrl.config import ConfigError, validate_config
+from ssrs_torchrl.envs import make_env
+from test_config import make_cfg
+
+
+@pytest.fixture(scope="module")
+def venture():
+    return make_env(make_cfg("env=venture").env, seed=0)
+
+
+@pytest.fixture(scope="module")
+def venture_batch(venture):
+    torch.manual_seed(0)
+    data = venture.rollout(256, break_when_any_done=False)
+    data["next", "reward"][::16] = 1.0  # a few rewarded steps, within C51's support
+    return data
+
+
+def test_c51_network_outputs_atoms_by_actions():
+    net = make_c51_network(128, 18, 51, [64])
+    assert net(torch.rand(7, 128)).shape == (7, 51, 18)
+
+
+def test_c51_actor_and_loss_shapes(venture, venture_batch):
+    bb = make_backbone(venture, make_cfg("env=venture", "algo=c51").algo)
+    td = bb.eval_policy(venture_batch[:5].clone())
+    assert td["action_value"].shape == (5, 51, 18)
+    assert torch.allclose(td["action_value"].exp().sum(-2), torch.ones(5, 18), atol=1e-5)  # log-softmax over atoms
+    assert td["action"].shape == (5, 18) and (td["action"].sum(-1) == 1).all()
+
+
+@pytest.mark.parametrize("algo", ["c51", "dqn", "discrete_sac"])
+def test_discrete_loss_is_finite_and_decreases_on_a_fixed_batch(venture, venture_batch, algo):
+    torch.manual_seed(0)
+    cfg = make_cfg("env=venture", f"algo={algo}")
+    bb = make_backbone(venture, cfg.algo)
+    bb.target_updater = None  # a fixed target: the loss on a fixed batch must go down
+    losses = []
+    for _ in range(60):
+        metrics = bb.update(venture_batch.clone())
+        losses.append(sum(float(v) for k, v in metrics.items() if "alpha" not in k))
+    assert all(torch.isfinite(torch.tensor(losses)))
+    assert sum(losses[-10:]) < sum(losses[:10])
+
+
+def test_c51_refuses_rewards_outside_its_support(venture, venture_batch):
+    bb = make_backbone(venture, make_cfg("env=venture", "algo=c51").algo)
+    batch = venture_batch.clone()
+    batch["next", "reward"][0] = 200.0  # a raw Kangaroo reward
+    with pytest.raises(ValueError, match="reward_scale=clip"):
+        bb.update(batch)
+
+
+def test_egreedy_anneals_with_env_steps(venture):
+    bb = make_backbone(venture, make_cfg("env=venture", "algo=c51", "algo.eps_steps=1000").algo)
+    eps0 = float(bb.exploration_module.eps)
+    bb.step_exploration(500)
+    bb.step_exploration(600)
+    assert eps0 == 1.0 and abs(float(bb.exploration_module.eps) - 0.05) < 1e-6
+
+
+@pytest.mark.parametrize("env, algo", [("fetch_reach", "c51"), ("fetch_reach", "discrete_sac"), ("venture", "ddpg"),
+                                       ("kangaroo", "sac")])
+def test_action_type_mismatch_is_refused(env, algo):
+    with pytest.raises(ConfigError, match=f"algo={algo} needs"):
+        validate_config(make_cfg(f"env={env}", f"algo={algo}"))
+
+
+def test_registry_names_match_configs():
+    from test_config import GROUPS
+
+    assert set(ALGOS) == set(GROUPS["algo"])

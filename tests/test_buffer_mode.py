@@ -1,0 +1,77 @@
+import pytest
+import torch
+from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
+
+from ssrs_torchrl.relabel import BufferRelabel, adaptive_p_u
+from conftest import make_batch, set_constant_logits
+
+N_UNLABELLED, N_LABELLED = 300, 20
+
+
+def filled_buffer(relabel):
+    rewards = torch.cat([torch.zeros(N_UNLABELLED), torch.full((N_LABELLED,), 5.0)])
+    data = relabel.init_keys(make_batch(rewards=rewards))
+    rb = TensorDictReplayBuffer(storage=LazyTensorStorage(1000), batch_size=32)
+    rb.extend(data)
+    return rb, data
+
+
+def stored(rb, key):
+    return rb.storage.get(slice(0, len(rb))).get(key).squeeze(-1)
+
+
+def test_exactly_the_chosen_fraction_of_unlabelled_rows_is_shaped(estimator):
+    set_constant_logits(estimator, [0.0, 10.0, 0.0])  # every chosen row decodes to z = 1
+    relabel = BufferRelabel(estimator, threshold=0.8, p_u=0.1, seed=0)
+    rb, data = filled_buffer(relabel)
+    chosen = relabel(rb)
+    assert chosen.numel() == 30 and chosen.unique().numel() == 30 and (chosen < N_UNLABELLED).all()
+    shaped = stored(rb, ("next", "reward_shaped"))
+    assert (shaped[chosen] == 1.0).all()
+    assert int((shaped[:N_UNLABELLED] != 0).sum()) == 30
+    assert stored(rb, ("next", "shaped")).sum() == 30
+    # labelled rows and the env reward are never touched
+    assert (shaped[N_UNLABELLED:] == 5.0).all()
+    assert torch.equal(stored(rb, ("next", "reward")), data["next", "reward"].squeeze(-1))
+
+
+def test_a_new_pass_with_a_new_estimator_replaces_the_labels(estimator):
+    set_constant_logits(estimator, [0.0, 10.0, 0.0])
+    relabel = BufferRelabel(estimator, threshold=0.8, p_u=0.5, seed=0)
+    rb, _ = filled_buffer(relabel)
+    first = relabel(rb)
+    set_constant_logits(estimator, [0.0, 0.0, 10.0])  # the estimator now says z = 5
+    second = relabel(rb)
+    shaped = stored(rb, ("next", "reward_shaped"))
+    assert (shaped[second] == 5.0).all()
+    stale = first[~torch.isin(first, second)]
+    assert stale.numel() > 0 and (shaped[stale] == 0.0).all()  # old labels reset to r0
+    assert (shaped[:N_UNLABELLED] == 1.0).sum() == 0
+
+
+def test_below_threshold_keeps_r0_and_samples_carry_the_key(estimator):
+    set_constant_logits(estimator, [0.0, 0.5, 0.0])
+    relabel = BufferRelabel(estimator, threshold=0.8, p_u=1.0, seed=0)
+    rb, _ = filled_buffer(relabel)
+    assert relabel(rb).numel() == N_UNLABELLED
+    assert (stored(rb, ("next", "reward_shaped"))[:N_UNLABELLED] == 0).all()
+    assert ("next", "reward_shaped") in rb.sample().keys(True)
+
+
+def test_chunked_inference_matches_one_pass(estimator):
+    set_constant_logits(estimator, [0.0, 10.0, 0.0])
+    torch.nn.init.normal_(estimator.net.q_head[0].weight)  # make rows differ
+    a, b = BufferRelabel(estimator, p_u=1.0, seed=0), BufferRelabel(estimator, p_u=1.0, seed=0, chunk_size=7)
+    rb_a, _ = filled_buffer(a)
+    rb_b, _ = filled_buffer(b)
+    a(rb_a)
+    b(rb_b)
+    assert torch.equal(stored(rb_a, ("next", "reward_shaped")), stored(rb_b, ("next", "reward_shaped")))
+
+
+@pytest.mark.parametrize(
+    "n_labelled, n_stored, progress, expected",
+    [(10, 1000, 0.1, 0.01), (49, 100, 0.9, 0.01), (50, 10_000, 0.2, 0.05), (50, 10_000, 0.5, 0.04), (500, 1000, 0.1, 0.1)],
+)
+def test_adaptive_p_u(n_labelled, n_stored, progress, expected):
+    assert adaptive_p_u(n_labelled, n_stored, progress) == pytest.approx(expected)
