@@ -5,6 +5,7 @@ import pytest
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
+from ssrs_torchrl.algos import ALGOS
 from ssrs_torchrl.config import ConfigError, validate_config
 
 CONF = Path(__file__).resolve().parents[1] / "conf"
@@ -26,7 +27,12 @@ def test_defaults():
 
 @pytest.mark.parametrize("group, option", [(g, o) for g, opts in GROUPS.items() for o in opts])
 def test_every_option_composes_and_resolves(group, option):
-    cfg = make_cfg(f"{group}={option}")
+    overrides = [f"{group}={option}"]
+    if group == "env" and make_cfg(*overrides).env.action_type == "discrete":
+        overrides.append("algo=c51")  # the default ddpg needs continuous actions
+    if group == "algo" and ALGOS[option][1] == "discrete":
+        overrides.append("env=venture")
+    cfg = make_cfg(*overrides)
     OmegaConf.to_container(cfg, resolve=True)  # every interpolation resolves
     if group == "env":
         assert cfg.env.name == option
