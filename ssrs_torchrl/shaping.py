@@ -15,6 +15,7 @@ from torchrl.envs.transforms import Compose, Transform
 
 from ssrs_torchrl.augment import make_view
 from ssrs_torchrl.envs import STATE_KEY, EnvInfo
+from ssrs_torchrl.errors import check_finite
 from ssrs_torchrl.estimator import RewardEstimator, RewardSet
 from ssrs_torchrl.objectives import SSRSLoss
 from ssrs_torchrl.relabel import BufferRelabel, SSRSRelabel, adaptive_p_u
@@ -135,6 +136,7 @@ class SSRSShaping(nn.Module):
         est_batch = torch.cat([batch.select(*keys, strict=False), self._labelled_sample().select(*keys, strict=False)])
         self.estimator.train()
         out = self.loss(est_batch)
+        check_finite({k: out[k] for k in ("loss_r", "loss_s", "loss_qv")}, "SSRS estimator", step)
         self.optimizer.zero_grad(set_to_none=True)
         out["loss"].backward()
         self.optimizer.step()

@@ -8,6 +8,8 @@ from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModuleBase
 from torchrl.objectives import LossModule
 
+from ssrs_torchrl.errors import check_finite
+
 
 @dataclass
 class Backbone:
@@ -28,18 +30,20 @@ class Backbone:
     #: (low, high) the rewards fed to the loss must lie in (C51's support), checked on every batch
     reward_bounds: tuple[float, float] | None = None
     reward_key: object = ("next", "reward")
+    updates: int = 0
 
     def update(self, batch: TensorDictBase) -> dict[str, torch.Tensor]:
         if self.reward_bounds is not None:
             self._check_reward_bounds(batch.get(self.reward_key))
         out = self.loss(batch)
         terms = {k: v for k, v in out.items() if k.startswith("loss")}
-        total = sum(terms.values())
+        check_finite(terms, "backbone", self.updates)
         self.optimizer.zero_grad(set_to_none=True)
-        total.backward()
-        if self.max_grad_norm:
-            torch.nn.utils.clip_grad_norm_(self.loss.parameters(), self.max_grad_norm)
+        sum(terms.values()).backward()
+        norm = torch.nn.utils.clip_grad_norm_(self.loss.parameters(), self.max_grad_norm or float("inf"))
+        check_finite({"gradient norm": norm}, "backbone", self.updates)
         self.optimizer.step()
+        self.updates += 1
         if self.target_updater is not None:
             self.target_updater.step()
         return {f"train/{k}": v.detach() for k, v in terms.items()}

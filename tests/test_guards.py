@@ -1,0 +1,35 @@
+import json
+
+import pytest
+import torch
+
+from ssrs_torchrl.algos import make_backbone
+from ssrs_torchrl.envs import make_env
+from ssrs_torchrl.errors import NonFiniteLossError
+from ssrs_torchrl.trainer import train
+from test_config import make_cfg
+
+
+def test_non_finite_loss_never_reaches_the_weights():
+    cfg = make_cfg("env.normalize_obs=false")
+    env = make_env(cfg.env, seed=0)
+    bb = make_backbone(env, cfg.algo)
+    batch = env.rollout(64, break_when_any_done=False)
+    bb.update(batch.clone())
+    before = {k: v.clone() for k, v in bb.loss.state_dict().items()}
+    batch["next", "reward"][3] = float("nan")
+    with pytest.raises(NonFiniteLossError, match=r"loss_value is nan at update 1"):
+        bb.update(batch)
+    after = bb.loss.state_dict()
+    assert all(torch.equal(before[k], after[k]) for k in before)
+
+
+@pytest.mark.slow
+def test_same_seed_same_summary(tmp_path):
+    overrides = ["total_frames=300", "init_random_frames=100", "eval_every=150", "eval_episodes=2", "batch_size=32",
+                 "progress=false", "logger=none", "env.norm_init_steps=200"]
+    a = train(make_cfg(*overrides), tmp_path / "a")
+    b = train(make_cfg(*overrides), tmp_path / "b")
+    drop = ("wall_time_s", "fps")
+    strip = lambda s: json.dumps({k: v for k, v in s.items() if k not in drop}, sort_keys=True)  # noqa: E731
+    assert strip(a) == strip(b)
