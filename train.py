@@ -5,14 +5,15 @@ import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
-from ssrs_torchrl.config import ConfigError
+from ssrs_torchrl.config import ConfigError, resolve_resume
 from ssrs_torchrl.trainer import train
 
 
 @hydra.main(config_path="conf", config_name="config", version_base="1.3")
 def main(cfg: DictConfig) -> None:
     try:
-        train(cfg, HydraConfig.get().runtime.output_dir)
+        cfg, run_dir = resolve_resume(cfg, HydraConfig.get().runtime.output_dir)
+        train(cfg, run_dir)
     except ConfigError as err:
         print(f"error: {err}", file=sys.stderr)
         sys.exit(2)

@@ -14,7 +14,7 @@ init_random_frames: 1000  # env steps of uniform-random actions before learning 
 frames_per_batch: 50    # env steps per collector batch (one Fetch episode)
 utd: 0.5                # backbone gradient updates per collected env step (25 per 50-step episode)
 batch_size: 256         # replay-buffer sample size
-buffer_size: 1000000    # replay-buffer capacity (transitions)
+buffer_size: 100000     # replay-buffer capacity (transitions)
 eval_every: 2000        # env steps between deterministic evaluations
 eval_episodes: 10       # episodes per evaluation
 reward_scale: ${env.reward_scale}  # backbone reward after shaping: clip (sign) | scale | none; Z keeps raw rewards
@@ -22,6 +22,12 @@ reward_scale_factor: 0.01  # multiplier for reward_scale=scale
 threads: 1              # torch CPU threads; 1 is fastest for these small MLPs
 device: cpu             # cpu | cuda | cuda:N
 progress: true          # tqdm progress bar
+resume: null            # a run directory to continue from its latest readable checkpoint (see README)
+
+checkpoint:
+  every: 5000           # env steps between checkpoints (0: only at the end and on SIGTERM / Ctrl-C)
+  keep_last: 2          # newest checkpoints kept, besides the best one
+  save_buffer: true     # include the replay buffer (false saves disk; a resumed run then refills it)
 
 hydra:
   run:

@@ -27,6 +27,8 @@ def validate_config(cfg: DictConfig) -> None:
     _check(int(cfg.total_frames) > 0, f"total_frames={cfg.total_frames} must be > 0 (env steps to collect).")
     for key in ("frames_per_batch", "batch_size", "buffer_size", "eval_every", "eval_episodes", "threads"):
         _check(int(cfg[key]) > 0, f"{key}={cfg[key]} must be a positive integer.")
+    _check(int(cfg.checkpoint.every) >= 0, f"checkpoint.every={cfg.checkpoint.every} must be >= 0 env steps.")
+    _check(int(cfg.checkpoint.keep_last) >= 1, f"checkpoint.keep_last={cfg.checkpoint.keep_last} must be >= 1.")
     _check(int(cfg.init_random_frames) >= 0, f"init_random_frames={cfg.init_random_frames} must be >= 0.")
     _check(float(cfg.utd) > 0, f"utd={cfg.utd} must be > 0 (gradient updates per collected env step).")
     _check(cfg.reward_scale in ("clip", "scale", "none"), f"reward_scale={cfg.reward_scale!r}; choose clip, scale or none.")
@@ -68,3 +70,20 @@ def validate_config(cfg: DictConfig) -> None:
             _check(name in AUGMENTATIONS, f"augment.{view}.name={name!r} is unknown; choose one of {sorted(AUGMENTATIONS)}.")
         for key in ("labelled_capacity", "labelled_batch_size"):
             _check(int(sh[key]) > 0, f"shaping.{key}={sh[key]} must be a positive integer.")
+
+
+def resolve_resume(cfg: DictConfig, output_dir: str):
+    """For ``resume=<run dir>``: the saved config of that run (with ``resume`` set) and that directory;
+    otherwise ``cfg`` and Hydra's output directory."""
+    if not cfg.resume:
+        return cfg, output_dir
+    from pathlib import Path
+
+    from omegaconf import OmegaConf
+
+    run_dir = Path(str(cfg.resume))
+    saved = run_dir / "config.yaml"
+    _check(saved.is_file(), f"resume={cfg.resume}: no config.yaml there; pass the directory of an earlier run.")
+    resumed = OmegaConf.load(saved)
+    resumed.resume = str(run_dir)
+    return resumed, run_dir

@@ -38,6 +38,9 @@ class NoShaping(nn.Module):
     def after_extend(self, rb, env_steps: int, progress: float) -> dict:
         return {}
 
+    def generators(self) -> list[torch.Generator]:
+        return []
+
     def update(self, batch: TensorDictBase, step: int) -> dict:
         return {}
 
@@ -103,6 +106,10 @@ class SSRSShaping(nn.Module):
 
     def transforms(self) -> list[Transform]:
         return [*self._views[0], self.relabel] if self.mode == "sample" else list(self._views[0])
+
+    def generators(self) -> list[torch.Generator]:
+        """Every random generator of the plug-in (views of both buffers, relabelling), for checkpoints."""
+        return [v.generator for views in self._views for v in views] + [self.relabel.generator]
 
     def observe(self, data: TensorDictBase) -> None:
         if self.mode == "buffer":

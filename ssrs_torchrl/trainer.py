@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import logging
 import random
 import time
 from collections import defaultdict
@@ -11,6 +12,7 @@ import numpy as np
 import torch
 from omegaconf import DictConfig, OmegaConf
 from tensordict import TensorDictBase
+from torchrl.checkpoint import CheckpointRotation
 from torchrl.collectors import Collector
 from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
 from torchrl.envs import EnvBase, ExplorationType, set_exploration_type
@@ -19,10 +21,21 @@ from torchrl.record.loggers import get_logger
 from tqdm.auto import tqdm
 
 import ssrs_torchrl
+
 from ssrs_torchrl.algos import make_backbone
+from ssrs_torchrl.checkpointing import (
+    RunState,
+    StopRequested,
+    load_latest_good,
+    make_checkpoint,
+    save_checkpoint,
+    truncate_csv_logs,
+)
 from ssrs_torchrl.config import validate_config
 from ssrs_torchrl.envs import check_base_reward, describe_env, make_env, obs_norm_stats
 from ssrs_torchrl.shaping import make_shaping
+
+log = logging.getLogger(__name__)
 
 
 def seed_everything(seed: int) -> None:
@@ -52,13 +65,14 @@ def make_replay_buffer(cfg: DictConfig, transforms) -> TensorDictReplayBuffer:
     )
 
 
-def make_collector(cfg: DictConfig, env: EnvBase, policy) -> Collector:
+def make_collector(cfg: DictConfig, env: EnvBase, policy, total_frames: int, init_random_frames: int) -> Collector:
+    """Collector for the env steps still to go (all of them, or what is left after a resume)."""
     return Collector(
         env,
         policy,
         frames_per_batch=int(cfg.frames_per_batch),
-        total_frames=int(cfg.total_frames),
-        init_random_frames=int(cfg.init_random_frames),
+        total_frames=total_frames,
+        init_random_frames=init_random_frames,
         device=cfg.device,
         auto_register_policy_transforms=False,
     )
@@ -108,7 +122,7 @@ def _versions() -> dict:
 
 
 def train(cfg: DictConfig, run_dir: str | Path) -> dict:
-    """Run one training job described by ``cfg`` and write metrics and ``summary.json`` to ``run_dir``."""
+    """Run (or, with ``resume``, continue) one training job; write metrics, checkpoints and ``summary.json``."""
     validate_config(cfg)  # before anything heavy
     run_dir = Path(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
@@ -127,74 +141,114 @@ def train(cfg: DictConfig, run_dir: str | Path) -> dict:
     if shaping.backbone_reward_key != backbone.reward_key:
         backbone.use_reward_key(shaping.backbone_reward_key)
     rb = make_replay_buffer(cfg, shaping.transforms() + make_reward_scale(cfg, backbone.reward_key))
-    collector = make_collector(cfg, env, backbone.explore_policy)
-    logger = make_logger(cfg, run_dir)
+
+    state = RunState()
+    state.next_eval = int(cfg.eval_every)
+    checkpoint = make_checkpoint(backbone=backbone, shaping=shaping, rb=rb, envs=[env, eval_env], state=state,
+                                 save_buffer=bool(cfg.checkpoint.save_buffer))
+    rotation = CheckpointRotation(run_dir / "checkpoints", keep_last=int(cfg.checkpoint.keep_last),
+                                  keep_best=("best_eval_return", "max"))
+    if cfg.resume:
+        restored = load_latest_good(rotation, checkpoint)
+        if restored is None:  # stopped before its first checkpoint: nothing was saved, start over
+            log.warning("resume=%s: no readable checkpoint yet; starting the run from scratch", cfg.resume)
+        else:
+            log.info("resumed from %s at env step %d", restored, state.env_steps)
+        truncate_csv_logs(run_dir / "metrics", state.env_steps)  # drop rows logged after that point
     OmegaConf.save(cfg, run_dir / "config.yaml", resolve=True)
+    logger = make_logger(cfg, run_dir)
 
     # locals for the hot loop
+    total = int(cfg.total_frames)
     updates_per_batch = max(1, round(int(cfg.frames_per_batch) * float(cfg.utd)))
     init_random, eval_every, eval_episodes = int(cfg.init_random_frames), int(cfg.eval_every), int(cfg.eval_episodes)
-    eval_max_steps = int(cfg.env.eval_max_steps)
-    env_steps, updates, next_eval = 0, 0, eval_every
-    history, best = [], {"eval/return": -float("inf"), "eval/success_rate": -float("inf")}
-    start = time.perf_counter()
-    pbar = tqdm(total=int(cfg.total_frames), unit="step", disable=not cfg.progress, dynamic_ncols=True)
+    eval_max_steps, ckpt_every = int(cfg.env.eval_max_steps), int(cfg.checkpoint.every)
+    next_ckpt = (state.env_steps // ckpt_every + 1) * ckpt_every if ckpt_every else None
+    collector = make_collector(cfg, env, backbone.explore_policy, total - state.env_steps,
+                               max(0, init_random - state.env_steps))
+    start, steps_at_start, elapsed_before = time.perf_counter(), state.env_steps, state.elapsed
+    pbar = tqdm(total=total, initial=state.env_steps, unit="step", disable=not cfg.progress, dynamic_ncols=True)
+    last_saved = state.env_steps if state.env_steps else None
 
-    for data in collector:
-        data = data.reshape(-1)
-        shaping.observe(data)
-        rb.extend(data)
-        env_steps += data.numel()
-        shaping_metrics = shaping.after_extend(rb, env_steps, env_steps / int(cfg.total_frames))
-        backbone.step_exploration(data.numel())
-        sums = defaultdict(float)
-        n = defaultdict(int)
-        if env_steps >= init_random and len(rb) >= int(cfg.batch_size):
-            for _ in range(updates_per_batch):
-                batch = rb.sample()
-                metrics = backbone.update(batch)
-                metrics.update(shaping.update(batch, updates))
-                updates += 1
+    def save() -> None:
+        nonlocal last_saved
+        state.elapsed = elapsed_before + time.perf_counter() - start
+        save_checkpoint(rotation, checkpoint, step=state.env_steps, metadata={"best_eval_return": state.best["eval/return"]})
+        last_saved = state.env_steps
+
+    with StopRequested() as stop:
+        for data in (collector if state.env_steps < total else []):
+            data = data.reshape(-1)
+            shaping.observe(data)
+            rb.extend(data)
+            state.env_steps += data.numel()
+            shaping_metrics = shaping.after_extend(rb, state.env_steps, state.env_steps / total)
+            backbone.step_exploration(data.numel())
+            sums, counts = defaultdict(float), defaultdict(int)
+            if state.env_steps >= init_random and len(rb) >= int(cfg.batch_size):
+                for _ in range(updates_per_batch):
+                    batch = rb.sample()
+                    metrics = backbone.update(batch)
+                    metrics.update(shaping.update(batch, state.updates))
+                    state.updates += 1
+                    for k, v in metrics.items():
+                        sums[k] += float(v)
+                        counts[k] += 1
+            metrics = {k: sums[k] / counts[k] for k in sums}
+            metrics.update(shaping_metrics)
+            metrics.update({k: float(v) for k, v in _episode_metrics(data).items()})
+            metrics["time/fps"] = (state.env_steps - steps_at_start) / (time.perf_counter() - start)
+            metrics["train/updates"] = state.updates
+            if state.env_steps >= state.next_eval or state.env_steps >= total:
+                state.next_eval += eval_every
+                eval_metrics = _evaluate(eval_env, backbone, shaping, eval_episodes, eval_max_steps, state)
+                metrics.update(eval_metrics)
+                pbar.set_postfix(_postfix(metrics))
+            if logger is not None:
                 for k, v in metrics.items():
-                    sums[k] += float(v)
-                    n[k] += 1
-        metrics = {k: sums[k] / n[k] for k in sums}
-        metrics.update(shaping_metrics)
-        metrics.update({k: float(v) for k, v in _episode_metrics(data).items()})
-        elapsed = time.perf_counter() - start
-        metrics["time/fps"] = env_steps / elapsed
-        metrics["train/updates"] = updates
-        if env_steps >= next_eval or env_steps >= int(cfg.total_frames):
-            next_eval += eval_every
-            eval_metrics, rollout = evaluate(eval_env, backbone.eval_policy, eval_episodes, eval_max_steps)
-            eval_metrics.update({k: float(v) for k, v in shaping.evaluate(rollout).items()})
-            for key in ("eval/return", "eval/success_rate"):
-                if key in eval_metrics:
-                    best[key] = max(best[key], eval_metrics[key])
-                    eval_metrics[key.replace("eval/", "eval/best_")] = best[key]
-            history.append({"env_steps": env_steps, **eval_metrics})
-            metrics.update(eval_metrics)
-            pbar.set_postfix(
-                {"fps": f"{metrics['time/fps']:.0f}", "return": f"{eval_metrics['eval/return']:.1f}",
-                 **({"success": f"{eval_metrics['eval/success_rate']:.2f}"} if "eval/success_rate" in eval_metrics else {})}
-            )
-        if logger is not None:
-            for k, v in metrics.items():
-                logger.log_scalar(k, v, step=env_steps)
-        pbar.update(data.numel())
+                    logger.log_scalar(k, v, step=state.env_steps)
+            pbar.update(data.numel())
+            if (next_ckpt and state.env_steps >= next_ckpt) or stop:
+                next_ckpt = next_ckpt and next_ckpt + ckpt_every
+                save()
+            if stop:
+                log.warning("signal %d: checkpoint saved at env step %d; resume with resume=%s",
+                            stop.signum, state.env_steps, run_dir)
+                raise SystemExit(128 + stop.signum)
     pbar.close()
     collector.shutdown()
-    wall = time.perf_counter() - start
-    summary = _summary(cfg, history, env_steps, frame_skip, wall, updates)
+    if last_saved != state.env_steps:
+        save()
+    state.elapsed = elapsed_before + time.perf_counter() - start
+    summary = _summary(cfg, state, frame_skip)
     (run_dir / "summary.json").write_text(json.dumps(summary, indent=2))
     return summary
 
 
-def _summary(cfg, history, env_steps, frame_skip, wall, updates) -> dict:
+def _evaluate(eval_env, backbone, shaping, episodes, max_steps, state: RunState) -> dict:
+    metrics, rollout = evaluate(eval_env, backbone.eval_policy, episodes, max_steps)
+    metrics.update({k: float(v) for k, v in shaping.evaluate(rollout).items()})
+    for key in ("eval/return", "eval/success_rate"):
+        if key in metrics:
+            state.best[key] = max(state.best[key], metrics[key])
+            metrics[key.replace("eval/", "eval/best_")] = state.best[key]
+    state.history.append({"env_steps": state.env_steps, **metrics})
+    return metrics
+
+
+def _postfix(metrics: dict) -> dict:
+    postfix = {"fps": f"{metrics['time/fps']:.0f}", "return": f"{metrics['eval/return']:.1f}"}
+    if "eval/success_rate" in metrics:
+        postfix["success"] = f"{metrics['eval/success_rate']:.2f}"
+    return postfix
+
+
+def _summary(cfg, state: RunState, frame_skip: int) -> dict:
+    history, env_steps, wall = state.history, state.env_steps, state.elapsed
     final = history[-1]
     summary = {
         "env": cfg.env.name, "algo": cfg.algo.name, "shaping": cfg.shaping.name, "seed": int(cfg.seed),
-        "env_steps": env_steps, "frames": env_steps * frame_skip, "updates": updates,
+        "env_steps": env_steps, "frames": env_steps * frame_skip, "updates": state.updates,
         "best_eval_return": max(h["eval/return"] for h in history),
         "final_eval_return": final["eval/return"],
     }

@@ -1,0 +1,212 @@
+"""Full-state checkpoints through ``torchrl.checkpoint``: save, rotate, resume, and fall back on corruption.
+
+A checkpoint holds the backbone (policy, critics, targets), its optimiser and exploration state, the
+shaping plug-in (Z, estimator, its optimiser, the labelled store), the replay buffer (optional), every
+random generator (Python, NumPy, torch, the transforms' own, the envs'), the observation normaliser and
+the loop's counters, history and best scores. Tensors are stored as memory-mapped arrays beside a JSON
+manifest, written atomically by torchrl; nothing is unpickled on load.
+"""
+from __future__ import annotations
+
+import csv
+import hashlib
+import json
+import logging
+import os
+import signal
+import warnings
+from pathlib import Path
+
+import torch
+from torchrl.checkpoint import Checkpoint, CheckpointRotation, GlobalRNGState
+
+log = logging.getLogger(__name__)
+# torchrl warns when a buffer restored from disk is saved before its next write; the cursor it lacks
+# only matters for storage save hooks that shift data, which our buffers do not use
+warnings.filterwarnings("ignore", message="last_cursor is None", category=UserWarning)
+
+
+class RunState:
+    """The loop's own counters, history and best scores, as a JSON-compatible state dict."""
+
+    def __init__(self):
+        self.env_steps = 0
+        self.updates = 0
+        self.next_eval = 0
+        self.elapsed = 0.0  # wall seconds spent in earlier sessions of this run
+        self.history: list[dict] = []
+        self.best = {"eval/return": -float("inf"), "eval/success_rate": -float("inf")}
+
+    def state_dict(self) -> dict:
+        return dict(vars(self))
+
+    def load_state_dict(self, state: dict) -> None:
+        for key, value in state.items():
+            setattr(self, key, value)
+
+
+class GeneratorStates:
+    """The states of a list of :class:`torch.Generator` (the transforms' own)."""
+
+    def __init__(self, generators: list[torch.Generator]):
+        self.generators = generators
+
+    def state_dict(self) -> dict:
+        return {str(i): g.get_state() for i, g in enumerate(self.generators)}
+
+    def load_state_dict(self, state: dict) -> None:
+        for i, g in enumerate(self.generators):
+            g.set_state(state[str(i)])
+
+
+class EnvRNGState:
+    """The NumPy generators of gymnasium envs (goal sampling on Fetch, sticky actions on ALE)."""
+
+    def __init__(self, envs):
+        self.envs = envs
+
+    def _np_random(self, env):
+        return env.base_env._env.unwrapped.np_random
+
+    def state_dict(self) -> dict:
+        return {str(i): self._np_random(e).bit_generator.state for i, e in enumerate(self.envs)}
+
+    def load_state_dict(self, state: dict) -> None:
+        for i, env in enumerate(self.envs):
+            self._np_random(env).bit_generator.state = state[str(i)]
+
+
+def make_checkpoint(*, backbone, shaping, rb, envs, state: RunState, save_buffer: bool) -> Checkpoint:
+    """Register every piece of training state with one :class:`~torchrl.checkpoint.Checkpoint`."""
+    components = {
+        "backbone": backbone.loss,
+        "explore_policy": backbone.explore_policy,  # exploration noise / ε schedule
+        "optimizer": backbone.optimizer,
+        "shaping": shaping,
+        "generators": GeneratorStates(shaping.generators()),
+        "env_rng": EnvRNGState(envs),
+        "env_transforms": envs[0].transform,  # the observation normaliser's statistics
+        "rng": GlobalRNGState(),
+        "run": state,
+        "backbone_updates": _Counter(backbone),
+    }
+    if getattr(shaping, "optimizer", None) is not None:
+        components["shaping_optimizer"] = shaping.optimizer
+        components["labelled_store"] = BufferDump(shaping.labelled)
+    if save_buffer:
+        components["replay_buffer"] = BufferDump(rb)
+    return Checkpoint(**components)
+
+
+class BufferDump:
+    """A replay buffer as a checkpoint component that may still be empty (torchrl refuses to dump
+    an uninitialised storage: the labelled store is empty until the first rewarded transition)."""
+
+    def __init__(self, rb):
+        self.rb = rb
+
+    def dump(self, path) -> None:
+        path = Path(path)
+        path.mkdir(parents=True, exist_ok=True)
+        if len(self.rb):
+            self.rb.dumps(path)
+        else:
+            (path / "EMPTY").touch()
+
+    def load(self, path) -> None:
+        if not (Path(path) / "EMPTY").exists():
+            self.rb.loads(path)
+
+
+class _Counter:
+    def __init__(self, backbone):
+        self.backbone = backbone
+
+    def state_dict(self) -> dict:
+        return {"updates": self.backbone.updates}
+
+    def load_state_dict(self, state: dict) -> None:
+        self.backbone.updates = int(state["updates"])
+
+
+INTEGRITY = "integrity.json"
+
+
+def _digest(path: Path) -> str:
+    h = hashlib.sha256()
+    with path.open("rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def write_integrity(path: Path) -> None:
+    """Record the SHA-256 of every file of a saved checkpoint (written atomically, after the checkpoint).
+
+    torchrl reads a truncated memory-mapped tensor without complaint, so loads verify these digests;
+    a checkpoint without the record (killed between the two writes) counts as unverified.
+    """
+    files = {str(p.relative_to(path)): _digest(p) for p in sorted(path.rglob("*")) if p.is_file() and p.name != INTEGRITY}
+    tmp = path / f".{INTEGRITY}.tmp"
+    tmp.write_text(json.dumps(files))
+    os.replace(tmp, path / INTEGRITY)
+
+
+def verify_integrity(path: Path) -> None:
+    record = path / INTEGRITY
+    if not record.is_file():
+        raise ValueError("no integrity record (the save was interrupted)")
+    for name, digest in json.loads(record.read_text()).items():
+        if not (path / name).is_file() or _digest(path / name) != digest:
+            raise ValueError(f"{name} is missing or does not match its recorded SHA-256")
+
+
+def save_checkpoint(rotation: CheckpointRotation, checkpoint: Checkpoint, *, step: int, metadata: dict) -> Path:
+    path = rotation.save(checkpoint, step=step, metadata=metadata)
+    write_integrity(path)
+    return path
+
+
+def load_latest_good(rotation: CheckpointRotation, checkpoint: Checkpoint) -> Path | None:
+    """Restore the newest checkpoint that verifies and loads; a truncated or corrupted one is reported
+    and skipped, falling back to the previous one."""
+    for path in sorted(rotation.checkpoints(), reverse=True):
+        try:
+            verify_integrity(path)
+            checkpoint.load(path)
+            return path
+        except Exception as err:  # noqa: BLE001 - any failure means this checkpoint is unusable
+            log.warning("checkpoint %s is unreadable (%s: %s); trying the previous one", path, type(err).__name__, err)
+    return None
+
+
+def truncate_csv_logs(metrics_dir: Path, last_step: int) -> None:
+    """Drop CSV rows logged after the restored step, so a resumed run has no duplicated steps."""
+    for path in Path(metrics_dir).rglob("*.csv"):
+        rows = [r for r in csv.reader(path.open()) if r and int(float(r[0])) <= last_step]
+        with path.open("w", newline="") as f:
+            csv.writer(f).writerows(rows)
+
+
+class StopRequested:
+    """Turn SIGTERM / SIGINT into a flag the loop checks, so it can checkpoint before exiting."""
+
+    def __init__(self):
+        self.signum: int | None = None
+        self._previous = {}
+
+    def __enter__(self):
+        for sig in (signal.SIGTERM, signal.SIGINT):
+            self._previous[sig] = signal.signal(sig, self._handle)
+        return self
+
+    def _handle(self, signum, frame):
+        self.signum = signum
+
+    def __bool__(self) -> bool:
+        return self.signum is not None
+
+    def __exit__(self, *exc):
+        for sig, handler in self._previous.items():
+            signal.signal(sig, handler)
+        return False

@@ -1,0 +1,117 @@
+"""Crash safety: SIGKILL at random points and resume, SIGTERM checkpoints, corrupted checkpoints skipped."""
+import csv
+import json
+import os
+import random
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from omegaconf import OmegaConf
+from torchrl.checkpoint import Checkpoint
+
+from ssrs_torchrl.checkpointing import BufferDump
+from ssrs_torchrl.envs import describe_env, make_env
+from ssrs_torchrl.shaping import make_shaping
+from ssrs_torchrl.trainer import make_replay_buffer
+
+ROOT = Path(__file__).resolve().parents[1]
+TOTAL = 1200
+RUN = [f"total_frames={TOTAL}", "init_random_frames=100", "frames_per_batch=50", "eval_every=100", "eval_episodes=1",
+       "batch_size=32", "checkpoint.every=100", "checkpoint.keep_last=2", "progress=false", "env.norm_init_steps=200",
+       "utd=0.25"]
+ENV = {**os.environ, "RL_LOGGING_LEVEL": "WARNING"}
+
+
+def start(run_dir, *args):
+    """Start (or resume) the run; its output (Hydra logs to stdout) goes to ``run_dir/../session-N.log``."""
+    args = [f"resume={run_dir}"] if (run_dir / "config.yaml").exists() else [*RUN, f"hydra.run.dir={run_dir}", *args]
+    log = run_dir.parent / f"session-{len(list(run_dir.parent.glob('session-*.log')))}.log"
+    proc = subprocess.Popen([sys.executable, str(ROOT / "train.py"), *args], cwd=run_dir.parent, env=ENV,
+                            stdout=log.open("w"), stderr=subprocess.STDOUT)
+    proc.log = log
+    return proc
+
+
+def finish(proc) -> str:
+    proc.wait(timeout=600)
+    return proc.log.read_text()
+
+
+def logged_step(run_dir) -> int:
+    path = run_dir / "metrics" / "scalars" / "train" / "updates.csv"
+    rows = list(csv.reader(path.open())) if path.exists() else []
+    return int(rows[-1][0]) if rows else 0
+
+
+def wait_until(proc, run_dir, step, timeout=300):
+    deadline = time.time() + timeout
+    while time.time() < deadline and proc.poll() is None and logged_step(run_dir) < step:
+        time.sleep(0.05)
+
+
+def eval_steps(run_dir):
+    return [int(r[0]) for r in csv.reader((run_dir / "metrics" / "scalars" / "eval" / "return.csv").open())]
+
+
+@pytest.mark.slow
+def test_sigkill_at_random_points_then_resume(tmp_path):
+    run_dir = tmp_path / "run"
+    run_dir.mkdir()
+    rng = random.Random(0)
+    targets = sorted(rng.sample(range(150, TOTAL - 100, 50), 5))
+    for target in targets:
+        proc = start(run_dir)
+        wait_until(proc, run_dir, target)
+        assert proc.poll() is None, proc.log.read_text()[-2000:]
+        proc.send_signal(signal.SIGKILL)
+        proc.wait()
+    proc = start(run_dir)
+    out = finish(proc)
+    assert proc.returncode == 0, out[-2000:]
+
+    summary = json.loads((run_dir / "summary.json").read_text())
+    expected = list(range(100, TOTAL + 1, 100))
+    assert summary["env_steps"] == TOTAL
+    assert [h["env_steps"] for h in summary["eval_history"]] == expected  # every eval once, none missing
+    assert eval_steps(run_dir) == expected
+    steps = [int(r[0]) for r in csv.reader((run_dir / "metrics" / "scalars" / "train" / "updates.csv").open())]
+    assert steps == sorted(set(steps)) and steps[-1] == TOTAL  # no duplicated step in any log
+
+    # the final checkpoint holds every collected transition and the reward set
+    cfg = OmegaConf.load(run_dir / "config.yaml")
+    env = make_env(cfg.env, seed=0)
+    shaping = make_shaping(cfg.shaping, cfg.augment, describe_env(env), float(cfg.env.base_reward))
+    rb = make_replay_buffer(cfg, [])
+    latest = sorted((run_dir / "checkpoints").iterdir())[-1]
+    Checkpoint(replay_buffer=BufferDump(rb), shaping=shaping).load(latest, components=["replay_buffer", "shaping"])
+    assert latest.name.endswith(f"{TOTAL:012d}") and len(rb) == TOTAL
+    rewards = set(rb.storage.get(slice(0, len(rb)))["next", "reward"].unique().tolist())
+    z = shaping.reward_set
+    assert set(z.values[z.mask].tolist()) == rewards | {-1.0}
+
+
+@pytest.mark.slow
+def test_sigterm_checkpoints_and_a_corrupted_checkpoint_is_skipped(tmp_path):
+    run_dir = tmp_path / "run"
+    run_dir.mkdir()
+    proc = start(run_dir)
+    wait_until(proc, run_dir, 450)
+    proc.send_signal(signal.SIGTERM)
+    assert proc.wait(timeout=120) == 128 + signal.SIGTERM
+    checkpoints = sorted((run_dir / "checkpoints").iterdir())
+    assert len(checkpoints) >= 2
+    stopped_at = int(checkpoints[-1].name.split("-")[-1])
+    assert stopped_at >= 450 and logged_step(run_dir) == stopped_at  # saved at the step it stopped
+    # truncate a weight file of the newest checkpoint: resume must fall back to the previous one
+    victim = next(p for p in checkpoints[-1].rglob("*.memmap") if p.stat().st_size > 64)
+    victim.write_bytes(victim.read_bytes()[:10])
+    proc = start(run_dir)
+    err = finish(proc)
+    assert proc.returncode == 0, err[-2000:]
+    assert "unreadable" in err and checkpoints[-1].name in err
+    summary = json.loads((run_dir / "summary.json").read_text())
+    assert [h["env_steps"] for h in summary["eval_history"]] == list(range(100, TOTAL + 1, 100))
