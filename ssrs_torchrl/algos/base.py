@@ -73,3 +73,32 @@ def make_egreedy(action_spec, cfg):
 
     return EGreedyModule(action_spec, eps_init=float(cfg.eps_init), eps_end=float(cfg.eps_end),
                          annealing_num_steps=int(cfg.eps_steps))
+
+
+def make_value_backbone(loss: LossModule, actor, cfg, **kwargs) -> Backbone:
+    """A Q-learning backbone (DQN, C51): ε-greedy exploration, Adam, hard target updates."""
+    from tensordict.nn import TensorDictSequential
+    from torchrl.objectives import HardUpdate
+
+    greedy = make_egreedy(actor.spec, cfg)
+    return Backbone(
+        loss=loss,
+        explore_policy=TensorDictSequential(actor, greedy),
+        eval_policy=actor,
+        optimizer=torch.optim.Adam(loss.value_network_params.flatten_keys().values(), lr=float(cfg.lr)),
+        target_updater=HardUpdate(loss, value_network_update_interval=int(cfg.target_update_interval)),
+        exploration_module=greedy,
+        max_grad_norm=float(cfg.max_grad_norm),
+        **kwargs,
+    )
+
+
+def make_sac_optimizer(loss: LossModule, cfg) -> torch.optim.Optimizer:
+    """Adam over the actor, the Q networks and the temperature, each with its own learning rate."""
+    return torch.optim.Adam(
+        [
+            {"params": loss.actor_network_params.flatten_keys().values(), "lr": float(cfg.lr_actor)},
+            {"params": loss.qvalue_network_params.flatten_keys().values(), "lr": float(cfg.lr_critic)},
+            {"params": [loss.log_alpha], "lr": float(cfg.lr_alpha)},
+        ]
+    )

@@ -2,12 +2,11 @@
 from __future__ import annotations
 
 import torch
-from tensordict.nn import TensorDictSequential
 from torch import nn
 from torchrl.modules import MLP, DistributionalQValueActor
-from torchrl.objectives import DistributionalDQNLoss, HardUpdate
+from torchrl.objectives import DistributionalDQNLoss
 
-from ssrs_torchrl.algos.base import Backbone, make_egreedy
+from ssrs_torchrl.algos.base import Backbone, make_value_backbone
 from ssrs_torchrl.envs import STATE_KEY
 
 
@@ -26,16 +25,5 @@ def make_c51(env, cfg) -> Backbone:
         env.observation_spec[STATE_KEY].shape[-1], action_spec.space.n, int(cfg.num_atoms), cfg.hidden_sizes
     )
     actor = DistributionalQValueActor(net, support=support, in_keys=[STATE_KEY], spec=action_spec)
-    greedy = make_egreedy(action_spec, cfg)
     loss = DistributionalDQNLoss(actor, gamma=float(cfg.gamma), delay_value=True)
-    return Backbone(
-        loss=loss,
-        explore_policy=TensorDictSequential(actor, greedy),
-        eval_policy=actor,
-        optimizer=torch.optim.Adam(loss.value_network_params.flatten_keys().values(), lr=float(cfg.lr)),
-        target_updater=HardUpdate(loss, value_network_update_interval=int(cfg.target_update_interval)),
-        exploration_module=greedy,
-        max_grad_norm=float(cfg.max_grad_norm),
-        reward_bounds=(float(cfg.v_min), float(cfg.v_max)),
-    )
-
+    return make_value_backbone(loss, actor, cfg, reward_bounds=(float(cfg.v_min), float(cfg.v_max)))

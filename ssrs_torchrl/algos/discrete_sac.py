@@ -7,7 +7,7 @@ from torch import nn
 from torchrl.modules import MLP, OneHotCategorical, ProbabilisticActor
 from torchrl.objectives import DiscreteSACLoss, SoftUpdate, ValueEstimators
 
-from ssrs_torchrl.algos.base import Backbone
+from ssrs_torchrl.algos.base import Backbone, make_sac_optimizer
 from ssrs_torchrl.envs import STATE_KEY
 
 
@@ -35,18 +35,11 @@ def make_discrete_sac(env, cfg) -> Backbone:
         alpha_init=float(cfg.alpha_init), target_entropy_weight=float(cfg.target_entropy_weight), delay_qvalue=True,
     )
     loss.make_value_estimator(ValueEstimators.TD0, gamma=float(cfg.gamma))
-    optimizer = torch.optim.Adam(
-        [
-            {"params": loss.actor_network_params.flatten_keys().values(), "lr": float(cfg.lr_actor)},
-            {"params": loss.qvalue_network_params.flatten_keys().values(), "lr": float(cfg.lr_critic)},
-            {"params": [loss.log_alpha], "lr": float(cfg.lr_alpha)},
-        ]
-    )
     return Backbone(
         loss=loss,
         explore_policy=actor,
         eval_policy=actor,  # DETERMINISTIC evaluation takes the most probable action
-        optimizer=optimizer,
+        optimizer=make_sac_optimizer(loss, cfg),
         target_updater=SoftUpdate(loss, tau=float(cfg.tau)),
         max_grad_norm=float(cfg.max_grad_norm),
     )

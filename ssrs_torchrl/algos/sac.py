@@ -7,7 +7,7 @@ from torch import nn
 from torchrl.modules import MLP, ProbabilisticActor, TanhNormal, ValueOperator
 from torchrl.objectives import SACLoss, SoftUpdate, ValueEstimators
 
-from ssrs_torchrl.algos.base import Backbone
+from ssrs_torchrl.algos.base import Backbone, make_sac_optimizer
 from ssrs_torchrl.envs import STATE_KEY
 
 
@@ -37,17 +37,10 @@ def make_sac(env, cfg) -> Backbone:
         delay_actor=False, delay_qvalue=True, action_spec=action_spec,
     )
     loss.make_value_estimator(ValueEstimators.TD0, gamma=float(cfg.gamma))
-    optimizer = torch.optim.Adam(
-        [
-            {"params": loss.actor_network_params.flatten_keys().values(), "lr": float(cfg.lr_actor)},
-            {"params": loss.qvalue_network_params.flatten_keys().values(), "lr": float(cfg.lr_critic)},
-            {"params": [loss.log_alpha], "lr": float(cfg.lr_alpha)},
-        ]
-    )
     return Backbone(
         loss=loss,
         explore_policy=actor,
         eval_policy=actor,  # evaluated under ExplorationType.DETERMINISTIC: the tanh of the mean
-        optimizer=optimizer,
+        optimizer=make_sac_optimizer(loss, cfg),
         target_updater=SoftUpdate(loss, tau=float(cfg.tau)),
     )
