@@ -30,8 +30,9 @@ checkpoint:
   save_buffer: true     # include the replay buffer (false saves disk; a resumed run then refills it)
 
 hydra:
-  run:
-    dir: runs/${env.name}/${algo.name}-${shaping.name}/seed${seed}_${now:%Y%m%d-%H%M%S}
+  run:  # a resumed run continues in its own directory
+    dir: ${oc.select:resume,runs/${env.name}/${algo.name}-${shaping.name}/seed${seed}_${now:%Y%m%d-%H%M%S}}
+  output_subdir: .hydra/${now:%Y%m%d-%H%M%S}  # one record per session, so a resume overwrites nothing
   sweep:
     dir: multirun/${now:%Y%m%d-%H%M%S}
     subdir: ${hydra.job.num}_${hydra.job.override_dirname}

@@ -168,8 +168,9 @@ def save_checkpoint(rotation: CheckpointRotation, checkpoint: Checkpoint, *, ste
 
 
 def load_latest_good(rotation: CheckpointRotation, checkpoint: Checkpoint) -> Path | None:
-    """Restore the newest checkpoint that verifies and loads; a truncated or corrupted one is reported
-    and skipped, falling back to the previous one."""
+    """Restore the newest checkpoint that verifies and loads; a truncated or corrupted one is reported,
+    renamed ``unreadable-<name>`` (kept for inspection, out of the rotation, so it can neither be
+    resumed from nor make the rotation prune the new saves) and the previous one is tried."""
     for path in sorted(rotation.checkpoints(), reverse=True):
         try:
             verify_integrity(path)
@@ -177,6 +178,7 @@ def load_latest_good(rotation: CheckpointRotation, checkpoint: Checkpoint) -> Pa
             return path
         except Exception as err:  # noqa: BLE001 - any failure means this checkpoint is unusable
             log.warning("checkpoint %s is unreadable (%s: %s); trying the previous one", path, type(err).__name__, err)
+            path.rename(path.with_name(f"unreadable-{path.name}"))
     return None
 
 

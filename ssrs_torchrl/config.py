@@ -1,14 +1,17 @@
 """Checks on the composed config, run before any env or network is built."""
 from __future__ import annotations
 
-from omegaconf import DictConfig
+from dataclasses import dataclass
+from typing import Callable
+
+from omegaconf import DictConfig, OmegaConf
 
 from ssrs_torchrl.algos import ALGOS
 from ssrs_torchrl.augment import AUGMENTATIONS
 from ssrs_torchrl.envs import FAMILIES
 from ssrs_torchrl.errors import ConfigError
 
-__all__ = ["ConfigError", "validate_config"]
+__all__ = ["ConfigError", "RULES", "validate_config"]
 
 
 def _check(ok: bool, message: str) -> None:
@@ -16,60 +19,111 @@ def _check(ok: bool, message: str) -> None:
         raise ConfigError(message)
 
 
-def _in(value, lo, hi, *, lo_open=False, hi_open=False) -> bool:
-    above = value > lo if lo_open else value >= lo
-    below = value < hi if hi_open else value <= hi
-    return above and below
+@dataclass(frozen=True)
+class Rule:
+    """One config key: its type and allowed range or choices (``when``: only checked if it holds)."""
+
+    key: str
+    kind: type
+    lo: float | None = None
+    hi: float | None = None
+    lo_open: bool = False
+    hi_open: bool = False
+    choices: tuple = ()
+    when: Callable[[DictConfig], bool] | None = None
+
+    def allowed(self) -> str:
+        if self.choices:
+            return "one of " + ", ".join(map(str, self.choices))
+        if self.lo is None and self.hi is None:
+            return f"any {self.kind.__name__}"
+        if self.hi is None:
+            return f"an {self.kind.__name__} {'>' if self.lo_open else '>='} {self.lo:g}"
+        left, right = "(" if self.lo_open else "[", ")" if self.hi_open else "]"
+        return f"a {self.kind.__name__} in {left}{self.lo:g}, {self.hi:g}{right}"
+
+    def check(self, cfg: DictConfig) -> None:
+        if self.when is not None and not self.when(cfg):
+            return
+        value = OmegaConf.select(cfg, self.key, default=_MISSING)
+        _check(value is not _MISSING, f"{self.key} is missing; it must be {self.allowed()}.")
+        fail = f"{self.key}={value!r} is not allowed: it must be {self.allowed()}."
+        if self.kind is bool:
+            _check(isinstance(value, bool), fail)
+        elif self.kind in (int, float):
+            ok_type = isinstance(value, (int, float)) and not isinstance(value, bool)
+            _check(ok_type and (self.kind is float or float(value).is_integer()), fail)
+            above = self.lo is None or (value > self.lo if self.lo_open else value >= self.lo)
+            below = self.hi is None or (value < self.hi if self.hi_open else value <= self.hi)
+            _check(above and below, fail)
+        if self.choices:
+            _check(value in self.choices, fail)
+
+
+_MISSING = object()
+_SSRS = lambda cfg: cfg.shaping.name == "ssrs"  # noqa: E731
+_PROB = dict(lo=0.0, hi=1.0)
+
+RULES = (
+    Rule("seed", int), Rule("total_frames", int, lo=0, lo_open=True), Rule("init_random_frames", int, lo=0),
+    Rule("frames_per_batch", int, lo=1), Rule("utd", float, lo=0, lo_open=True), Rule("batch_size", int, lo=1),
+    Rule("buffer_size", int, lo=1), Rule("eval_every", int, lo=1), Rule("eval_episodes", int, lo=1),
+    Rule("reward_scale", str, choices=("clip", "scale", "none")), Rule("reward_scale_factor", float, lo=0, lo_open=True),
+    Rule("threads", int, lo=1), Rule("progress", bool),
+    Rule("checkpoint.every", int, lo=0), Rule("checkpoint.keep_last", int, lo=1), Rule("checkpoint.save_buffer", bool),
+    Rule("env.family", str, choices=FAMILIES), Rule("env.action_type", str, choices=("continuous", "discrete")),
+    Rule("env.base_reward", float), Rule("env.eval_max_steps", int, lo=1),
+    Rule("algo.name", str, choices=tuple(sorted(ALGOS))),
+    Rule("shaping.name", str, choices=("none", "ssrs")),
+    Rule("shaping.n_z", int, lo=2, when=_SSRS), Rule("shaping.threshold", float, lo=0, hi=1, lo_open=True, when=_SSRS),
+    Rule("shaping.p_u", float, **_PROB, when=_SSRS), Rule("shaping.beta", float, **_PROB, when=_SSRS),
+    Rule("shaping.c", float, **_PROB, when=_SSRS), Rule("shaping.dropout", float, lo=0, hi=1, hi_open=True, when=_SSRS),
+    Rule("shaping.update_every", int, lo=1, when=_SSRS), Rule("shaping.lr", float, lo=0, lo_open=True, when=_SSRS),
+    Rule("shaping.base_supervision", str, choices=("balanced", "uniform", "none"), when=_SSRS),
+    Rule("shaping.mode", str, choices=("sample", "buffer"), when=_SSRS),
+    Rule("shaping.relabel_every", int, lo=1, when=_SSRS), Rule("shaping.adaptive_p_u", bool, when=_SSRS),
+    Rule("shaping.monotonicity", bool, when=_SSRS), Rule("shaping.strong_mask", bool, when=_SSRS),
+    Rule("shaping.labelled_confidence_mask", bool, when=_SSRS),
+    Rule("shaping.labelled_capacity", int, lo=1, when=_SSRS), Rule("shaping.labelled_batch_size", int, lo=1, when=_SSRS),
+    Rule("augment.weak.name", str, choices=tuple(sorted(AUGMENTATIONS)), when=_SSRS),
+    Rule("augment.strong.name", str, choices=tuple(sorted(AUGMENTATIONS)), when=_SSRS),
+)
+#: sections whose keys are all known: anything else there is a typo
+CLOSED = {"": {"env", "algo", "shaping", "augment", "logger", "checkpoint", "device", "resume"}, "checkpoint": set(),
+          "shaping": {"hidden"}}
+
+
+def _check_unknown_keys(cfg: DictConfig) -> None:
+    for section, extra in CLOSED.items():
+        node = cfg if not section else cfg[section]
+        if section == "shaping" and cfg.shaping.name != "ssrs":
+            continue
+        prefix = f"{section}." if section else ""
+        known = extra | {r.key[len(prefix):] for r in RULES if r.key.startswith(prefix) and "." not in r.key[len(prefix):]}
+        unknown = sorted(set(node.keys()) - known)
+        if unknown:
+            raise ConfigError(f"unknown config key {prefix}{unknown[0]}; the keys of {section or 'the top level'} are "
+                              f"{', '.join(sorted(known))}.")
 
 
 def validate_config(cfg: DictConfig) -> None:
-    """Raise :class:`ConfigError` on the first value that cannot work."""
-    _check(int(cfg.total_frames) > 0, f"total_frames={cfg.total_frames} must be > 0 (env steps to collect).")
-    for key in ("frames_per_batch", "batch_size", "buffer_size", "eval_every", "eval_episodes", "threads"):
-        _check(int(cfg[key]) > 0, f"{key}={cfg[key]} must be a positive integer.")
-    _check(int(cfg.checkpoint.every) >= 0, f"checkpoint.every={cfg.checkpoint.every} must be >= 0 env steps.")
-    _check(int(cfg.checkpoint.keep_last) >= 1, f"checkpoint.keep_last={cfg.checkpoint.keep_last} must be >= 1.")
-    _check(int(cfg.init_random_frames) >= 0, f"init_random_frames={cfg.init_random_frames} must be >= 0.")
-    _check(float(cfg.utd) > 0, f"utd={cfg.utd} must be > 0 (gradient updates per collected env step).")
-    _check(cfg.reward_scale in ("clip", "scale", "none"), f"reward_scale={cfg.reward_scale!r}; choose clip, scale or none.")
+    """Raise :class:`ConfigError` on the first unknown key or value of the wrong type or out of range,
+    naming the key and what it allows; then the checks that span several keys."""
+    _check_unknown_keys(cfg)
+    for rule in RULES:
+        rule.check(cfg)
     _check(str(cfg.device).startswith(("cpu", "cuda", "mps")), f"device={cfg.device!r}: use cpu, cuda or cuda:N.")
     if str(cfg.device).startswith("cuda"):
         import torch
 
         _check(torch.cuda.is_available(), f"device={cfg.device!r} but CUDA is not available here; set device=cpu.")
-
-    _check(cfg.env.family in FAMILIES, f"env.family={cfg.env.family!r} is unknown; choose one of {list(FAMILIES)}.")
-    algo = cfg.algo.name
-    _check(algo in ALGOS, f"algo={algo!r} is unknown; choose one of {sorted(ALGOS)}.")
-    needs = ALGOS[algo][1]
+    algo, needs = cfg.algo.name, ALGOS[cfg.algo.name][1]
     _check(
         needs == cfg.env.action_type,
         f"algo={algo} needs {needs} actions but env={cfg.env.name} has {cfg.env.action_type} actions; "
         f"choose an algo for {cfg.env.action_type} actions: "
         f"{sorted(n for n, (_, t) in ALGOS.items() if t == cfg.env.action_type) or 'none yet'}.",
     )
-
-    sh = cfg.shaping
-    _check(sh.name in ("none", "ssrs"), f"shaping={sh.name!r} is unknown; choose none or ssrs.")
-    if sh.name == "ssrs":
-        _check(int(sh.n_z) >= 2, f"shaping.n_z={sh.n_z} is below 2: Z needs r0 and at least one other reward.")
-        _check(_in(float(sh.threshold), 0, 1, lo_open=True), f"shaping.threshold={sh.threshold} (λ) must lie in (0, 1].")
-        _check(_in(float(sh.p_u), 0, 1), f"shaping.p_u={sh.p_u} must lie in [0, 1].")
-        _check(_in(float(sh.beta), 0, 1), f"shaping.beta={sh.beta} must lie in [0, 1].")
-        _check(_in(float(sh.c), 0, 1), f"shaping.c={sh.c} must lie in [0, 1].")
-        _check(_in(float(sh.dropout), 0, 1, hi_open=True), f"shaping.dropout={sh.dropout} must lie in [0, 1).")
-        _check(int(sh.update_every) >= 1, f"shaping.update_every={sh.update_every} must be >= 1.")
-        _check(
-            sh.base_supervision in ("balanced", "uniform", "none"),
-            f"shaping.base_supervision={sh.base_supervision!r}; choose balanced, uniform or none.",
-        )
-        _check(sh.mode in ("sample", "buffer"), f"shaping.mode={sh.mode!r}; choose sample or buffer.")
-        _check(int(sh.relabel_every) >= 1, f"shaping.relabel_every={sh.relabel_every} must be >= 1.")
-        for view in ("weak", "strong"):
-            name = cfg.augment[view].name
-            _check(name in AUGMENTATIONS, f"augment.{view}.name={name!r} is unknown; choose one of {sorted(AUGMENTATIONS)}.")
-        for key in ("labelled_capacity", "labelled_batch_size"):
-            _check(int(sh[key]) > 0, f"shaping.{key}={sh[key]} must be a positive integer.")
 
 
 def resolve_resume(cfg: DictConfig, output_dir: str):
@@ -78,8 +132,6 @@ def resolve_resume(cfg: DictConfig, output_dir: str):
     if not cfg.resume:
         return cfg, output_dir
     from pathlib import Path
-
-    from omegaconf import OmegaConf
 
     run_dir = Path(str(cfg.resume))
     saved = run_dir / "config.yaml"

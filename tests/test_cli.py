@@ -5,6 +5,7 @@ import math
 import os
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -49,24 +50,52 @@ def test_train_writes_finite_summary_and_metrics(tmp_path, algo, shaping):
         assert (scalars / "ssrs" / "heldout_specificity.csv").exists()
 
 
-@pytest.mark.parametrize(
-    "override, message",
-    [
-        ("shaping.n_z=1", "shaping.n_z=1"),
-        ("shaping.threshold=1.5", "shaping.threshold=1.5"),
-        ("total_frames=0", "total_frames=0"),
-        ("env.base_reward=3.0", "env.base_reward=3.0"),
-    ],
-)
+BAD = [  # (override, text the error must contain)
+    ("shaping.n_z=1", "shaping.n_z=1"),
+    ("shaping.threshold=1.5", "shaping.threshold=1.5"),
+    ("shaping.threshold=0", "shaping.threshold=0"),
+    ("shaping.p_u=-0.2", "shaping.p_u=-0.2"),
+    ("shaping.beta=3", "shaping.beta=3"),
+    ("shaping.dropout=1", "shaping.dropout=1"),
+    ("shaping.base_supervision=maybe", "shaping.base_supervision='maybe'"),
+    ("shaping.mode=online", "shaping.mode='online'"),
+    ("total_frames=0", "total_frames=0"),
+    ("total_frames=abc", "total_frames='abc'"),
+    ("total_frames=1.5", "total_frames=1.5"),
+    ("batch_size=-1", "batch_size=-1"),
+    ("utd=0", "utd=0"),
+    ("eval_episodes=0", "eval_episodes=0"),
+    ("threads=0", "threads=0"),
+    ("progress=sometimes", "progress='sometimes'"),
+    ("checkpoint.keep_last=0", "checkpoint.keep_last=0"),
+    ("reward_scale=log", "reward_scale='log'"),
+    ("algo=c51", "algo=c51 needs discrete actions"),
+    ("env=venture", "algo=ddpg needs continuous actions"),
+    ("env.base_reward=3.0", "env.base_reward=3.0"),
+    ("device=tpu", "device='tpu'"),
+    ("+totl_frames=5", "unknown config key totl_frames"),
+    ("+shaping.lamda=0.5", "unknown config key shaping.lamda"),
+    ("shaping.lamda=0.5", "shaping.lamda"),  # Hydra itself refuses overriding a missing key
+    ("resume=/nonexistent/run", "resume=/nonexistent/run"),
+]
+
+
+@pytest.mark.parametrize("override, message", BAD, ids=[b[0] for b in BAD])
 def test_bad_input_exits_with_a_clear_error_and_keeps_existing_files(tmp_path, override, message):
     run_dir = tmp_path / "run"
-    run_dir.mkdir()
-    keep = run_dir / "summary.json"
-    keep.write_text('{"previous": true}')
+    (run_dir / "checkpoints").mkdir(parents=True)
+    keep = {run_dir / "summary.json": '{"previous": true}', run_dir / "checkpoints" / "note": "saved"}
+    for path, text in keep.items():
+        path.write_text(text)
+    start = time.perf_counter()
     proc = run_train(run_dir, *TINY, override)
     assert proc.returncode != 0
     assert message in proc.stderr
-    assert keep.read_text() == '{"previous": true}'
+    assert all(path.read_text() == text for path, text in keep.items())
+    added = {p.relative_to(run_dir).parts[0] for p in run_dir.rglob("*")} - {"checkpoints", "summary.json"}
+    assert added <= {".hydra", "train.log"}  # only Hydra's own per-session record
+    if override != "env.base_reward=3.0":  # that check needs the env; the others come first
+        assert time.perf_counter() - start < 30  # generous for a loaded CI box; ~5 s when idle
 
 
 def test_unknown_env_lists_the_choices(tmp_path):

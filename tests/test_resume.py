@@ -113,5 +113,6 @@ def test_sigterm_checkpoints_and_a_corrupted_checkpoint_is_skipped(tmp_path):
     err = finish(proc)
     assert proc.returncode == 0, err[-2000:]
     assert "unreadable" in err and checkpoints[-1].name in err
+    assert (run_dir / "checkpoints" / f"unreadable-{checkpoints[-1].name}").is_dir()  # kept aside, not deleted
     summary = json.loads((run_dir / "summary.json").read_text())
     assert [h["env_steps"] for h in summary["eval_history"]] == list(range(100, TOTAL + 1, 100))
