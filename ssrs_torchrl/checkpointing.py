@@ -90,9 +90,7 @@ def make_checkpoint(*, backbone, shaping, rb, envs, state: RunState, save_buffer
         "run": state,
         "backbone_updates": _Counter(backbone),
     }
-    if getattr(shaping, "optimizer", None) is not None:
-        components["shaping_optimizer"] = shaping.optimizer
-        components["labelled_store"] = BufferDump(shaping.labelled)
+    components.update(shaping.checkpoint_components())
     if save_buffer:
         components["replay_buffer"] = BufferDump(rb)
     return Checkpoint(**components)

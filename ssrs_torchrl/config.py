@@ -10,6 +10,7 @@ from ssrs_torchrl.algos import ALGOS
 from ssrs_torchrl.augment import AUGMENTATIONS
 from ssrs_torchrl.envs import FAMILIES
 from ssrs_torchrl.errors import ConfigError
+from ssrs_torchrl.shaping import SHAPINGS
 
 __all__ = ["ConfigError", "RULES", "validate_config"]
 
@@ -62,6 +63,7 @@ class Rule:
 
 _MISSING = object()
 _SSRS = lambda cfg: cfg.shaping.name == "ssrs"  # noqa: E731
+_SORS = lambda cfg: cfg.shaping.name == "sors"  # noqa: E731
 _PROB = dict(lo=0.0, hi=1.0)
 
 RULES = (
@@ -74,7 +76,11 @@ RULES = (
     Rule("env.family", str, choices=FAMILIES), Rule("env.action_type", str, choices=("continuous", "discrete")),
     Rule("env.base_reward", float), Rule("env.eval_max_steps", int, lo=1),
     Rule("algo.name", str, choices=tuple(sorted(ALGOS))),
-    Rule("shaping.name", str, choices=("none", "ssrs")),
+    Rule("shaping.name", str, choices=SHAPINGS),
+    Rule("shaping.ensemble", int, lo=1, when=_SORS), Rule("shaping.trajectories", int, lo=2, when=_SORS),
+    Rule("shaping.update_every", int, lo=1, when=_SORS), Rule("shaping.updates", int, lo=1, when=_SORS),
+    Rule("shaping.pairs", int, lo=1, when=_SORS), Rule("shaping.lr", float, lo=0, lo_open=True, when=_SORS),
+    Rule("shaping.ties", str, choices=("half", "skip"), when=_SORS),
     Rule("shaping.n_z", int, lo=2, when=_SSRS), Rule("shaping.threshold", float, lo=0, hi=1, lo_open=True, when=_SSRS),
     Rule("shaping.p_u", float, **_PROB, when=_SSRS), Rule("shaping.beta", float, **_PROB, when=_SSRS),
     Rule("shaping.c", float, **_PROB, when=_SSRS), Rule("shaping.dropout", float, lo=0, hi=1, hi_open=True, when=_SSRS),
@@ -96,10 +102,11 @@ CLOSED = {"": {"env", "algo", "shaping", "augment", "logger", "checkpoint", "dev
 def _check_unknown_keys(cfg: DictConfig) -> None:
     for section, extra in CLOSED.items():
         node = cfg if not section else cfg[section]
-        if section == "shaping" and cfg.shaping.name != "ssrs":
+        if section == "shaping" and cfg.shaping.name == "none":
             continue
         prefix = f"{section}." if section else ""
-        known = extra | {r.key[len(prefix):] for r in RULES if r.key.startswith(prefix) and "." not in r.key[len(prefix):]}
+        known = extra | {r.key[len(prefix):] for r in RULES if r.key.startswith(prefix) and "." not in r.key[len(prefix):]
+                         and (r.when is None or r.when(cfg))}
         unknown = sorted(set(node.keys()) - known)
         if unknown:
             raise ConfigError(f"unknown config key {prefix}{unknown[0]}; the keys of {section or 'the top level'} are "

@@ -116,6 +116,16 @@ class RewardSet(nn.Module):
         return f"capacity={self.capacity}, values={self.values[self.mask].tolist()}"
 
 
+def encode_action(action: torch.Tensor, obs: torch.Tensor, discrete: bool, action_dim: int) -> torch.Tensor:
+    """An action as network input: discrete indices (``[...]`` or ``[..., 1]``) one-hot, one-hot or
+    continuous actions as floats of the observation's dtype."""
+    if discrete and action.ndim < obs.ndim:
+        return F.one_hot(action.long(), action_dim).to(obs.dtype)
+    if discrete and action.shape[-1] != action_dim:
+        return F.one_hot(action.squeeze(-1).long(), action_dim).to(obs.dtype)
+    return action.to(obs.dtype)
+
+
 class EstimatorOutput(NamedTuple):
     """Log-probabilities over Z from one pass of the estimator (each ``[..., N_z]``)."""
 
@@ -155,11 +165,7 @@ class RewardNet(nn.Module):
         self.v_head = MLP(in_features=obs_dim, out_features=n_z, **kwargs)
 
     def _encode_action(self, action: torch.Tensor, obs: torch.Tensor) -> torch.Tensor:
-        if self.discrete_actions and action.ndim < obs.ndim:  # indices [...]
-            return F.one_hot(action.long(), self.action_dim).to(obs.dtype)
-        if self.discrete_actions and action.shape[-1] != self.action_dim:  # indices [..., 1]
-            return F.one_hot(action.squeeze(-1).long(), self.action_dim).to(obs.dtype)
-        return action.to(obs.dtype)  # one-hot (any dtype) or continuous
+        return encode_action(action, obs, self.discrete_actions, self.action_dim)
 
     def _log_softmax(self, logits: torch.Tensor) -> torch.Tensor:
         return logits.masked_fill(~self.reward_set.mask, MASKED_LOGIT).log_softmax(-1)

@@ -1,4 +1,4 @@
-"""Reward-shaping plug-ins for the training loop: ``none`` and ``ssrs``.
+"""Reward-shaping plug-ins for the training loop: ``none``, ``ssrs`` and (in ``baselines/``) ``sors``.
 
 A shaping plug-in gives the replay buffer its transforms, sees every collected batch (``observe``),
 takes its own gradient steps beside the backbone's (``update``) and reports held-out diagnostics on
@@ -23,6 +23,9 @@ from ssrs_torchrl.relabel import BufferRelabel, SSRSRelabel, adaptive_p_u
 ESTIMATOR_KEYS = ["state_weak", "state_strong", "action", ("next", "state_weak"), ("next", "state_strong"), ("next", "reward")]
 
 
+SHAPINGS = ("none", "ssrs", "sors")
+
+
 class NoShaping(nn.Module):
     """The plain backbone: no transform, no extra work."""
 
@@ -40,6 +43,9 @@ class NoShaping(nn.Module):
 
     def generators(self) -> list[torch.Generator]:
         return []
+
+    def checkpoint_components(self) -> dict:
+        return {}
 
     def update(self, batch: TensorDictBase, step: int) -> dict:
         return {}
@@ -106,6 +112,12 @@ class SSRSShaping(nn.Module):
 
     def transforms(self) -> list[Transform]:
         return [*self._views[0], self.relabel] if self.mode == "sample" else list(self._views[0])
+
+    def checkpoint_components(self) -> dict:
+        """State beside the module's own (Z, estimator): its optimiser and the labelled store."""
+        from ssrs_torchrl.checkpointing import BufferDump
+
+        return {"shaping_optimizer": self.optimizer, "labelled_store": BufferDump(self.labelled)}
 
     def generators(self) -> list[torch.Generator]:
         """Every random generator of the plug-in (views of both buffers, relabelling), for checkpoints."""
@@ -182,4 +194,8 @@ def make_shaping(cfg, augment_cfg, info: EnvInfo, base_reward: float, *, seed: i
         return NoShaping()
     if cfg.name == "ssrs":
         return SSRSShaping(cfg, augment_cfg, info, base_reward, seed=seed)
-    raise ValueError(f"Unknown shaping {cfg.name!r}; choose one of ['none', 'ssrs'] (shaping=<name>).")
+    if cfg.name == "sors":
+        from ssrs_torchrl.baselines.sors import SORSShaping
+
+        return SORSShaping(cfg, info, seed=seed)
+    raise ValueError(f"Unknown shaping {cfg.name!r}; choose one of {SHAPINGS} (shaping=<name>).")
