@@ -64,6 +64,7 @@ class Rule:
 _MISSING = object()
 _SSRS = lambda cfg: cfg.shaping.name == "ssrs"  # noqa: E731
 _SORS = lambda cfg: cfg.shaping.name == "sors"  # noqa: E731
+_HER = lambda cfg: cfg.shaping.name == "her"  # noqa: E731
 _PROB = dict(lo=0.0, hi=1.0)
 
 RULES = (
@@ -81,6 +82,8 @@ RULES = (
     Rule("shaping.update_every", int, lo=1, when=_SORS), Rule("shaping.updates", int, lo=1, when=_SORS),
     Rule("shaping.pairs", int, lo=1, when=_SORS), Rule("shaping.lr", float, lo=0, lo_open=True, when=_SORS),
     Rule("shaping.ties", str, choices=("half", "skip"), when=_SORS),
+    Rule("shaping.her_ratio", float, lo=0, hi=1, when=_HER),
+    Rule("shaping.strategy", str, choices=("future", "final", "episode", "random"), when=_HER),
     Rule("shaping.n_z", int, lo=2, when=_SSRS), Rule("shaping.threshold", float, lo=0, hi=1, lo_open=True, when=_SSRS),
     Rule("shaping.p_u", float, **_PROB, when=_SSRS), Rule("shaping.beta", float, **_PROB, when=_SSRS),
     Rule("shaping.c", float, **_PROB, when=_SSRS), Rule("shaping.dropout", float, lo=0, hi=1, hi_open=True, when=_SSRS),
@@ -124,6 +127,8 @@ def validate_config(cfg: DictConfig) -> None:
         import torch
 
         _check(torch.cuda.is_available(), f"device={cfg.device!r} but CUDA is not available here; set device=cpu.")
+    _check(cfg.shaping.name != "her" or cfg.env.family == "fetch",
+           f"shaping=her relabels goals and needs a goal-conditioned env (fetch_*), not env={cfg.env.name}.")
     algo, needs = cfg.algo.name, ALGOS[cfg.algo.name][1]
     _check(
         needs == cfg.env.action_type,

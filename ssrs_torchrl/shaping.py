@@ -23,20 +23,33 @@ from ssrs_torchrl.relabel import BufferRelabel, SSRSRelabel, adaptive_p_u
 ESTIMATOR_KEYS = ["state_weak", "state_strong", "action", ("next", "state_weak"), ("next", "state_strong"), ("next", "reward")]
 
 
-SHAPINGS = ("none", "ssrs", "sors")
+SHAPINGS = ("none", "ssrs", "sors", "her")
 
 
-class NoShaping(nn.Module):
-    """The plain backbone: no transform, no extra work."""
+class Shaping(nn.Module):
+    """The plug-in interface, with do-nothing defaults; ``none`` is exactly this."""
 
     name = "none"
     backbone_reward_key = ("next", "reward")
 
     def transforms(self) -> list[Transform]:
+        """Replay-buffer transforms, run at every ``sample()`` in this order."""
         return []
 
+    def make_replay_buffer(self, cfg, transforms: list[Transform]):
+        """The replay buffer (HER needs its own class)."""
+        return TensorDictReplayBuffer(
+            storage=LazyTensorStorage(int(cfg.buffer_size)),
+            batch_size=int(cfg.batch_size),
+            transform=Compose(*transforms) if transforms else None,
+        )
+
+    def post_sample(self, batch: TensorDictBase) -> TensorDictBase:
+        """Called on each sampled batch after the buffer is done with it (after HER's relabelling)."""
+        return batch
+
     def observe(self, data: TensorDictBase) -> None:
-        pass
+        """Sees each collected batch before it is written to the buffer."""
 
     def after_extend(self, rb, env_steps: int, progress: float) -> dict:
         return {}
@@ -54,7 +67,11 @@ class NoShaping(nn.Module):
         return {}
 
 
-class SSRSShaping(nn.Module):
+class NoShaping(Shaping):
+    """The plain backbone: no transform, no extra work."""
+
+
+class SSRSShaping(Shaping):
     """SSRS: reward set, estimator, its loss and optimiser, the labelled store and the buffer transforms.
 
     * ``transforms()`` — weak view, strong view, relabel: appended to the replay buffer, they run at
@@ -188,12 +205,16 @@ class SSRSShaping(nn.Module):
         return metrics
 
 
-def make_shaping(cfg, augment_cfg, info: EnvInfo, base_reward: float, *, seed: int = 0) -> nn.Module:
-    """Build the shaping plug-in named by ``cfg.name``."""
+def make_shaping(cfg, augment_cfg, info: EnvInfo, base_reward: float, *, seed: int = 0, env=None) -> Shaping:
+    """Build the shaping plug-in named by ``cfg.name`` (HER reads the goal rule and normaliser off ``env``)."""
     if cfg.name == "none":
         return NoShaping()
     if cfg.name == "ssrs":
         return SSRSShaping(cfg, augment_cfg, info, base_reward, seed=seed)
+    if cfg.name == "her":
+        from ssrs_torchrl.baselines.her import HERShaping
+
+        return HERShaping(cfg, env)
     if cfg.name == "sors":
         from ssrs_torchrl.baselines.sors import SORSShaping
 

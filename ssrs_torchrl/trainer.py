@@ -14,9 +14,9 @@ from omegaconf import DictConfig, OmegaConf
 from tensordict import TensorDictBase
 from torchrl.checkpoint import CheckpointRotation
 from torchrl.collectors import Collector
-from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
+from torchrl.data import TensorDictReplayBuffer
 from torchrl.envs import EnvBase, ExplorationType, set_exploration_type
-from torchrl.envs.transforms import Compose, RewardScaling, SignTransform
+from torchrl.envs.transforms import RewardScaling, SignTransform
 from torchrl.record.loggers import get_logger
 from tqdm.auto import tqdm
 
@@ -33,7 +33,7 @@ from ssrs_torchrl.checkpointing import (
 )
 from ssrs_torchrl.config import validate_config
 from ssrs_torchrl.envs import check_base_reward, describe_env, make_env, obs_norm_stats
-from ssrs_torchrl.shaping import make_shaping
+from ssrs_torchrl.shaping import Shaping, make_shaping
 
 log = logging.getLogger(__name__)
 
@@ -58,11 +58,8 @@ def make_reward_scale(cfg: DictConfig, reward_key) -> list:
 
 
 def make_replay_buffer(cfg: DictConfig, transforms) -> TensorDictReplayBuffer:
-    return TensorDictReplayBuffer(
-        storage=LazyTensorStorage(int(cfg.buffer_size)),
-        batch_size=int(cfg.batch_size),
-        transform=Compose(*transforms) if transforms else None,
-    )
+    """The default replay buffer (a plug-in may bring its own, see ``Shaping.make_replay_buffer``)."""
+    return Shaping().make_replay_buffer(cfg, transforms)
 
 
 def make_collector(cfg: DictConfig, env: EnvBase, policy, total_frames: int, init_random_frames: int) -> Collector:
@@ -137,10 +134,10 @@ def train(cfg: DictConfig, run_dir: str | Path) -> dict:
     info = describe_env(env, frame_skip)
 
     backbone = make_backbone(env, cfg.algo)
-    shaping = make_shaping(cfg.shaping, cfg.augment, info, float(cfg.env.base_reward), seed=seed)
+    shaping = make_shaping(cfg.shaping, cfg.augment, info, float(cfg.env.base_reward), seed=seed, env=env)
     if shaping.backbone_reward_key != backbone.reward_key:
         backbone.use_reward_key(shaping.backbone_reward_key)
-    rb = make_replay_buffer(cfg, shaping.transforms() + make_reward_scale(cfg, backbone.reward_key))
+    rb = shaping.make_replay_buffer(cfg, shaping.transforms() + make_reward_scale(cfg, backbone.reward_key))
 
     state = RunState()
     state.next_eval = int(cfg.eval_every)
@@ -187,7 +184,7 @@ def train(cfg: DictConfig, run_dir: str | Path) -> dict:
             sums, counts = defaultdict(float), defaultdict(int)
             if state.env_steps >= init_random and len(rb) >= int(cfg.batch_size):
                 for _ in range(updates_per_batch):
-                    batch = rb.sample()
+                    batch = shaping.post_sample(rb.sample())
                     metrics = backbone.update(batch)
                     metrics.update(shaping.update(batch, state.updates))
                     state.updates += 1

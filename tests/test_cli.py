@@ -24,7 +24,7 @@ def run_train(tmp_path, *overrides):
 
 
 @pytest.mark.parametrize("algo", ["ddpg", "sac"])
-@pytest.mark.parametrize("shaping", ["ssrs", "none", "sors"])
+@pytest.mark.parametrize("shaping", ["ssrs", "none", "sors", "her"])
 def test_train_writes_finite_summary_and_metrics(tmp_path, algo, shaping):
     run_dir = tmp_path / "run"
     proc = run_train(run_dir, f"algo={algo}", f"shaping={shaping}", *TINY)

@@ -20,6 +20,7 @@ from torchrl.modules import MLP
 
 from ssrs_torchrl.envs import STATE_KEY, EnvInfo
 from ssrs_torchrl.estimator import encode_action
+from ssrs_torchrl.shaping import Shaping
 
 TIES = ("half", "skip")
 
@@ -153,14 +154,13 @@ class SORSReward(Transform):
         super().set_container(container)
 
 
-class SORSShaping(nn.Module):
+class SORSShaping(Shaping):
     """The SORS plug-in: trajectory store, reward ensemble, its optimiser and the reward transform.
 
     Every ``update_every`` env steps (P_r), ``updates`` ranking steps (N_r) of ``pairs`` trajectory pairs.
     """
 
     name = "sors"
-    backbone_reward_key = ("next", "reward")
 
     def __init__(self, cfg, info: EnvInfo, *, seed: int = 0):
         super().__init__()
@@ -205,8 +205,3 @@ class SORSShaping(nn.Module):
         losses = torch.stack([self.train_step() for _ in range(self.updates)])
         return {"sors/loss": losses.mean().item(), "sors/trajectories": float(len(self.store))}
 
-    def update(self, batch: TensorDictBase, step: int) -> dict:
-        return {}
-
-    def evaluate(self, rollout: TensorDictBase) -> dict:
-        return {}

@@ -1,0 +1,49 @@
+import pytest
+import torch
+
+from ssrs_torchrl.baselines.her import HERShaping
+from ssrs_torchrl.config import ConfigError, validate_config
+from ssrs_torchrl.envs import make_env, obs_norm_stats
+from test_config import make_cfg
+
+
+@pytest.fixture(scope="module")
+def setup():
+    cfg = make_cfg("shaping=her", "env.norm_init_steps=200", "shaping.her_ratio=1.0", "batch_size=256")
+    env = make_env(cfg.env, seed=0)
+    her = HERShaping(cfg.shaping, env)
+    rb = her.make_replay_buffer(cfg, [])
+    torch.manual_seed(0)
+    data = env.rollout(500, break_when_any_done=False)
+    rb.extend(data)
+    return env, her, rb, data
+
+
+def test_relabelled_goals_get_the_env_success_reward(setup):
+    env, her, rb, data = setup
+    batch = her.post_sample(rb.sample())
+    stored_goals = set(map(tuple, data["desired_goal"].tolist()))
+    relabelled = torch.tensor([tuple(g) not in stored_goals for g in batch["desired_goal"].tolist()])
+    assert relabelled.float().mean() > 0.9  # her_ratio = 1: goals come from achieved ones
+    # the reward is the env's own rule on the new goal: 0 within 5 cm of the achieved goal after the step
+    dist = (batch["next", "achieved_goal"] - batch["desired_goal"]).norm(dim=-1)
+    expected = -(dist > 0.05).float()
+    assert torch.equal(batch["next", "reward"].squeeze(-1), expected)
+    assert (batch["next", "reward"] == 0).float().mean() > 0.05  # hindsight creates successes
+    assert torch.equal(batch["desired_goal"], batch["next", "desired_goal"])
+
+
+def test_state_is_rebuilt_from_the_relabelled_goal(setup):
+    env, her, rb, _ = setup
+    batch = her.post_sample(rb.sample())
+    stats = obs_norm_stats(env)
+    raw = torch.cat([batch["observation"], batch["achieved_goal"], batch["desired_goal"]], -1)
+    assert torch.allclose(batch["state"], (raw - stats["loc"]) / stats["scale"], atol=1e-5)
+    assert torch.allclose(batch["state"][:, -3:] * stats["scale"][-3:] + stats["loc"][-3:], batch["desired_goal"], atol=1e-5)
+
+
+def test_her_needs_a_goal_conditioned_env():
+    with pytest.raises(ConfigError, match="shaping=her relabels goals"):
+        validate_config(make_cfg("shaping=her", "env=venture", "algo=c51"))
+    with pytest.raises(ConfigError, match="shaping.her_ratio"):
+        validate_config(make_cfg("shaping=her", "shaping.her_ratio=1.5"))
