@@ -1,6 +1,5 @@
 import pytest
 import torch
-from tensordict import TensorDict
 
 from ssrs_torchrl.algos import ALGOS, make_backbone
 from ssrs_torchrl.algos.c51 import make_c51_network
