@@ -130,11 +130,14 @@ def validate_config(cfg: DictConfig) -> None:
     _check(cfg.shaping.name != "her" or cfg.env.family == "fetch",
            f"shaping=her relabels goals and needs a goal-conditioned env (fetch_*), not env={cfg.env.name}.")
     algo, needs = cfg.algo.name, ALGOS[cfg.algo.name][1]
+    _check(algo != "rcp" or cfg.shaping.name == "none",
+           f"algo=rcp learns from env returns stored with each episode; it is a baseline to SSRS, not a backbone "
+           f"for it: use shaping=none (got shaping={cfg.shaping.name}).")
     _check(
-        needs == cfg.env.action_type,
+        needs in ("any", cfg.env.action_type),
         f"algo={algo} needs {needs} actions but env={cfg.env.name} has {cfg.env.action_type} actions; "
         f"choose an algo for {cfg.env.action_type} actions: "
-        f"{sorted(n for n, (_, t) in ALGOS.items() if t == cfg.env.action_type) or 'none yet'}.",
+        f"{sorted(n for n, (_, t) in ALGOS.items() if t in ('any', cfg.env.action_type))}.",
     )
 
 

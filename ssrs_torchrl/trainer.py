@@ -176,8 +176,10 @@ def train(cfg: DictConfig, run_dir: str | Path) -> dict:
     with StopRequested() as stop:
         for data in (collector if state.env_steps < total else []):
             data = data.reshape(-1)
-            shaping.observe(data)
-            rb.extend(data)
+            stored = data if backbone.prepare is None else backbone.prepare(data)
+            if stored is not None:
+                shaping.observe(stored)
+                rb.extend(stored)
             state.env_steps += data.numel()
             shaping_metrics = shaping.after_extend(rb, state.env_steps, state.env_steps / total)
             backbone.step_exploration(data.numel())

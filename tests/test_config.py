@@ -32,6 +32,8 @@ def test_every_option_composes_and_resolves(group, option):
         overrides.append("algo=c51")  # the default ddpg needs continuous actions
     if group == "algo" and ALGOS[option][1] == "discrete":
         overrides.append("env=venture")
+    if group == "algo" and option == "rcp":
+        overrides.append("shaping=none")  # RCP is a baseline to SSRS, not a backbone for it
     cfg = make_cfg(*overrides)
     OmegaConf.to_container(cfg, resolve=True)  # every interpolation resolves
     if group == "env":

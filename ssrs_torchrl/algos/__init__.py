@@ -7,14 +7,16 @@ from ssrs_torchrl.algos.ddpg import make_ddpg
 from ssrs_torchrl.algos.discrete_sac import make_discrete_sac
 from ssrs_torchrl.algos.dqn import make_dqn
 from ssrs_torchrl.algos.sac import make_sac
+from ssrs_torchrl.baselines.rcp import make_rcp
 
-#: name -> (builder, action type it supports)
+#: name -> (builder, action type it supports: continuous, discrete or any)
 ALGOS = {
     "ddpg": (make_ddpg, "continuous"),
     "sac": (make_sac, "continuous"),
     "c51": (make_c51, "discrete"),
     "dqn": (make_dqn, "discrete"),
     "discrete_sac": (make_discrete_sac, "discrete"),
+    "rcp": (make_rcp, "any"),
 }
 
 

@@ -31,6 +31,8 @@ class Backbone:
     reward_bounds: tuple[float, float] | None = None
     reward_key: object = ("next", "reward")
     updates: int = 0
+    #: turns each collected batch into what is stored (``None``: store nothing yet); RCP assembles episodes
+    prepare: object | None = None
 
     def update(self, batch: TensorDictBase) -> dict[str, torch.Tensor]:
         if self.reward_bounds is not None:
