@@ -97,8 +97,15 @@ def make_checkpoint(*, backbone, shaping, rb, envs, state: RunState, save_buffer
 
 
 class BufferDump:
-    """A replay buffer as a checkpoint component that may still be empty (torchrl refuses to dump
-    an uninitialised storage: the labelled store is empty until the first rewarded transition)."""
+    """A replay buffer as a checkpoint component, tensors only.
+
+    torchrl refuses to dump an uninitialised storage (the labelled store is empty until the first
+    rewarded transition), so an empty buffer is a marker file. ``ReplayBuffer.dumps`` also pickles
+    its prefetch queue to ``prefetch.pkl`` and ``loads`` unpickles it: we never prefetch, so the file
+    is not written, and a checkpoint that carries one is refused rather than unpickled.
+    """
+
+    PICKLE = "prefetch.pkl"
 
     def __init__(self, rb):
         self.rb = rb
@@ -108,11 +115,15 @@ class BufferDump:
         path.mkdir(parents=True, exist_ok=True)
         if len(self.rb):
             self.rb.dumps(path)
+            (path / self.PICKLE).unlink(missing_ok=True)
         else:
             (path / "EMPTY").touch()
 
     def load(self, path) -> None:
-        if not (Path(path) / "EMPTY").exists():
+        path = Path(path)
+        if (path / self.PICKLE).exists():
+            raise ValueError(f"{path / self.PICKLE}: refusing to unpickle a file from a checkpoint")
+        if not (path / "EMPTY").exists():
             self.rb.loads(path)
 
 

@@ -10,6 +10,7 @@ import time
 from pathlib import Path
 
 import pytest
+import torch
 from omegaconf import OmegaConf
 from torchrl.checkpoint import Checkpoint
 
@@ -116,3 +117,39 @@ def test_sigterm_checkpoints_and_a_corrupted_checkpoint_is_skipped(tmp_path):
     assert (run_dir / "checkpoints" / f"unreadable-{checkpoints[-1].name}").is_dir()  # kept aside, not deleted
     summary = json.loads((run_dir / "summary.json").read_text())
     assert [h["env_steps"] for h in summary["eval_history"]] == list(range(100, TOTAL + 1, 100))
+
+
+def test_buffer_checkpoints_hold_no_pickle_and_refuse_one(tmp_path):
+    from tensordict import TensorDict
+
+    rb = make_replay_buffer(OmegaConf.create({"buffer_size": 100, "batch_size": 4}), [])
+    rb.extend(TensorDict({"x": torch.arange(10.0)}, [10]))
+    BufferDump(rb).dump(tmp_path / "rb")
+    assert not list((tmp_path / "rb").rglob("*.pkl"))
+    restored = make_replay_buffer(OmegaConf.create({"buffer_size": 100, "batch_size": 4}), [])
+    BufferDump(restored).load(tmp_path / "rb")
+    assert torch.equal(restored.storage[:10]["x"], torch.arange(10.0))
+    (tmp_path / "rb" / "prefetch.pkl").write_bytes(b"\x80\x04K\x01.")  # any pickle at all
+    with pytest.raises(ValueError, match="refusing to unpickle"):
+        BufferDump(restored).load(tmp_path / "rb")
+
+
+@pytest.mark.slow
+def test_stopped_and_resumed_run_matches_the_uninterrupted_one_up_to_the_stop(tmp_path):
+    """The documented exception (README): identical up to the resume point, then the env reset differs."""
+    straight, stopped = tmp_path / "straight", tmp_path / "stopped"
+    straight.mkdir()
+    stopped.mkdir()
+    assert "error" not in finish(start(straight)).lower()
+    proc = start(stopped)
+    wait_until(proc, stopped, 600)
+    proc.send_signal(signal.SIGTERM)
+    assert proc.wait(timeout=120) == 128 + signal.SIGTERM
+    stop = logged_step(stopped)
+    proc = start(stopped)
+    assert "error" not in finish(proc).lower() and proc.returncode == 0
+    a = json.loads((straight / "summary.json").read_text())["eval_history"]
+    b = json.loads((stopped / "summary.json").read_text())["eval_history"]
+    assert [h["env_steps"] for h in a] == [h["env_steps"] for h in b]
+    before = [i for i, h in enumerate(a) if h["env_steps"] <= stop]
+    assert before and all(a[i] == b[i] for i in before)  # bit-identical up to the stop

@@ -1,6 +1,7 @@
 # @package _global_
-# SSRS vs SORS vs the plain backbone on one Atari game (paper setting; RCP is not implemented yet).
+# SSRS vs SORS vs the plain backbone on one Atari game (the paper's setting), 2 seeds.
 # Run as a sweep: python train.py -m +experiment=compare_atari [env=kangaroo algo=c51]
+# and RCP on the same budget: python train.py -m +experiment=compare_atari algo=rcp hydra.sweeper.params.shaping=none
 defaults:
   - override /env: seaquest
   - override /algo: c51
