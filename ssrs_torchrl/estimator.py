@@ -108,6 +108,11 @@ class RewardSet(nn.Module):
         conf, idx = probs.max(-1)
         return torch.where(conf > threshold, self.values[idx], self.values[0])
 
+    def spread(self) -> torch.Tensor:
+        """max |z − r0| over the filled slots (1 while Z holds only r0): the unit of reward differences."""
+        gap = ((self.values - self.values[0]).abs() * self.mask).max()
+        return torch.where(gap > 0, gap, torch.ones_like(gap))
+
     def expectation(self, probs: torch.Tensor) -> torch.Tensor:
         """E_{p}[z] over the filled slots (unused slots carry no probability)."""
         return (probs * torch.where(self.mask, self.values, 0.0)).sum(-1)

@@ -24,8 +24,9 @@ class SSRSLoss(LossModule):
       q is the target of the strong view's log q, masked to rows with ``max q_weak ≥ λ`` (and
       ``max q_strong ≥ λ`` with ``strong_mask=True``, as the paper writes); averaged over all
       unlabelled rows.
-    * **L_QV** (monotonicity) — ``δ = E_{R_Q(s,a)}[z] − E_{R_V(s)}[z]``; ``mean(min(δ, 0)²)``.
-      ``monotonicity=False`` is the paper's SSRS-NST ablation.
+    * **L_QV** (monotonicity) — ``δ = (E_{R_Q(s,a)}[z] − E_{R_V(s)}[z]) / spread(Z)``;
+      ``mean(min(δ, 0)²)``. Dividing by the spread of Z (max |z − r0|) makes the term unit-free: in raw
+      Atari reward units it would dominate L. ``monotonicity=False`` is the paper's SSRS-NST ablation.
 
     The env reward is read from ``reward_env_key`` when present (the relabel transform writes the
     shaped reward under ``("next", "reward")``), so the estimator never learns from its own labels.
@@ -149,7 +150,9 @@ class SSRSLoss(LossModule):
         loss_s = -(strong_log_q.gather(-1, pseudo.unsqueeze(-1)).squeeze(-1) * mask).sum() / n_unl
 
         if self.monotonicity:
-            delta = z.expectation(log_rq_w.exp()) - z.expectation(log_rv_w.exp())
+            # δ in units of Z's spread: the paper's δ is in reward units, so with Atari's raw rewards
+            # (20, 200, ...) L_QV outweighs the other terms by 10^2-10^4 and drives R_V to r0 everywhere
+            delta = (z.expectation(log_rq_w.exp()) - z.expectation(log_rv_w.exp())) / z.spread()
             loss_qv = delta.clamp_max(0).pow(2).mean()
         else:
             loss_qv = torch.zeros((), device=reward.device)

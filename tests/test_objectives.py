@@ -35,7 +35,7 @@ def four_row_batch():
         {"state_weak": EYE, "state_strong": STRONG, "action": torch.zeros(4, 1),
          ("next", "state_weak"): NEXT_WEAK, ("next", "state_strong"): NEXT_STRONG, ("next", "reward"): REWARD},
         [4],
-    )
+    ).clone()  # tests write into it: never into the module constants
 
 
 def hand_loss(wq, wv, lam, beta, base="balanced", monotonicity=True):
@@ -218,3 +218,16 @@ def test_literal_paper_variant_collapses_while_default_does_not():
     assert false_pos_literal > 0.9  # "every state is rewarded"
     assert false_pos_default < 0.05
     assert recall_default > 0.5
+
+
+def test_loss_qv_is_measured_in_units_of_the_reward_spread():
+    # the same heads over Z = {0, 1} and Z = {0, 200}: L_QV must not grow with the reward scale
+    def qv(reward_value):
+        est = linear_estimator()
+        est.reward_set.values[1] = reward_value
+        _set_heads(est, [5.0, 0.0], [0.0, 5.0])
+        td = four_row_batch()
+        td["next", "reward"] = td["next", "reward"] * reward_value
+        return SSRSLoss(est)(td)["loss_qv"]
+
+    assert torch.allclose(qv(1.0), qv(200.0))

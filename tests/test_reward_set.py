@@ -71,3 +71,10 @@ def test_state_dict_round_trip():
 def test_capacity_below_two_is_refused(capacity):
     with pytest.raises(ValueError, match="n_z"):
         RewardSet(capacity, base_reward=0.0)
+
+
+def test_spread_is_the_largest_gap_to_r0():
+    z = RewardSet(4, base_reward=0.0)
+    assert z.spread().item() == 1.0  # only r0: unit spread
+    z.update(torch.tensor([20.0, -200.0]))
+    assert z.spread().item() == 200.0

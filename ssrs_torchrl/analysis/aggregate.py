@@ -40,9 +40,9 @@ def describe(values: list) -> str:
 
 
 def table(summaries: list[dict], by: list[str], metrics=METRICS) -> str:
-    rows = [[*by, "seeds", *metrics]]
+    present = [m for m in metrics if any(m in s for s in summaries)]  # no success columns on Atari
+    rows = [[*by, "seeds", *present]]
     for key, runs in sorted(group(summaries, by).items(), key=lambda kv: str(kv[0])):
-        present = [m for m in metrics]
         rows.append([*map(str, key), str(len(runs)), *(describe([r.get(m) for r in runs]) for m in present)])
     widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
     lines = [" | ".join(c.ljust(w) for c, w in zip(r, widths)) for r in rows]
