@@ -5,14 +5,16 @@ import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
-from ssrs_torchrl.config import ConfigError, resolve_resume
-from ssrs_torchrl.trainer import train
+from ssrs_torchrl.config import ConfigError, resolve_resume, validate_config  # no torch: fast
 
 
 @hydra.main(config_path="conf", config_name="config", version_base="1.3")
 def main(cfg: DictConfig) -> None:
     try:
         cfg, run_dir = resolve_resume(cfg, HydraConfig.get().runtime.output_dir)
+        validate_config(cfg)  # bad input is refused before torch, envs or networks load
+        from ssrs_torchrl.trainer import train
+
         train(cfg, run_dir)
     except ConfigError as err:
         print(f"error: {err}", file=sys.stderr)

@@ -1,4 +1,4 @@
-"""Checks on the composed config, run before any env or network is built."""
+"""Checks on the composed config, run before any env or network is built (and before torch is imported)."""
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -6,11 +6,8 @@ from typing import Callable
 
 from omegaconf import DictConfig, OmegaConf
 
-from ssrs_torchrl.algos import ALGOS
-from ssrs_torchrl.augment import AUGMENTATIONS
-from ssrs_torchrl.envs import FAMILIES
 from ssrs_torchrl.errors import ConfigError
-from ssrs_torchrl.shaping import SHAPINGS
+from ssrs_torchrl.registry import ALGO_ACTIONS, AUGMENTATION_NAMES, FAMILIES, SHAPINGS
 
 __all__ = ["ConfigError", "RULES", "validate_config"]
 
@@ -76,7 +73,7 @@ RULES = (
     Rule("checkpoint.every", int, lo=0), Rule("checkpoint.keep_last", int, lo=1), Rule("checkpoint.save_buffer", bool),
     Rule("env.family", str, choices=FAMILIES), Rule("env.action_type", str, choices=("continuous", "discrete")),
     Rule("env.base_reward", float), Rule("env.eval_max_steps", int, lo=1),
-    Rule("algo.name", str, choices=tuple(sorted(ALGOS))),
+    Rule("algo.name", str, choices=tuple(sorted(ALGO_ACTIONS))),
     Rule("shaping.name", str, choices=SHAPINGS),
     Rule("shaping.ensemble", int, lo=1, when=_SORS), Rule("shaping.trajectories", int, lo=2, when=_SORS),
     Rule("shaping.update_every", int, lo=1, when=_SORS), Rule("shaping.updates", int, lo=1, when=_SORS),
@@ -94,8 +91,8 @@ RULES = (
     Rule("shaping.monotonicity", bool, when=_SSRS), Rule("shaping.strong_mask", bool, when=_SSRS),
     Rule("shaping.labelled_confidence_mask", bool, when=_SSRS),
     Rule("shaping.labelled_capacity", int, lo=1, when=_SSRS), Rule("shaping.labelled_batch_size", int, lo=1, when=_SSRS),
-    Rule("augment.weak.name", str, choices=tuple(sorted(AUGMENTATIONS)), when=_SSRS),
-    Rule("augment.strong.name", str, choices=tuple(sorted(AUGMENTATIONS)), when=_SSRS),
+    Rule("augment.weak.name", str, choices=AUGMENTATION_NAMES, when=_SSRS),
+    Rule("augment.strong.name", str, choices=AUGMENTATION_NAMES, when=_SSRS),
 )
 #: sections whose keys are all known: anything else there is a typo
 CLOSED = {"": {"env", "algo", "shaping", "augment", "logger", "checkpoint", "device", "resume"}, "checkpoint": set(),
@@ -129,7 +126,7 @@ def validate_config(cfg: DictConfig) -> None:
         _check(torch.cuda.is_available(), f"device={cfg.device!r} but CUDA is not available here; set device=cpu.")
     _check(cfg.shaping.name != "her" or cfg.env.family == "fetch",
            f"shaping=her relabels goals and needs a goal-conditioned env (fetch_*), not env={cfg.env.name}.")
-    algo, needs = cfg.algo.name, ALGOS[cfg.algo.name][1]
+    algo, needs = cfg.algo.name, ALGO_ACTIONS[cfg.algo.name]
     _check(algo != "rcp" or cfg.shaping.name == "none",
            f"algo=rcp learns from env returns stored with each episode; it is a baseline to SSRS, not a backbone "
            f"for it: use shaping=none (got shaping={cfg.shaping.name}).")
@@ -137,7 +134,7 @@ def validate_config(cfg: DictConfig) -> None:
         needs in ("any", cfg.env.action_type),
         f"algo={algo} needs {needs} actions but env={cfg.env.name} has {cfg.env.action_type} actions; "
         f"choose an algo for {cfg.env.action_type} actions: "
-        f"{sorted(n for n, (_, t) in ALGOS.items() if t in ('any', cfg.env.action_type))}.",
+        f"{sorted(n for n, t in ALGO_ACTIONS.items() if t in ('any', cfg.env.action_type))}.",
     )
 
 

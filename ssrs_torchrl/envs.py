@@ -24,8 +24,8 @@ from torchrl.envs.libs.gym import default_info_dict_reader
 from torchrl.envs.transforms import Transform
 
 from ssrs_torchrl.errors import ConfigError
+from ssrs_torchrl.registry import FAMILIES
 
-FAMILIES = ("fetch", "atari")
 STATE_KEY = "state"
 FETCH_KEYS = ["observation", "achieved_goal", "desired_goal"]
 

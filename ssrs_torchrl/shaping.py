@@ -18,12 +18,12 @@ from ssrs_torchrl.envs import STATE_KEY, EnvInfo
 from ssrs_torchrl.errors import check_finite
 from ssrs_torchrl.estimator import RewardEstimator, RewardSet
 from ssrs_torchrl.objectives import SSRSLoss
+from ssrs_torchrl.registry import SHAPINGS
 from ssrs_torchrl.relabel import BufferRelabel, SSRSRelabel, adaptive_p_u
 
 ESTIMATOR_KEYS = ["state_weak", "state_strong", "action", ("next", "state_weak"), ("next", "state_strong"), ("next", "reward")]
 
 
-SHAPINGS = ("none", "ssrs", "sors", "her")
 
 
 class Shaping(nn.Module):

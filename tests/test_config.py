@@ -96,3 +96,19 @@ def test_bad_values_are_refused_with_the_key_named(override, key):
 
 def test_threshold_of_one_is_allowed():
     validate_config(make_cfg("shaping.threshold=1.0", "shaping.p_u=0", "shaping.beta=1"))
+
+
+def test_light_registry_matches_the_builders():
+    from ssrs_torchrl.augment import AUGMENTATIONS
+    from ssrs_torchrl.registry import AUGMENTATION_NAMES, SHAPINGS
+
+    assert sorted(AUGMENTATIONS) == sorted(AUGMENTATION_NAMES)
+    assert sorted(SHAPINGS) == sorted(GROUPS["shaping"])
+
+
+def test_validation_imports_no_torch():
+    import subprocess
+    import sys
+
+    code = "import sys, ssrs_torchrl.config; print('torch' in sys.modules)"
+    assert subprocess.run([sys.executable, "-c", code], capture_output=True, text=True).stdout.strip() == "False"

@@ -9,15 +9,12 @@ from ssrs_torchrl.algos.dqn import make_dqn
 from ssrs_torchrl.algos.sac import make_sac
 from ssrs_torchrl.baselines.rcp import make_rcp
 
+from ssrs_torchrl.registry import ALGO_ACTIONS
+
+_BUILDERS = {"ddpg": make_ddpg, "sac": make_sac, "c51": make_c51, "dqn": make_dqn,
+             "discrete_sac": make_discrete_sac, "rcp": make_rcp}
 #: name -> (builder, action type it supports: continuous, discrete or any)
-ALGOS = {
-    "ddpg": (make_ddpg, "continuous"),
-    "sac": (make_sac, "continuous"),
-    "c51": (make_c51, "discrete"),
-    "dqn": (make_dqn, "discrete"),
-    "discrete_sac": (make_discrete_sac, "discrete"),
-    "rcp": (make_rcp, "any"),
-}
+ALGOS = {name: (_BUILDERS[name], actions) for name, actions in ALGO_ACTIONS.items()}
 
 
 def make_backbone(env, cfg) -> Backbone:
