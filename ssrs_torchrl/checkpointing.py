@@ -12,8 +12,10 @@ import csv
 import hashlib
 import json
 import logging
+import math
 import os
 import signal
+import sys
 import warnings
 from pathlib import Path
 
@@ -171,6 +173,9 @@ def verify_integrity(path: Path) -> None:
 
 
 def save_checkpoint(rotation: CheckpointRotation, checkpoint: Checkpoint, *, step: int, metadata: dict) -> Path:
+    # the rotation ranks checkpoints by a metric it requires to be finite; one saved before the first
+    # evaluation has no score yet (-inf), so it ranks below every evaluated one instead
+    metadata = {k: -sys.float_info.max if isinstance(v, float) and not math.isfinite(v) else v for k, v in metadata.items()}
     path = rotation.save(checkpoint, step=step, metadata=metadata)
     write_integrity(path)
     return path

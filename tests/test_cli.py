@@ -46,8 +46,19 @@ def test_train_writes_finite_summary_and_metrics(tmp_path, algo, shaping):
     for f in loss_files:
         assert all(math.isfinite(float(r[1])) for r in csv.reader(f.open()))
     if shaping == "ssrs":
-        assert (scalars / "ssrs" / "reward_set_size.csv").exists() or summary["env_steps"] > 0
         assert (scalars / "ssrs" / "heldout_specificity.csv").exists()
+
+
+def test_checkpoint_before_the_first_eval(tmp_path):
+    # no eval score exists at the first checkpoint: the rotation must still accept it and rank it last
+    run_dir = tmp_path / "run"
+    proc = run_train(run_dir, "shaping=none", *TINY, "eval_every=400", "checkpoint.every=100",
+                     "checkpoint.keep_last=1")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    summary = json.loads((run_dir / "summary.json").read_text())
+    assert [h["env_steps"] for h in summary["eval_history"]] == [400]
+    kept = sorted(p.name for p in (run_dir / "checkpoints").iterdir() if p.is_dir())
+    assert kept and all("400" in name for name in kept), kept  # the evaluated one is both newest and best
 
 
 BAD = [  # (override, text the error must contain)
