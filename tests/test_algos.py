@@ -34,6 +34,20 @@ def test_c51_actor_and_loss_shapes(venture, venture_batch):
     assert td["action"].shape == (5, 18) and (td["action"].sum(-1) == 1).all()
 
 
+@pytest.mark.parametrize("algo", ["c51", "dqn"])
+def test_tied_action_values_give_one_action_and_a_working_loss(venture, venture_batch, algo):
+    # torchrl's one-hot Q-value modules mark every tied action; with all action values equal, ours must pick one
+    bb = make_backbone(venture, make_cfg("env=venture", f"algo={algo}").algo)
+    last = [m for m in bb.eval_policy.modules() if isinstance(m, torch.nn.Linear)][-1]
+    with torch.no_grad():
+        last.weight.zero_()
+        last.bias.zero_()
+    batch = bb.eval_policy(venture_batch[:32].clone())
+    assert (batch["action"].sum(-1) == 1).all() and (batch["action"][:, 0] == 1).all()  # the first maximum
+    batch["next", "state"] = batch["state"].clone()  # the greedy target action ties too
+    assert torch.isfinite(bb.loss(batch)["loss"]).all()
+
+
 @pytest.mark.parametrize("algo", ["c51", "dqn", "discrete_sac"])
 def test_discrete_loss_is_finite_and_decreases_on_a_fixed_batch(venture, venture_batch, algo):
     torch.manual_seed(0)

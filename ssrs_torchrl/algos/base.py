@@ -5,6 +5,7 @@ from dataclasses import dataclass
 
 import torch
 from tensordict import TensorDictBase
+from torch.nn import functional as F
 from tensordict.nn import TensorDictModuleBase
 from torchrl.objectives import LossModule
 
@@ -75,6 +76,26 @@ def make_egreedy(action_spec, cfg):
 
     return EGreedyModule(action_spec, eps_init=float(cfg.eps_init), eps_end=float(cfg.eps_end),
                          annealing_num_steps=int(cfg.eps_steps))
+
+
+def pick_first_max(actor):
+    """Make a torchrl Q-value actor (``QValueActor``, ``DistributionalQValueActor``) pick exactly one action
+    on ties, the first maximum; in place, returns the actor.
+
+    torchrl 0.14's one-hot Q-value modules mark *every* action whose value equals the maximum. Exact ties do
+    occur (C51's saturated distributions gave one after ~80k Seaquest steps); the multi-hot action then
+    went into the replay buffer and crashed ``DistributionalDQNLoss``'s gather (in DQN it would silently
+    sum two Q-values). The loss shares this module, so its greedy target actions are fixed too.
+    """
+    qvalue = actor.module[-1]
+    expected = getattr(qvalue, "_support_expected", None)  # C51: Q = E_support[z] over the atoms
+
+    def one_hot(values: torch.Tensor) -> torch.Tensor:
+        q = expected(values) if expected is not None else values
+        return F.one_hot(q.argmax(-1), q.shape[-1])
+
+    qvalue.action_func_mapping["one_hot"] = one_hot
+    return actor
 
 
 def make_value_backbone(loss: LossModule, actor, cfg, **kwargs) -> Backbone:

@@ -6,7 +6,7 @@ from torch import nn
 from torchrl.modules import MLP, DistributionalQValueActor
 from torchrl.objectives import DistributionalDQNLoss
 
-from ssrs_torchrl.algos.base import Backbone, make_value_backbone
+from ssrs_torchrl.algos.base import Backbone, make_value_backbone, pick_first_max
 from ssrs_torchrl.envs import STATE_KEY
 
 
@@ -24,6 +24,6 @@ def make_c51(env, cfg) -> Backbone:
     net = make_c51_network(
         env.observation_spec[STATE_KEY].shape[-1], action_spec.space.n, int(cfg.num_atoms), cfg.hidden_sizes
     )
-    actor = DistributionalQValueActor(net, support=support, in_keys=[STATE_KEY], spec=action_spec)
+    actor = pick_first_max(DistributionalQValueActor(net, support=support, in_keys=[STATE_KEY], spec=action_spec))
     loss = DistributionalDQNLoss(actor, gamma=float(cfg.gamma), delay_value=True)
     return make_value_backbone(loss, actor, cfg, reward_bounds=(float(cfg.v_min), float(cfg.v_max)))

@@ -6,14 +6,14 @@ from torch import nn
 from torchrl.modules import MLP, QValueActor
 from torchrl.objectives import DQNLoss, ValueEstimators
 
-from ssrs_torchrl.algos.base import Backbone, make_value_backbone
+from ssrs_torchrl.algos.base import Backbone, make_value_backbone, pick_first_max
 from ssrs_torchrl.envs import STATE_KEY
 
 
 def make_dqn(env, cfg) -> Backbone:
     action_spec = env.action_spec_unbatched
     net = MLP(num_cells=list(cfg.hidden_sizes), out_features=action_spec.space.n, activation_class=nn.ReLU)
-    actor = QValueActor(net, in_keys=[STATE_KEY], spec=action_spec)
+    actor = pick_first_max(QValueActor(net, in_keys=[STATE_KEY], spec=action_spec))
     with torch.no_grad():
         actor(env.fake_tensordict())
     loss = DQNLoss(actor, loss_function=cfg.loss_function, delay_value=True, double_dqn=bool(cfg.double_dqn),
