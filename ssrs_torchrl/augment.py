@@ -11,11 +11,11 @@ A new augmentation is one small subclass of :class:`ViewTransform` that implemen
 from __future__ import annotations
 
 import math
-from typing import Sequence
+from collections.abc import Sequence
 
 import torch
-from torch.nn import functional as F
 from tensordict import TensorDictBase
+from torch.nn import functional as F
 from torchrl.envs.transforms import Transform
 
 

@@ -1,8 +1,8 @@
 """Checks on the composed config, run before any env or network is built (and before torch is imported)."""
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 from omegaconf import DictConfig, OmegaConf
 

@@ -6,7 +6,8 @@ one of its slots. ``q = c·R_Q(s, a) + (1 − c)·R_V(s')`` and a transition dec
 """
 from __future__ import annotations
 
-from typing import NamedTuple, Sequence
+from collections.abc import Sequence
+from typing import NamedTuple
 
 import torch
 from tensordict.nn import TensorDictModule

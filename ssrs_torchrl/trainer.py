@@ -21,7 +21,6 @@ from torchrl.record.loggers import get_logger
 from tqdm.auto import tqdm
 
 import ssrs_torchrl
-
 from ssrs_torchrl.algos import make_backbone
 from ssrs_torchrl.checkpointing import (
     RunState,

@@ -1,11 +1,11 @@
 import pytest
 import torch
+from test_config import make_cfg
 
 from ssrs_torchrl.algos import ALGOS, make_backbone
 from ssrs_torchrl.algos.c51 import make_c51_network
 from ssrs_torchrl.config import ConfigError, validate_config
 from ssrs_torchrl.envs import make_env
-from test_config import make_cfg
 
 
 @pytest.fixture(scope="module")

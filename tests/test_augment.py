@@ -2,6 +2,7 @@ import math
 
 import pytest
 import torch
+from conftest import make_batch
 from tensordict import TensorDict
 from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
 
@@ -16,7 +17,6 @@ from ssrs_torchrl.augment import (
     chunk_ids,
     make_view,
 )
-from conftest import make_batch
 
 VIEWS = [
     lambda seed: GaussianNoise(sigma=0.1, seed=seed),

@@ -1,9 +1,9 @@
 import pytest
 import torch
+from conftest import make_batch, set_constant_logits
 from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
 
 from ssrs_torchrl.relabel import BufferRelabel, adaptive_p_u
-from conftest import make_batch, set_constant_logits
 
 N_UNLABELLED, N_LABELLED = 300, 20
 

@@ -1,10 +1,10 @@
 import pytest
 import torch
 from omegaconf import OmegaConf
+from test_config import make_cfg
 from torchrl.envs.utils import check_env_specs
 
 from ssrs_torchrl.envs import check_base_reward, describe_env, make_env, obs_norm_stats
-from test_config import make_cfg
 
 
 @pytest.fixture(scope="module")
@@ -65,7 +65,7 @@ def test_atari_ram_env_is_scaled_and_skips_four_frames():
     env = make_env(cfg, seed=0)
     td = env.rollout(20)
     assert td["state"].shape == (20, 128) and td["state"].dtype == torch.float32
-    assert 0.0 <= td["state"].min() and td["state"].max() <= 1.0
+    assert td["state"].min() >= 0.0 and td["state"].max() <= 1.0
     assert torch.allclose(td["state"], td["observation"].float() / 255)
     assert env.base_env._env.unwrapped._frameskip == 4  # not torchrl's default of 1
     info = describe_env(env, frame_skip=4)

@@ -1,8 +1,8 @@
 import pytest
 import torch
+from conftest import make_batch, set_constant_logits
 
 from ssrs_torchrl.estimator import RewardEstimator, RewardSet
-from conftest import make_batch, set_constant_logits
 
 
 def test_output_shapes_and_probabilities(estimator):

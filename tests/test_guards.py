@@ -2,12 +2,12 @@ import json
 
 import pytest
 import torch
+from test_config import make_cfg
 
 from ssrs_torchrl.algos import make_backbone
 from ssrs_torchrl.envs import make_env
 from ssrs_torchrl.errors import NonFiniteLossError
 from ssrs_torchrl.trainer import train
-from test_config import make_cfg
 
 
 def test_non_finite_loss_never_reaches_the_weights():

@@ -1,10 +1,10 @@
 import pytest
 import torch
+from test_config import make_cfg
 
 from ssrs_torchrl.baselines.her import HERShaping
 from ssrs_torchrl.config import ConfigError, validate_config
 from ssrs_torchrl.envs import make_env, obs_norm_stats
-from test_config import make_cfg
 
 
 @pytest.fixture(scope="module")

@@ -174,7 +174,8 @@ def test_reward_outside_z_and_bad_arguments_are_refused():
     td["next", "reward"][0] = 7.0
     with pytest.raises(ValueError, match="not in the reward set"):
         SSRSLoss(est)(td)
-    for kwargs, match in [({"threshold": 0}, "threshold"), ({"beta": 1.1}, "beta"), ({"base_supervision": "x"}, "base_supervision")]:
+    bad = [({"threshold": 0}, "threshold"), ({"beta": 1.1}, "beta"), ({"base_supervision": "x"}, "base_supervision")]
+    for kwargs, match in bad:
         with pytest.raises(ValueError, match=match):
             SSRSLoss(est, **kwargs)
 

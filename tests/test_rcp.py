@@ -3,6 +3,7 @@ import math
 import pytest
 import torch
 from tensordict import TensorDict
+from test_config import make_cfg
 from torch import nn
 
 from ssrs_torchrl.algos import make_backbone
@@ -10,7 +11,6 @@ from ssrs_torchrl.baselines.rcp import RTG_KEY, TARGET_KEY, EpisodeAssembler, Ta
 from ssrs_torchrl.config import ConfigError, validate_config
 from ssrs_torchrl.envs import make_env
 from ssrs_torchrl.trainer import train
-from test_config import make_cfg
 
 
 def steps(rewards, done_last=True, obs_dim=16):

@@ -1,11 +1,11 @@
 import pytest
 import torch
+from conftest import make_batch, set_constant_logits
 from torchrl.data import LazyTensorStorage, TensorDictPrioritizedReplayBuffer, TensorDictReplayBuffer
 from torchrl.envs import TransformedEnv
 from torchrl.testing.mocking_classes import ContinuousActionVecMockEnv
 
 from ssrs_torchrl.relabel import SSRSRelabel
-from conftest import make_batch, set_constant_logits
 
 REWARDS = [0.0] * 12 + [1.0, 5.0, 1.0, 5.0]  # r0 = 0; 4 labelled rows
 

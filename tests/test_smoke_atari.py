@@ -2,9 +2,9 @@
 import math
 
 import pytest
+from test_config import make_cfg
 
 from ssrs_torchrl.trainer import train
-from test_config import make_cfg
 
 GAMES = ["venture", "montezuma", "kangaroo", "seaquest", "hero"]
 TINY = ["total_frames=200", "init_random_frames=100", "frames_per_batch=50", "eval_every=200", "eval_episodes=1",

@@ -3,13 +3,13 @@ import math
 import pytest
 import torch
 from tensordict import TensorDict
+from test_config import make_cfg
 from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
 from torchrl.envs import TransformedEnv
 from torchrl.testing.mocking_classes import ContinuousActionVecMockEnv
 
 from ssrs_torchrl.baselines.sors import RewardEnsemble, SORSReward, TrajectoryStore, ranking_loss
 from ssrs_torchrl.trainer import train
-from test_config import make_cfg
 
 
 def episode(rewards, obs_dim=3, seed=0):

@@ -8,7 +8,6 @@ from ssrs_torchrl.algos.discrete_sac import make_discrete_sac
 from ssrs_torchrl.algos.dqn import make_dqn
 from ssrs_torchrl.algos.sac import make_sac
 from ssrs_torchrl.baselines.rcp import make_rcp
-
 from ssrs_torchrl.registry import ALGO_ACTIONS
 
 _BUILDERS = {"ddpg": make_ddpg, "sac": make_sac, "c51": make_c51, "dqn": make_dqn,

@@ -5,8 +5,8 @@ from dataclasses import dataclass
 
 import torch
 from tensordict import TensorDictBase
-from torch.nn import functional as F
 from tensordict.nn import TensorDictModuleBase
+from torch.nn import functional as F
 from torchrl.objectives import LossModule
 
 from ssrs_torchrl.errors import check_finite
