@@ -30,3 +30,14 @@ def test_table_reports_mean_and_std_over_seeds(tmp_path, capsys):
 
 def test_describe_never():
     assert describe([None, None]) == "never"
+
+
+def test_curves_plot_the_success_rate_only_where_every_run_reports_one(tmp_path):
+    from ssrs_torchrl.analysis.aggregate import default_metric
+
+    _write(tmp_path, "a", "none", 0, [0.0, 0.5])
+    fetch = load_summaries(tmp_path)
+    assert default_metric(fetch) == "eval/success_rate"
+    atari = [{**s, "eval_history": [{"env_steps": h["env_steps"], "eval/return": h["eval/return"]}
+                                    for h in s["eval_history"]]} for s in fetch]
+    assert default_metric(atari) == "eval/return"

@@ -71,11 +71,18 @@ def best_score_curves(summaries: list[dict], by: list[str], metric: str, path: s
     fig.savefig(path, dpi=120)
 
 
+def default_metric(summaries: list[dict]) -> str:
+    """The success rate where every run's evaluations report one (Fetch), else the return (Atari)."""
+    has_success = all("eval/success_rate" in h for s in summaries for h in s["eval_history"])
+    return "eval/success_rate" if has_success else "eval/return"
+
+
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("roots", nargs="+", help="directories searched recursively for summary.json")
     parser.add_argument("--by", nargs="+", default=["env", "algo", "shaping"])
-    parser.add_argument("--metric", default="eval/success_rate", help="curve metric (eval/return or eval/success_rate)")
+    parser.add_argument("--metric", help="curve metric: eval/return or eval/success_rate "
+                        "(default: the success rate where every run reports one, else the return)")
     parser.add_argument("--plot", help="write best-score curves to this image")
     args = parser.parse_args(argv)
     summaries = [s for root in args.roots for s in load_summaries(root)]
@@ -83,7 +90,8 @@ def main(argv=None) -> None:
         raise SystemExit(f"no summary.json under {args.roots}")
     print(table(summaries, args.by))
     if args.plot:
-        best_score_curves(summaries, args.by, args.metric, args.plot)
+        metric = args.metric or default_metric(summaries)
+        best_score_curves(summaries, args.by, metric, args.plot)
         print(f"curves written to {args.plot}")
 
 
