@@ -42,10 +42,10 @@ def test_tied_action_values_give_one_action_and_a_working_loss(venture, venture_
     with torch.no_grad():
         last.weight.zero_()
         last.bias.zero_()
-    batch = bb.eval_policy(venture_batch[:32].clone())
-    assert (batch["action"].sum(-1) == 1).all() and (batch["action"][:, 0] == 1).all()  # the first maximum
-    batch["next", "state"] = batch["state"].clone()  # the greedy target action ties too
-    assert torch.isfinite(bb.loss(batch)["loss"]).all()
+    acted = bb.eval_policy(venture_batch[:32].clone())
+    assert (acted["action"].sum(-1) == 1).all() and (acted["action"][:, 0] == 1).all()  # the first maximum
+    # what the policy acts with goes to the buffer and then the loss, which crashed on a multi-hot action (C51)
+    assert torch.isfinite(bb.loss(acted)["loss"]).all()
 
 
 @pytest.mark.parametrize("algo", ["c51", "dqn", "discrete_sac"])

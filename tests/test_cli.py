@@ -57,8 +57,8 @@ def test_checkpoint_before_the_first_eval(tmp_path):
     assert proc.returncode == 0, proc.stderr[-3000:]
     summary = json.loads((run_dir / "summary.json").read_text())
     assert [h["env_steps"] for h in summary["eval_history"]] == [400]
-    kept = sorted(p.name for p in (run_dir / "checkpoints").iterdir() if p.is_dir())
-    assert kept and all("400" in name for name in kept), kept  # the evaluated one is both newest and best
+    kept = [int(p.name.rsplit("-", 1)[-1]) for p in (run_dir / "checkpoints").iterdir() if p.is_dir()]
+    assert kept == [400], kept  # the pre-eval ones ranked last and were pruned; 400 is both newest and best
 
 
 BAD = [  # (override, text the error must contain)

@@ -7,6 +7,7 @@ import torch
 from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModuleBase
 from torch.nn import functional as F
+from torchrl.modules import DistributionalQValueModule, QValueModule
 from torchrl.objectives import LossModule
 
 from ssrs_torchrl.errors import check_finite
@@ -85,13 +86,16 @@ def pick_first_max(actor):
     torchrl 0.14's one-hot Q-value modules mark *every* action whose value equals the maximum. Exact ties do
     occur (C51's saturated distributions gave one after ~80k Seaquest steps); the multi-hot action then
     went into the replay buffer and crashed ``DistributionalDQNLoss``'s gather (in DQN it would silently
-    sum two Q-values). The loss shares this module, so its greedy target actions are fixed too.
+    sum two Q-values). The losses' targets do not go through this mapping: with every action value tied,
+    both losses already ran on valid actions.
     """
     qvalue = actor.module[-1]
-    expected = getattr(qvalue, "_support_expected", None)  # C51: Q = E_support[z] over the atoms
+    if not isinstance(qvalue, QValueModule):
+        raise TypeError(f"pick_first_max needs a Q-value actor ending in a QValueModule, got {type(qvalue).__name__}")
+    distributional = isinstance(qvalue, DistributionalQValueModule)
 
     def one_hot(values: torch.Tensor) -> torch.Tensor:
-        q = expected(values) if expected is not None else values
+        q = qvalue._support_expected(values) if distributional else values  # C51: Q = E[z] over the atoms
         return F.one_hot(q.argmax(-1), q.shape[-1])
 
     qvalue.action_func_mapping["one_hot"] = one_hot
