@@ -31,7 +31,7 @@ checkpoint:
 
 hydra:
   run:  # a resumed run continues in its own directory
-    dir: ${oc.select:resume,runs/${env.name}/${algo.name}-${shaping.name}/seed${seed}_${now:%Y%m%d-%H%M%S}}
+    dir: ${ssrs.or:${resume},runs/${env.name}/${algo.name}-${shaping.name}/seed${seed}_${now:%Y%m%d-%H%M%S}}
   output_subdir: .hydra/${now:%Y%m%d-%H%M%S}  # one record per session, so a resume overwrites nothing
   sweep:
     dir: multirun/${now:%Y%m%d-%H%M%S}

@@ -11,6 +11,11 @@ from ssrs_torchrl.registry import ALGO_ACTIONS, AUGMENTATION_NAMES, FAMILIES, SH
 
 __all__ = ["ConfigError", "RULES", "validate_config"]
 
+# ``${ssrs.or:${resume},<default>}``: the value unless it is null or empty. (``oc.select`` returns a
+# present null as it is, which broke Hydra's default run directory.)
+if not OmegaConf.has_resolver("ssrs.or"):
+    OmegaConf.register_new_resolver("ssrs.or", lambda value, default: default if value in (None, "") else value)
+
 
 def _check(ok: bool, message: str) -> None:
     if not ok:
