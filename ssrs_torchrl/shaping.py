@@ -109,7 +109,10 @@ class SSRSShaping(Shaping):
         self.mode = cfg.mode
         self.adaptive = bool(cfg.adaptive_p_u)
         self.relabel_every = int(cfg.relabel_every)
-        self._next_relabel = self.relabel_every
+        # schedules and counters are buffers, so they are in the checkpoint with the rest of the module
+        self.register_buffer("next_relabel", torch.tensor(self.relabel_every))
+        self.register_buffer("estimator_updates", torch.zeros((), dtype=torch.long))
+        self.register_buffer("relabel_passes", torch.zeros((), dtype=torch.long))
         relabel_cls = SSRSRelabel if self.mode == "sample" else BufferRelabel
         self.relabel = relabel_cls(self.estimator, threshold=self.threshold, p_u=float(cfg.p_u), seed=seed + 2)
         self.backbone_reward_key = ("next", "reward") if self.mode == "sample" else self.relabel.shaped_key
@@ -157,12 +160,14 @@ class SSRSShaping(Shaping):
                 n_labelled = int((~self.reward_set.is_base(rb.storage.get(slice(0, len(rb)))["next", "reward"])).sum())
             self.relabel.p_u = adaptive_p_u(n_labelled, len(rb), progress)
             metrics["ssrs/p_u"] = self.relabel.p_u
-        if self.mode == "buffer" and env_steps >= self._next_relabel and len(self.labelled):
-            self._next_relabel += self.relabel_every
+        if self.mode == "buffer" and env_steps >= int(self.next_relabel) and len(self.labelled):
+            self.next_relabel += self.relabel_every
+            self.relabel_passes += 1
             chosen = self.relabel(rb)
             flags = rb.storage.get(slice(0, len(rb))).get(self.relabel.flag_key)
             metrics["ssrs/buffer_relabelled"] = float(chosen.numel())
             metrics["ssrs/buffer_shaped_fraction"] = flags.float().mean().item()
+            metrics["ssrs/relabel_passes"] = float(self.relabel_passes)
         return metrics
 
     def update(self, batch: TensorDictBase, step: int) -> dict:
@@ -176,7 +181,9 @@ class SSRSShaping(Shaping):
         self.optimizer.zero_grad(set_to_none=True)
         out["loss"].backward()
         self.optimizer.step()
+        self.estimator_updates += 1
         metrics = {f"ssrs/{k}": v.detach() for k, v in out.items()}
+        metrics["ssrs/estimator_updates"] = self.estimator_updates.float()
         shaped = batch.get(("next", "shaped"))
         metrics["ssrs/shaped_fraction"] = shaped.float().mean()
         metrics["ssrs/reward_set_size"] = torch.tensor(float(len(self.reward_set)))

@@ -6,6 +6,7 @@ import logging
 import random
 import time
 from collections import defaultdict
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -31,7 +32,7 @@ from ssrs_torchrl.checkpointing import (
     truncate_csv_logs,
 )
 from ssrs_torchrl.config import validate_config
-from ssrs_torchrl.envs import check_base_reward, describe_env, make_env, obs_norm_stats
+from ssrs_torchrl.envs import EnvInfo, check_base_reward, describe_env, make_env, obs_norm_stats
 from ssrs_torchrl.shaping import Shaping, make_shaping
 
 log = logging.getLogger(__name__)
@@ -117,15 +118,29 @@ def _versions() -> dict:
             "ssrs_torchrl": ssrs_torchrl.__version__}
 
 
-def train(cfg: DictConfig, run_dir: str | Path) -> dict:
-    """Run (or, with ``resume``, continue) one training job; write metrics, checkpoints and ``summary.json``."""
-    validate_config(cfg)  # before anything heavy
+@dataclass
+class Run:
+    """Everything one training job is made of: the envs, the backbone, the shaping plug-in, the replay
+    buffer, the loop's counters, and the checkpoint and rotation that save and restore all of it."""
+
+    env: EnvBase
+    eval_env: EnvBase
+    info: EnvInfo
+    backbone: object
+    shaping: Shaping
+    rb: TensorDictReplayBuffer
+    state: RunState
+    checkpoint: object
+    rotation: CheckpointRotation
+    frame_skip: int
+
+
+def make_run(cfg: DictConfig, run_dir: str | Path) -> Run:
+    """Build a run's components from its config (seeded, nothing trained yet); ``run.checkpoint`` restores them."""
     run_dir = Path(run_dir)
-    run_dir.mkdir(parents=True, exist_ok=True)
     torch.set_num_threads(int(cfg.threads))
     seed = int(cfg.seed)
     seed_everything(seed)
-
     env = make_env(cfg.env, seed=seed, device=cfg.device)
     eval_env = make_env(cfg.env, seed=seed + 10_000, device=cfg.device, obs_stats=obs_norm_stats(env))
     check_base_reward(eval_env, float(cfg.env.base_reward))
@@ -144,6 +159,17 @@ def train(cfg: DictConfig, run_dir: str | Path) -> dict:
                                  save_buffer=bool(cfg.checkpoint.save_buffer))
     rotation = CheckpointRotation(run_dir / "checkpoints", keep_last=int(cfg.checkpoint.keep_last),
                                   keep_best=("best_eval_return", "max"))
+    return Run(env, eval_env, info, backbone, shaping, rb, state, checkpoint, rotation, frame_skip)
+
+
+def train(cfg: DictConfig, run_dir: str | Path) -> dict:
+    """Run (or, with ``resume``, continue) one training job; write metrics, checkpoints and ``summary.json``."""
+    validate_config(cfg)  # before anything heavy
+    run_dir = Path(run_dir)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    run = make_run(cfg, run_dir)
+    env, eval_env, backbone, shaping, rb = run.env, run.eval_env, run.backbone, run.shaping, run.rb
+    state, checkpoint, rotation, frame_skip = run.state, run.checkpoint, run.rotation, run.frame_skip
     if cfg.resume:
         restored = load_latest_good(rotation, checkpoint)
         if restored is None:  # stopped before its first checkpoint: nothing was saved, start over

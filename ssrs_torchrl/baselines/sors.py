@@ -173,7 +173,8 @@ class SORSShaping(Shaping):
         self.transform = SORSReward(self.model)
         self.update_every, self.updates, self.pairs = int(cfg.update_every), int(cfg.updates), int(cfg.pairs)
         self.ties = cfg.ties
-        self._next_update = self.update_every
+        self.register_buffer("next_update", torch.tensor(self.update_every))  # a buffer: checkpointed
+        self.register_buffer("rounds", torch.zeros((), dtype=torch.long))
         self.generator = torch.Generator().manual_seed(seed + 3)
 
     def transforms(self) -> list[Transform]:
@@ -199,9 +200,11 @@ class SORSShaping(Shaping):
         return loss.detach()
 
     def after_extend(self, rb, env_steps: int, progress: float) -> dict:
-        if env_steps < self._next_update or len(self.store) < 2:
+        if env_steps < int(self.next_update) or len(self.store) < 2:
             return {}
-        self._next_update += self.update_every
+        self.next_update += self.update_every
+        self.rounds += 1
         losses = torch.stack([self.train_step() for _ in range(self.updates)])
-        return {"sors/loss": losses.mean().item(), "sors/trajectories": float(len(self.store))}
+        return {"sors/loss": losses.mean().item(), "sors/trajectories": float(len(self.store)),
+                "sors/rounds": float(self.rounds)}
 
