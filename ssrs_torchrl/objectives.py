@@ -103,32 +103,32 @@ class SSRSLoss(LossModule):
         key = self.tensor_keys.reward_env if self.tensor_keys.reward_env in td.keys(True) else self.tensor_keys.reward
         return td.get(key).reshape(-1)
 
-    def _supervised(self, log_q: torch.Tensor, target: torch.Tensor, labelled: torch.Tensor) -> torch.Tensor:
+    def _supervised(self, log_q: torch.Tensor, target: torch.Tensor, labelled: torch.Tensor,
+                    known: torch.Tensor) -> torch.Tensor:
         ce = -log_q.gather(-1, target.unsqueeze(-1)).squeeze(-1)
         if self.labelled_confidence_mask:
             ce = ce * ((log_q.max(-1).values.exp() >= self.threshold) | ~labelled)
         if self.base_supervision == "none":
             weight = labelled.float()
         elif self.base_supervision == "uniform":
-            weight = torch.ones_like(ce)
+            weight = known.float()
         else:  # each class present in the batch weighs the same
-            counts = torch.bincount(target, minlength=log_q.shape[-1]).float()
-            weight = 1.0 / counts[target]
+            counts = torch.bincount(target[known], minlength=log_q.shape[-1]).float()
+            weight = known / counts[target].clamp_min(1)
         return (weight * ce).sum() / weight.sum().clamp_min(1e-12)
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
         keys = self.tensor_keys
         z = self.estimator.reward_set
         net = self.estimator.net
+        tensordict = tensordict.reshape(-1)  # any batch shape: every row is one transition
         reward = self._env_reward(tensordict)
         target = z.index_of(reward)
-        if (target < 0).any():
-            raise ValueError(
-                "SSRSLoss got rewards that are not in the reward set Z "
-                f"({reward[target < 0].unique().tolist()}); call reward_set.update() on collected data first."
-            )
-        labelled = ~z.is_base(reward)
-        unlabelled = ~labelled
+        # a reward a full Z cannot hold has no class: such rows take no part in any term
+        known = target >= 0
+        target = target.clamp_min(0)
+        unlabelled = z.is_base(reward)
+        labelled = ~unlabelled & known
         action = tensordict.get(keys.action)
 
         # one pass per head over both views (weak and strong rows stacked): half the kernel launches
@@ -138,7 +138,7 @@ class SSRSLoss(LossModule):
             torch.cat([s_w, tensordict.get(keys.next_weak_state), tensordict.get(keys.next_strong_state)])
         ).chunk(3)
         log_q_w = net.combine(log_rq_w, log_rv_next_w)
-        loss_r = self._supervised(log_q_w, target, labelled)
+        loss_r = self._supervised(log_q_w, target, labelled, known)
 
         # FixMatch consistency on unlabelled rows: stop-gradient weak pseudo-label, strong prediction
         strong_log_q = net.combine(log_rq_s, log_rv_next_s)
@@ -153,7 +153,7 @@ class SSRSLoss(LossModule):
             # δ in units of Z's spread: the paper's δ is in reward units, so with Atari's raw rewards
             # (20, 200, ...) L_QV outweighs the other terms by 10^2-10^4 and drives R_V to r0 everywhere
             delta = (z.expectation(log_rq_w.exp()) - z.expectation(log_rv_w.exp())) / z.spread()
-            loss_qv = delta.clamp_max(0).pow(2).mean()
+            loss_qv = (delta.clamp_max(0).pow(2) * known).sum() / known.sum().clamp_min(1)
         else:
             loss_qv = torch.zeros((), device=reward.device)
 

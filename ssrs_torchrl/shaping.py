@@ -7,6 +7,8 @@ the same loop.
 """
 from __future__ import annotations
 
+import logging
+
 import torch
 from tensordict import TensorDictBase
 from torch import nn
@@ -20,6 +22,9 @@ from ssrs_torchrl.estimator import RewardEstimator, RewardSet
 from ssrs_torchrl.objectives import SSRSLoss
 from ssrs_torchrl.registry import SHAPINGS
 from ssrs_torchrl.relabel import BufferRelabel, SSRSRelabel, adaptive_p_u
+from ssrs_torchrl.seeding import stream_seed
+
+log = logging.getLogger(__name__)
 
 ESTIMATOR_KEYS = ["state_weak", "state_strong", "action", ("next", "state_weak"), ("next", "state_strong"), ("next", "reward")]
 
@@ -31,6 +36,9 @@ class Shaping(nn.Module):
 
     name = "none"
     backbone_reward_key = ("next", "reward")
+    #: whether ``reward_scale`` (clip / scale) applies to what this plug-in hands the backbone; a learned
+    #: reward that is already bounded (SORS) must not be sign-clipped
+    rescale_reward = True
 
     def transforms(self) -> list[Transform]:
         """Replay-buffer transforms, run at every ``sample()`` in this order."""
@@ -105,7 +113,7 @@ class SSRSShaping(Shaping):
         self.optimizer = torch.optim.Adam(self.estimator.parameters(), lr=float(cfg.lr))
         self.update_every = int(cfg.update_every)
         self.threshold = float(cfg.threshold)
-        self._views = [self._make_views(augment_cfg, seed), self._make_views(augment_cfg, seed + 1)]
+        self._views = [self._make_views(augment_cfg, seed, "main"), self._make_views(augment_cfg, seed, "labelled")]
         self.mode = cfg.mode
         self.adaptive = bool(cfg.adaptive_p_u)
         self.relabel_every = int(cfg.relabel_every)
@@ -113,8 +121,12 @@ class SSRSShaping(Shaping):
         self.register_buffer("next_relabel", torch.tensor(self.relabel_every))
         self.register_buffer("estimator_updates", torch.zeros((), dtype=torch.long))
         self.register_buffer("relabel_passes", torch.zeros((), dtype=torch.long))
+        self.register_buffer("rewards_outside_z", torch.zeros((), dtype=torch.long))
+        self._outside_values: set[float] = set()
+        self._warned_outside = False
         relabel_cls = SSRSRelabel if self.mode == "sample" else BufferRelabel
-        self.relabel = relabel_cls(self.estimator, threshold=self.threshold, p_u=float(cfg.p_u), seed=seed + 2)
+        self.relabel = relabel_cls(self.estimator, threshold=self.threshold, p_u=float(cfg.p_u),
+                                   seed=stream_seed(seed, "relabel"))
         self.backbone_reward_key = ("next", "reward") if self.mode == "sample" else self.relabel.shaped_key
         self.labelled = TensorDictReplayBuffer(
             storage=LazyTensorStorage(int(cfg.labelled_capacity)),
@@ -123,12 +135,12 @@ class SSRSShaping(Shaping):
         )
 
     @staticmethod
-    def _make_views(augment_cfg, seed: int) -> list[Transform]:
-        def view(spec, kind, s):
+    def _make_views(augment_cfg, seed: int, buffer: str) -> list[Transform]:
+        def view(spec, kind):
             kwargs = {k: v for k, v in spec.items() if k != "name"}
-            return make_view(spec.name, STATE_KEY, view=kind, seed=s, **kwargs)
+            return make_view(spec.name, STATE_KEY, view=kind, seed=stream_seed(seed, f"views/{buffer}/{kind}"), **kwargs)
 
-        return [view(augment_cfg.weak, "weak", seed), view(augment_cfg.strong, "strong", seed + 100)]
+        return [view(augment_cfg.weak, "weak"), view(augment_cfg.strong, "strong")]
 
     def transforms(self) -> list[Transform]:
         return [*self._views[0], self.relabel] if self.mode == "sample" else list(self._views[0])
@@ -146,22 +158,40 @@ class SSRSShaping(Shaping):
     def observe(self, data: TensorDictBase) -> None:
         if self.mode == "buffer":
             self.relabel.init_keys(data)
-        reward = data.get(("next", "reward"))
+        reward = data.get(("next", "reward")).reshape(-1)
         self.reward_set.update(reward)
-        labelled = ~self.reward_set.is_base(reward).reshape(-1)
+        outside = self.reward_set.index_of(reward) < 0  # Z was full when this value first came
+        if outside.any():
+            self._count_outside(reward[outside])
+        labelled = ~self.reward_set.is_base(reward) & ~outside
         if labelled.any():
             self.labelled.extend(data.reshape(-1)[labelled])
 
+    def _count_outside(self, rewards: torch.Tensor) -> None:
+        """Rewards that a full Z cannot hold: kept out of the labelled store, the loss and relabelling
+        (the backbone still gets them), counted, and reported once with the N_z that would hold them."""
+        self.rewards_outside_z += rewards.numel()
+        new = {round(float(r), 6) for r in rewards.unique()} - self._outside_values
+        self._outside_values |= new
+        if new and not self._warned_outside:
+            self._warned_outside = True
+            log.warning(
+                "the reward set Z is full (N_z=%d: %s) and reward %s is not in it: such transitions are not "
+                "used to train the estimator or relabelled (the backbone still gets their reward). Set "
+                "shaping.n_z=%d or more to include them.", self.reward_set.capacity,
+                self.reward_set.values[self.reward_set.mask].tolist(), sorted(new),
+                self.reward_set.capacity + len(self._outside_values),
+            )
+
     def after_extend(self, rb, env_steps: int, progress: float) -> dict:
         metrics = {}
-        if self.adaptive:
-            n_labelled = len(self.labelled)
-            if self.mode == "buffer":
-                n_labelled = int((~self.reward_set.is_base(rb.storage.get(slice(0, len(rb)))["next", "reward"])).sum())
+        if self.adaptive:  # N_r: the labelled rows in the buffer now (not ever: the buffer wraps)
+            reward = rb.storage.get(slice(0, len(rb))).get(("next", "reward"))
+            n_labelled = int((~self.reward_set.is_base(reward) & (self.reward_set.index_of(reward) >= 0)).sum())
             self.relabel.p_u = adaptive_p_u(n_labelled, len(rb), progress)
             metrics["ssrs/p_u"] = self.relabel.p_u
         if self.mode == "buffer" and env_steps >= int(self.next_relabel) and len(self.labelled):
-            self.next_relabel += self.relabel_every
+            self.next_relabel.fill_((env_steps // self.relabel_every + 1) * self.relabel_every)  # on schedule, no catch-up burst
             self.relabel_passes += 1
             chosen = self.relabel(rb)
             flags = rb.storage.get(slice(0, len(rb))).get(self.relabel.flag_key)
@@ -187,6 +217,7 @@ class SSRSShaping(Shaping):
         shaped = batch.get(("next", "shaped"))
         metrics["ssrs/shaped_fraction"] = shaped.float().mean()
         metrics["ssrs/reward_set_size"] = torch.tensor(float(len(self.reward_set)))
+        metrics["ssrs/rewards_outside_z"] = self.rewards_outside_z.float()
         return metrics
 
     def _labelled_sample(self) -> TensorDictBase:
@@ -204,7 +235,7 @@ class SSRSShaping(Shaping):
         est = self.estimator
         decoded = est.infer(rollout.get(est.obs_key), rollout.get(est.action_key), rollout.get(est.next_obs_key), self.threshold)
         correct = (decoded.reshape(-1) - reward).abs() <= self.reward_set.atol
-        labelled = ~self.reward_set.is_base(reward)
+        labelled = ~self.reward_set.is_base(reward) & (self.reward_set.index_of(reward) >= 0)
         metrics = {"ssrs/heldout_specificity": correct[~labelled].float().mean()}
         if labelled.any():
             metrics["ssrs/heldout_recall"] = correct[labelled].float().mean()

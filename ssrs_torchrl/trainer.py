@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import json
 import logging
-import random
 import time
 from collections import defaultdict
 from dataclasses import dataclass
@@ -33,15 +32,10 @@ from ssrs_torchrl.checkpointing import (
 )
 from ssrs_torchrl.config import validate_config
 from ssrs_torchrl.envs import EnvInfo, check_base_reward, describe_env, make_env, obs_norm_stats
+from ssrs_torchrl.seeding import seed_everything, stream_seed
 from ssrs_torchrl.shaping import Shaping, make_shaping
 
 log = logging.getLogger(__name__)
-
-
-def seed_everything(seed: int) -> None:
-    random.seed(seed)
-    np.random.seed(seed)
-    torch.manual_seed(seed)
 
 
 def make_reward_scale(cfg: DictConfig, reward_key) -> list:
@@ -141,8 +135,8 @@ def make_run(cfg: DictConfig, run_dir: str | Path) -> Run:
     torch.set_num_threads(int(cfg.threads))
     seed = int(cfg.seed)
     seed_everything(seed)
-    env = make_env(cfg.env, seed=seed, device=cfg.device)
-    eval_env = make_env(cfg.env, seed=seed + 10_000, device=cfg.device, obs_stats=obs_norm_stats(env))
+    env = make_env(cfg.env, seed=stream_seed(seed, "env"), device=cfg.device)
+    eval_env = make_env(cfg.env, seed=stream_seed(seed, "eval_env"), device=cfg.device, obs_stats=obs_norm_stats(env))
     check_base_reward(eval_env, float(cfg.env.base_reward))
     frame_skip = int(cfg.env.get("frame_skip", 1))
     info = describe_env(env, frame_skip)
@@ -151,7 +145,8 @@ def make_run(cfg: DictConfig, run_dir: str | Path) -> Run:
     shaping = make_shaping(cfg.shaping, cfg.augment, info, float(cfg.env.base_reward), seed=seed, env=env)
     if shaping.backbone_reward_key != backbone.reward_key:
         backbone.use_reward_key(shaping.backbone_reward_key)
-    rb = shaping.make_replay_buffer(cfg, shaping.transforms() + make_reward_scale(cfg, backbone.reward_key))
+    scale = make_reward_scale(cfg, backbone.reward_key) if shaping.rescale_reward else []
+    rb = shaping.make_replay_buffer(cfg, shaping.transforms() + scale)
 
     state = RunState()
     state.next_eval = int(cfg.eval_every)

@@ -20,6 +20,7 @@ from torchrl.modules import MLP
 
 from ssrs_torchrl.envs import STATE_KEY, EnvInfo
 from ssrs_torchrl.estimator import encode_action
+from ssrs_torchrl.seeding import stream_seed
 from ssrs_torchrl.shaping import Shaping
 
 TIES = ("half", "skip")
@@ -161,6 +162,7 @@ class SORSShaping(Shaping):
     """
 
     name = "sors"
+    rescale_reward = False  # the ensemble mean lies in (-1, 1) already; sign-clipping would make it ±1
 
     def __init__(self, cfg, info: EnvInfo, *, seed: int = 0):
         super().__init__()
@@ -175,7 +177,7 @@ class SORSShaping(Shaping):
         self.ties = cfg.ties
         self.register_buffer("next_update", torch.tensor(self.update_every))  # a buffer: checkpointed
         self.register_buffer("rounds", torch.zeros((), dtype=torch.long))
-        self.generator = torch.Generator().manual_seed(seed + 3)
+        self.generator = torch.Generator().manual_seed(stream_seed(seed, "sors"))
 
     def transforms(self) -> list[Transform]:
         return [self.transform]
@@ -202,7 +204,7 @@ class SORSShaping(Shaping):
     def after_extend(self, rb, env_steps: int, progress: float) -> dict:
         if env_steps < int(self.next_update) or len(self.store) < 2:
             return {}
-        self.next_update += self.update_every
+        self.next_update.fill_((env_steps // self.update_every + 1) * self.update_every)  # on schedule, no catch-up burst
         self.rounds += 1
         losses = torch.stack([self.train_step() for _ in range(self.updates)])
         return {"sors/loss": losses.mean().item(), "sors/trajectories": float(len(self.store)),
