@@ -22,12 +22,15 @@ reward_scale_factor: 0.01  # multiplier for reward_scale=scale
 threads: 1              # torch CPU threads; 1 is fastest for these small MLPs
 device: cpu             # cpu | cuda | cuda:N
 progress: true          # tqdm progress bar
+verbose: false          # also show library notices (torchrl's INFO lines, gymnasium-robotics' import notice)
 resume: null            # a run directory to continue from its latest readable checkpoint (see README)
 
 checkpoint:
   every: 5000           # env steps between checkpoints (0: only at the end and on SIGTERM / Ctrl-C)
   keep_last: 2          # newest checkpoints kept, besides the best one
   save_buffer: true     # include the replay buffer (false saves disk; a resumed run then refills it)
+  auto_resume: null     # resume the run already in the output dir (a requeued or rerun sweep job); null: on in
+                        # multirun, off in a single run (which then refuses a directory holding a run)
 
 hydra:
   run:  # a resumed run continues in its own directory
@@ -35,6 +38,6 @@ hydra:
   output_subdir: .hydra/${now:%Y%m%d-%H%M%S}  # one record per session, so a resume overwrites nothing
   sweep:
     dir: multirun/${now:%Y%m%d-%H%M%S}
-    subdir: ${hydra.job.num}_${hydra.job.override_dirname}
+    subdir: ${hydra.job.num}-${env.name}-${algo.name}-${shaping.name}-seed${seed}  # short; job num keeps it unique
   job:
     chdir: false

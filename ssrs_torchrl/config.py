@@ -74,8 +74,9 @@ RULES = (
     Rule("frames_per_batch", int, lo=1), Rule("utd", float, lo=0, lo_open=True), Rule("batch_size", int, lo=1),
     Rule("buffer_size", int, lo=1), Rule("eval_every", int, lo=1), Rule("eval_episodes", int, lo=1),
     Rule("reward_scale", str, choices=("clip", "scale", "none")), Rule("reward_scale_factor", float, lo=0, lo_open=True),
-    Rule("threads", int, lo=1), Rule("progress", bool),
+    Rule("threads", int, lo=1), Rule("progress", bool), Rule("verbose", bool),
     Rule("checkpoint.every", int, lo=0), Rule("checkpoint.keep_last", int, lo=1), Rule("checkpoint.save_buffer", bool),
+    Rule("checkpoint.auto_resume", bool, when=lambda cfg: cfg.checkpoint.get("auto_resume") is not None),  # null: auto
     Rule("env.family", str, choices=FAMILIES), Rule("env.action_type", str, choices=("continuous", "discrete")),
     Rule("env.base_reward", float), Rule("env.eval_max_steps", int, lo=1),
     Rule("algo.name", str, choices=tuple(sorted(ALGO_ACTIONS))),
@@ -100,7 +101,7 @@ RULES = (
     Rule("augment.strong.name", str, choices=AUGMENTATION_NAMES, when=_SSRS),
 )
 #: sections whose keys are all known: anything else there is a typo
-CLOSED = {"": {"env", "algo", "shaping", "augment", "logger", "checkpoint", "device", "resume"}, "checkpoint": set(),
+CLOSED = {"": {"env", "algo", "shaping", "augment", "logger", "checkpoint", "device", "resume"}, "checkpoint": {"auto_resume"},
           "shaping": {"hidden"}}
 
 
@@ -143,16 +144,110 @@ def validate_config(cfg: DictConfig) -> None:
     )
 
 
-def resolve_resume(cfg: DictConfig, output_dir: str):
-    """For ``resume=<run dir>``: the saved config of that run (with ``resume`` set) and that directory;
-    otherwise ``cfg`` and Hydra's output directory."""
-    if not cfg.resume:
-        return cfg, output_dir
+#: what may change when a run is continued: its budget and what is only logged, evaluated or checkpointed
+#: (``checkpoint`` and ``logger`` with everything under them); anything else would change the run itself
+MAY_CHANGE_ON_RESUME = ("total_frames", "eval_every", "eval_episodes", "checkpoint", "logger", "progress", "verbose")
+HISTORY = "config_history.yaml"
+
+
+def _may_change(key: str) -> bool:
+    return any(key == k or key.startswith(k + ".") for k in MAY_CHANGE_ON_RESUME)
+
+
+def _flat(node, prefix: str = "") -> dict:
+    if not isinstance(node, dict):
+        return {prefix: node}
+    out = {}
+    for key, value in node.items():
+        out.update(_flat(value, f"{prefix}.{key}" if prefix else str(key)))
+    return out
+
+
+def _value(cfg: DictConfig, key: str):
+    value = OmegaConf.select(cfg, key)
+    return OmegaConf.to_container(value, resolve=True) if OmegaConf.is_config(value) else value
+
+
+def _refuse(where: str, keys: list[str]) -> None:
+    allowed = ", ".join(k + (".*" if k in ("checkpoint", "logger") else "") for k in MAY_CHANGE_ON_RESUME)
+    raise ConfigError(f"{where}: {', '.join(keys)} cannot change when a run is continued (its checkpoints were made "
+                      f"with the saved config); only these may: {allowed}. Start a new run to change the others.")
+
+
+def prepare_run(cfg: DictConfig, output_dir: str, *, overrides=(), multirun: bool = False):
+    """Decide, before torch loads, which config this session runs, in which directory, and what it records.
+
+    - ``resume=<run dir>``: that run's saved config; the command line's ``overrides`` of the keys in
+      :data:`MAY_CHANGE_ON_RESUME` apply on top (``total_frames=`` extends the run), any other is refused.
+    - otherwise, when ``output_dir`` already holds a run (its ``config.yaml``) and ``checkpoint.auto_resume``
+      is on (null: on in multirun, off in a single run), that run is resumed. A requeued or rerun job
+      composes the same config; one that differs from the saved config outside those keys is refused,
+      so a different cell never continues another's checkpoints. With auto-resume off the directory is
+      refused rather than mixed with a second run.
+
+    Returns ``(cfg, run_dir, entry)``: ``entry`` is this session's record for the run's config history
+    (written by the trainer once the run starts, see :func:`append_config_history`).
+    """
+    from datetime import datetime
     from pathlib import Path
 
-    run_dir = Path(str(cfg.resume))
-    saved = run_dir / "config.yaml"
-    _check(saved.is_file(), f"resume={cfg.resume}: no config.yaml there; pass the directory of an earlier run.")
+    overrides = [str(o) for o in overrides]
+    entry = {"time": datetime.now().isoformat(timespec="seconds"), "session": "start", "overrides": overrides}
+    if cfg.resume:
+        run_dir = Path(str(cfg.resume))
+        saved = run_dir / "config.yaml"
+        _check(saved.is_file(), f"resume={cfg.resume}: no config.yaml there; pass the directory of an earlier run.")
+        from hydra.core.override_parser.overrides_parser import OverridesParser
+
+        parsed = OverridesParser.create().parse_overrides(overrides)
+        keys = [o.key_or_group for o in parsed if o.key_or_group != "resume"]
+        refused = [o.input_line for o in parsed if o.key_or_group != "resume" and (o.is_delete() or not _may_change(o.key_or_group))]
+        if refused:
+            _refuse(f"resume={cfg.resume}", refused)
+        new = {key: _value(cfg, key) for key in keys}
+        session = "resume"
+    else:
+        run_dir = Path(output_dir)
+        saved = run_dir / "config.yaml"
+        if not saved.is_file():
+            return cfg, run_dir, entry
+        auto = cfg.checkpoint.get("auto_resume")
+        if not (multirun if auto is None else auto):
+            raise ConfigError(f"{run_dir} already holds a run (config.yaml): continue it with resume={run_dir} (or "
+                              f"checkpoint.auto_resume=true), or choose another hydra.run.dir.")
+        now = _flat(OmegaConf.to_container(cfg, resolve=True))
+        before = _flat(OmegaConf.to_container(OmegaConf.load(saved), resolve=True))
+        differ = sorted(k for k in now.keys() | before.keys() if k != "resume" and now.get(k, _MISSING) != before.get(k, _MISSING))
+        refused = [f"{k} ({before.get(k, '<absent>')} -> {now.get(k, '<absent>')})" for k in differ if not _may_change(k)]
+        if refused:
+            _refuse(f"{run_dir} already holds a different run (auto-resume); choose another output directory, or", refused)
+        new = {key: now[key] for key in differ if key in now}
+        session = "auto-resume"
     resumed = OmegaConf.load(saved)
+    changed = {}
+    for key, value in new.items():
+        old = _value(resumed, key)
+        if old != value:
+            changed[key] = {"from": old, "to": value}
+            OmegaConf.update(resumed, key, value, merge=False, force_add=True)
     resumed.resume = str(run_dir)
-    return resumed, run_dir
+    return resumed, run_dir, {**entry, "session": session, "changed": changed}
+
+
+def resolve_resume(cfg: DictConfig, output_dir: str):
+    """``(cfg, run_dir)`` of :func:`prepare_run` (no overrides, single run)."""
+    cfg, run_dir, _ = prepare_run(cfg, output_dir)
+    return cfg, run_dir
+
+
+def append_config_history(run_dir, entry: dict) -> None:
+    """Append one session's record (start / resume / auto-resume, its overrides, what changed) to
+    ``<run dir>/config_history.yaml``."""
+    from pathlib import Path
+
+    path = Path(run_dir) / HISTORY
+    history = OmegaConf.to_container(OmegaConf.load(path)) if path.is_file() else []
+    history.append(entry)
+    tmp = path.with_suffix(".tmp")
+    OmegaConf.save(OmegaConf.create(history), tmp)
+    tmp.replace(path)

@@ -1,0 +1,18 @@
+"""Keep library notices off a user's terminal unless ``verbose=true``: the progress bar and our own
+messages should be what a run prints. Call before torchrl or gymnasium_robotics is imported."""
+from __future__ import annotations
+
+import logging
+import os
+
+
+def quiet_libraries() -> None:
+    """torchrl's INFO lines ("Initialized LazyTensorStorage …") and gymnasium-robotics' Adroit notice."""
+    os.environ.setdefault("RL_LOGGING_LEVEL", "WARNING")  # read by torchrl when it is first imported
+    logging.getLogger("torchrl").setLevel(os.environ["RL_LOGGING_LEVEL"])  # in case it already was
+    try:  # gymnasium_robotics prints every notice of farama_notifications for its version on import
+        from farama_notifications import notifications
+
+        notifications.pop("gymnasium_robotics", None)
+    except ImportError:
+        pass
