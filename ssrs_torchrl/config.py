@@ -34,6 +34,7 @@ class Rule:
     hi_open: bool = False
     choices: tuple = ()
     when: Callable[[DictConfig], bool] | None = None
+    nullable: bool = False  # ``null`` is allowed too (the feature is off)
 
     def allowed(self) -> str:
         if self.choices:
@@ -50,7 +51,9 @@ class Rule:
             return
         value = OmegaConf.select(cfg, self.key, default=_MISSING)
         _check(value is not _MISSING, f"{self.key} is missing; it must be {self.allowed()}.")
-        fail = f"{self.key}={value!r} is not allowed: it must be {self.allowed()}."
+        if value is None and self.nullable:
+            return
+        fail = f"{self.key}={value!r} is not allowed: it must be {self.allowed()}{' or null' if self.nullable else ''}."
         if self.kind is bool:
             _check(isinstance(value, bool), fail)
         elif self.kind in (int, float):
@@ -95,7 +98,9 @@ RULES = (
     Rule("shaping.mode", str, choices=("sample", "buffer"), when=_SSRS),
     Rule("shaping.relabel_every", int, lo=1, when=_SSRS), Rule("shaping.adaptive_p_u", bool, when=_SSRS),
     Rule("shaping.monotonicity", bool, when=_SSRS), Rule("shaping.strong_mask", bool, when=_SSRS),
-    Rule("shaping.labelled_confidence_mask", bool, when=_SSRS),
+    Rule("shaping.labelled_confidence_mask", bool, when=_SSRS), Rule("shaping.base_weight", float, **_PROB, when=_SSRS),
+    Rule("shaping.target_shaped_fraction", float, **_PROB, nullable=True, when=_SSRS),
+    Rule("shaping.controller_rate", float, lo=0, hi=1, lo_open=True, when=_SSRS),
     Rule("shaping.labelled_capacity", int, lo=1, when=_SSRS), Rule("shaping.labelled_batch_size", int, lo=1, when=_SSRS),
     Rule("augment.weak.name", str, choices=AUGMENTATION_NAMES, when=_SSRS),
     Rule("augment.strong.name", str, choices=AUGMENTATION_NAMES, when=_SSRS),
@@ -132,6 +137,10 @@ def validate_config(cfg: DictConfig) -> None:
         _check(torch.cuda.is_available(), f"device={cfg.device!r} but CUDA is not available here; set device=cpu.")
     _check(cfg.shaping.name != "her" or cfg.env.family == "fetch",
            f"shaping=her relabels goals and needs a goal-conditioned env (fetch_*), not env={cfg.env.name}.")
+    if cfg.shaping.name == "ssrs" and cfg.shaping.target_shaped_fraction is not None and not cfg.shaping.adaptive_p_u:
+        target, p_u = cfg.shaping.target_shaped_fraction, cfg.shaping.p_u
+        _check(target <= p_u, f"shaping.target_shaped_fraction={target} exceeds shaping.p_u={p_u}: only a p_u share of "
+               f"the unlabelled rows is ever a candidate for shaping; set shaping.p_u={target} or more.")
     algo, needs = cfg.algo.name, ALGO_ACTIONS[cfg.algo.name]
     _check(algo != "rcp" or cfg.shaping.name == "none",
            f"algo=rcp learns from env returns stored with each episode; it is a baseline to SSRS, not a backbone "

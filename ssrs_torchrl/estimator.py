@@ -259,14 +259,17 @@ class RewardEstimator(TensorDictModule):
         return self.module.reward_set
 
     @torch.no_grad()
+    def infer_log_q(self, obs: torch.Tensor, action: torch.Tensor, next_obs: torch.Tensor) -> torch.Tensor:
+        """log q per row, computed in eval mode (no dropout) and without gradient."""
+        was_training = self.training
+        self.eval()
+        try:
+            return self.net(obs, action, next_obs).log_q
+        finally:
+            self.train(was_training)
+
     def infer(
         self, obs: torch.Tensor, action: torch.Tensor, next_obs: torch.Tensor, threshold: float
     ) -> torch.Tensor:
         """α(q, λ) per row, computed in eval mode (no dropout) and without gradient."""
-        was_training = self.training
-        self.eval()
-        try:
-            probs = self.net(obs, action, next_obs).log_q.exp()
-        finally:
-            self.train(was_training)
-        return self.reward_set.decode(probs, threshold)
+        return self.reward_set.decode(self.infer_log_q(obs, action, next_obs).exp(), threshold)

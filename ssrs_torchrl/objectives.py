@@ -41,6 +41,9 @@ class SSRSLoss(LossModule):
         monotonicity (bool): include L_QV. Defaults to ``True``.
         strong_mask (bool): also require ``max q_strong ≥ λ`` in L_s. Defaults to ``False``.
         labelled_confidence_mask (bool): the paper's indicator ``max q ≥ λ`` on L_r. Defaults to ``False``.
+        base_weight (float): the weight of unlabelled rows in L_r relative to ``base_supervision``, in
+            [0, 1]: 1 keeps it, 0 drops them (the literal paper), values between dial how many
+            unlabelled transitions look rewarded to the estimator, so how many get shaped. Defaults to ``1``.
 
     Returns a TensorDict with ``loss`` (the total), ``loss_r``, ``loss_s``, ``loss_qv`` and the
     diagnostics ``mask_rate``, ``accuracy`` (labelled rows), ``decoded_sq_error`` (the paper's
@@ -82,8 +85,12 @@ class SSRSLoss(LossModule):
         monotonicity: bool = True,
         strong_mask: bool = False,
         labelled_confidence_mask: bool = False,
+        base_weight: float = 1.0,
     ):
         super().__init__()
+        if not 0.0 <= base_weight <= 1.0:
+            raise ValueError(f"SSRSLoss base_weight={base_weight} must lie in [0, 1]; set shaping.base_weight.")
+        self.base_weight = float(base_weight)
         if not 0.0 < threshold <= 1.0:
             raise ValueError(f"SSRSLoss threshold λ={threshold} must lie in (0, 1]; set shaping.threshold.")
         if not 0.0 <= beta <= 1.0:
@@ -115,6 +122,8 @@ class SSRSLoss(LossModule):
         else:  # each class present in the batch weighs the same
             counts = torch.bincount(target[known], minlength=log_q.shape[-1]).float()
             weight = known / counts[target].clamp_min(1)
+        if self.base_weight != 1.0:  # the dial: unlabelled rows count base_weight times as much
+            weight = torch.where(labelled, weight, self.base_weight * weight)
         return (weight * ce).sum() / weight.sum().clamp_min(1e-12)
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:

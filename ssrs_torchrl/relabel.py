@@ -6,6 +6,7 @@ from tensordict import TensorDictBase
 from torchrl.envs import EnvBase
 from torchrl.envs.transforms import Transform
 
+from ssrs_torchrl.control import ShapedFractionController
 from ssrs_torchrl.estimator import RewardEstimator
 
 
@@ -32,6 +33,8 @@ class SSRSRelabel(Transform):
         reward_key (NestedKey): the reward the backbone reads. Defaults to ``("next", "reward")``.
         reward_env_key (NestedKey): where the env reward is kept. Defaults to ``("next", "reward_env")``.
         shaped_key (NestedKey): boolean flag of the shaped rows. Defaults to ``("next", "shaped")``.
+        controller (ShapedFractionController, optional): decodes α(q, λ), and with a target holds the
+            shaped share of unlabelled rows. Defaults to the plain rule (no offset).
         seed (int, optional): seed of the transform's own generator.
 
     Examples:
@@ -58,6 +61,7 @@ class SSRSRelabel(Transform):
         reward_key=("next", "reward"),
         reward_env_key=("next", "reward_env"),
         shaped_key=("next", "shaped"),
+        controller: ShapedFractionController | None = None,
         seed: int | None = None,
     ):
         if not 0.0 < threshold <= 1.0:
@@ -66,6 +70,7 @@ class SSRSRelabel(Transform):
             raise ValueError(f"SSRSRelabel p_u={p_u} must lie in [0, 1]; set shaping.p_u.")
         super().__init__(in_keys=[reward_key], out_keys=[reward_key, reward_env_key, shaped_key])
         self.__dict__["_estimator"] = estimator  # unregistered on purpose, see the class docstring
+        self.__dict__["_controller"] = controller or ShapedFractionController()  # the plug-in owns and saves it
         self.threshold, self.p_u = float(threshold), float(p_u)
         self.reward_key, self.reward_env_key, self.shaped_key = reward_key, reward_env_key, shaped_key
         self.generator = torch.Generator()
@@ -78,6 +83,10 @@ class SSRSRelabel(Transform):
     def estimator(self) -> RewardEstimator:
         return self.__dict__["_estimator"]
 
+    @property
+    def controller(self) -> ShapedFractionController:
+        return self.__dict__["_controller"]
+
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
         reward = tensordict.get(self.reward_key)
         z = self.estimator.reward_set
@@ -89,7 +98,8 @@ class SSRSRelabel(Transform):
             # infer on the picked rows only: with p_u = 0.1 that is a tenth of the work
             rows = tensordict.reshape(-1)[candidates]
             est = self.estimator
-            decoded = est.infer(rows.get(est.obs_key), rows.get(est.action_key), rows.get(est.next_obs_key), self.threshold)
+            log_q = est.infer_log_q(rows.get(est.obs_key), rows.get(est.action_key), rows.get(est.next_obs_key))
+            decoded = self.controller.decode(log_q, z, self.threshold, p_u=self.p_u)
             shaped_reward.view(-1)[candidates] = decoded.to(reward.dtype)
         tensordict.set(self.reward_env_key, reward)
         tensordict.set(self.reward_key, shaped_reward)
@@ -145,18 +155,21 @@ class BufferRelabel:
         p_u (float): fraction of stored unlabelled transitions shaped per call, in [0, 1]. Defaults to ``0.1``.
         reward_key, shaped_key, flag_key (NestedKey): env reward, persisted shaped reward, and the flag of
             rows whose shaped reward differs from the env's.
+        controller (ShapedFractionController, optional): decodes α(q, λ) (see :class:`SSRSRelabel`).
         chunk_size (int): rows per inference pass. Defaults to ``65536``.
         seed (int, optional): seed of the row draw.
     """
 
     def __init__(self, estimator: RewardEstimator, *, threshold: float = 0.8, p_u: float = 0.1,
                  reward_key=("next", "reward"), shaped_key=("next", "reward_shaped"), flag_key=("next", "shaped"),
-                 chunk_size: int = 65536, seed: int | None = None):
+                 controller: ShapedFractionController | None = None, chunk_size: int = 65536,
+                 seed: int | None = None):
         if not 0.0 < threshold <= 1.0:
             raise ValueError(f"BufferRelabel threshold λ={threshold} must lie in (0, 1]; set shaping.threshold.")
         if not 0.0 <= p_u <= 1.0:
             raise ValueError(f"BufferRelabel p_u={p_u} must lie in [0, 1]; set shaping.p_u.")
         self.estimator, self.threshold, self.p_u = estimator, float(threshold), float(p_u)
+        self.controller = controller or ShapedFractionController()
         self.reward_key, self.shaped_key, self.flag_key = reward_key, shaped_key, flag_key
         self.chunk_size = int(chunk_size)
         self.generator = torch.Generator()
@@ -189,7 +202,8 @@ class BufferRelabel:
         for start in range(0, k, self.chunk_size):
             idx = chosen[start : start + self.chunk_size]
             rows = stored[idx]
-            value = est.infer(rows.get(est.obs_key), rows.get(est.action_key), rows.get(est.next_obs_key), self.threshold)
+            log_q = est.infer_log_q(rows.get(est.obs_key), rows.get(est.action_key), rows.get(est.next_obs_key))
+            value = self.controller.decode(log_q, z, self.threshold, p_u=self.p_u, rate=1.0)  # a large sample: exact
             value = value.reshape(-1, *reward.shape[1:]).to(reward.dtype)
             rb.set_at_(self.shaped_key, value, idx)
             rb.set_at_(self.flag_key, ~z.is_base(value), idx)

@@ -16,6 +16,8 @@ from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
 from torchrl.envs.transforms import Compose, Transform
 
 from ssrs_torchrl.augment import make_view
+from ssrs_torchrl.control import ShapedFractionController
+from ssrs_torchrl.diagnostics import landing_metrics, steps_to_next_reward
 from ssrs_torchrl.envs import STATE_KEY, EnvInfo
 from ssrs_torchrl.errors import check_finite
 from ssrs_torchrl.estimator import RewardEstimator, RewardSet
@@ -109,7 +111,10 @@ class SSRSShaping(Shaping):
             self.estimator, threshold=float(cfg.threshold), beta=float(cfg.beta),
             base_supervision=cfg.base_supervision, monotonicity=bool(cfg.monotonicity),
             strong_mask=bool(cfg.strong_mask), labelled_confidence_mask=bool(cfg.labelled_confidence_mask),
+            base_weight=float(cfg.base_weight),
         )
+        target = cfg.target_shaped_fraction
+        self.controller = ShapedFractionController(None if target is None else float(target), rate=float(cfg.controller_rate))
         self.optimizer = torch.optim.Adam(self.estimator.parameters(), lr=float(cfg.lr))
         self.update_every = int(cfg.update_every)
         self.threshold = float(cfg.threshold)
@@ -126,7 +131,7 @@ class SSRSShaping(Shaping):
         self._warned_outside = False
         relabel_cls = SSRSRelabel if self.mode == "sample" else BufferRelabel
         self.relabel = relabel_cls(self.estimator, threshold=self.threshold, p_u=float(cfg.p_u),
-                                   seed=stream_seed(seed, "relabel"))
+                                   controller=self.controller, seed=stream_seed(seed, "relabel"))
         self.backbone_reward_key = ("next", "reward") if self.mode == "sample" else self.relabel.shaped_key
         self.labelled = TensorDictReplayBuffer(
             storage=LazyTensorStorage(int(cfg.labelled_capacity)),
@@ -200,9 +205,21 @@ class SSRSShaping(Shaping):
             metrics["ssrs/relabel_passes"] = float(self.relabel_passes)
         return metrics
 
+    def _shaped_metrics(self, batch: TensorDictBase) -> dict:
+        """How much of the sampled batch is shaped: all rows, and the unlabelled ones (what φ* sets)."""
+        shaped = batch.get(("next", "shaped"))
+        env_reward = batch.get(("next", "reward_env") if self.mode == "sample" else ("next", "reward"))
+        unlabelled = self.reward_set.is_base(env_reward)
+        return {
+            "ssrs/shaped_fraction": shaped.float().mean(),
+            "ssrs/unlabelled_shaped_fraction": (shaped & unlabelled).sum() / unlabelled.sum().clamp_min(1),
+            "ssrs/logit_offset": self.controller.offset.clamp(-1e4, 1e4).clone(),
+        }
+
     def update(self, batch: TensorDictBase, step: int) -> dict:
+        metrics = self._shaped_metrics(batch)
         if step % self.update_every or len(self.labelled) == 0:
-            return {}
+            return metrics
         keys = ESTIMATOR_KEYS + [("next", "reward_env")]  # reward_env exists in sample mode only
         est_batch = torch.cat([batch.select(*keys, strict=False), self._labelled_sample().select(*keys, strict=False)])
         self.estimator.train()
@@ -212,10 +229,8 @@ class SSRSShaping(Shaping):
         out["loss"].backward()
         self.optimizer.step()
         self.estimator_updates += 1
-        metrics = {f"ssrs/{k}": v.detach() for k, v in out.items()}
+        metrics.update({f"ssrs/{k}": v.detach() for k, v in out.items()})
         metrics["ssrs/estimator_updates"] = self.estimator_updates.float()
-        shaped = batch.get(("next", "shaped"))
-        metrics["ssrs/shaped_fraction"] = shaped.float().mean()
         metrics["ssrs/reward_set_size"] = torch.tensor(float(len(self.reward_set)))
         metrics["ssrs/rewards_outside_z"] = self.rewards_outside_z.float()
         return metrics
@@ -228,15 +243,21 @@ class SSRSShaping(Shaping):
 
     @torch.no_grad()
     def evaluate(self, rollout: TensorDictBase) -> dict:
-        """Accuracy of α(q, λ) on held-out (evaluation) transitions: recall on labelled ones,
-        specificity on unlabelled ones, and their mean (balanced accuracy)."""
+        """α(q, λ) (at the controller's current offset) on held-out evaluation transitions: recall on
+        labelled ones, specificity on unlabelled ones, their mean, and where the would-be shaped rewards
+        land relative to the next env reward (:mod:`ssrs_torchrl.diagnostics`)."""
         rollout = rollout.reshape(-1)
         reward = rollout.get(("next", "reward")).reshape(-1)
         est = self.estimator
-        decoded = est.infer(rollout.get(est.obs_key), rollout.get(est.action_key), rollout.get(est.next_obs_key), self.threshold)
-        correct = (decoded.reshape(-1) - reward).abs() <= self.reward_set.atol
-        labelled = ~self.reward_set.is_base(reward) & (self.reward_set.index_of(reward) >= 0)
-        metrics = {"ssrs/heldout_specificity": correct[~labelled].float().mean()}
+        log_q = est.infer_log_q(rollout.get(est.obs_key), rollout.get(est.action_key), rollout.get(est.next_obs_key))
+        decoded = self.controller.decode(log_q, self.reward_set, self.threshold, update=False).reshape(-1)
+        correct = (decoded - reward).abs() <= self.reward_set.atol
+        unlabelled = self.reward_set.is_base(reward)
+        labelled = ~unlabelled & (self.reward_set.index_of(reward) >= 0)
+        metrics = {"ssrs/heldout_specificity": correct[unlabelled].float().mean()}
+        distance = steps_to_next_reward(~unlabelled, rollout.get(("next", "episode_end"), rollout.get(("next", "done"))))
+        shaped = ~self.reward_set.is_base(decoded)
+        metrics.update({f"ssrs/{k}": v for k, v in landing_metrics(shaped, unlabelled, distance).items()})
         if labelled.any():
             metrics["ssrs/heldout_recall"] = correct[labelled].float().mean()
             metrics["ssrs/heldout_balanced_accuracy"] = (metrics["ssrs/heldout_recall"] + metrics["ssrs/heldout_specificity"]) / 2

@@ -1,6 +1,7 @@
 """The training loop: collect → extend → sample (views, relabel) → backbone and estimator updates → evaluate → log."""
 from __future__ import annotations
 
+import hashlib
 import json
 import logging
 import time
@@ -27,10 +28,11 @@ from ssrs_torchrl.checkpointing import (
     StopRequested,
     load_latest_good,
     make_checkpoint,
+    retire_later_checkpoints,
     save_checkpoint,
     truncate_csv_logs,
 )
-from ssrs_torchrl.config import validate_config
+from ssrs_torchrl.config import append_config_history, validate_config
 from ssrs_torchrl.envs import EnvInfo, check_base_reward, describe_env, make_env, obs_norm_stats
 from ssrs_torchrl.seeding import seed_everything, stream_seed
 from ssrs_torchrl.shaping import Shaping, make_shaping
@@ -70,11 +72,26 @@ def make_collector(cfg: DictConfig, env: EnvBase, policy, total_frames: int, ini
 
 
 def make_logger(cfg: DictConfig, run_dir: Path):
-    """torchrl logger writing under ``<run dir>/metrics`` (``None`` when ``logger.backend`` is empty)."""
-    if not cfg.logger.backend:
+    """torchrl logger writing under ``<run dir>/metrics`` (``None`` when ``logger.backend`` is empty).
+
+    W&B: torchrl's ``get_logger`` forwards W&B settings only through ``wandb_kwargs`` (other keyword
+    arguments are dropped). ``logger.options`` go to ``wandb.init``; the run is named
+    ``<env>-<algo>-<shaping>-seed<k>`` and grouped by ``<env>-<algo>-<shaping>`` unless the options say
+    otherwise, files go under ``<run dir>/wandb``, and its id comes from the run directory, so a resumed run
+    continues the same W&B run.
+    """
+    backend = cfg.logger.backend
+    if not backend:
         return None
-    options = OmegaConf.to_container(cfg.logger.options) if "options" in cfg.logger else {}
-    return get_logger(cfg.logger.backend, logger_name=str(run_dir), experiment_name="metrics", **options)
+    options = OmegaConf.to_container(cfg.logger.options, resolve=True) if "options" in cfg.logger else {}
+    if backend != "wandb":
+        return get_logger(backend, logger_name=str(run_dir), experiment_name="metrics", **options)
+    cell = f"{cfg.env.name}-{cfg.algo.name}-{cfg.shaping.name}"
+    defaults = {"group": cell, "id": hashlib.sha1(str(Path(run_dir).resolve()).encode()).hexdigest()[:16],
+                "config": OmegaConf.to_container(cfg, resolve=True)}
+    wandb_kwargs = {**defaults, **{k: v for k, v in options.items() if v is not None}}
+    name = wandb_kwargs.pop("name", None) or f"{cell}-seed{cfg.seed}"
+    return get_logger("wandb", logger_name=str(run_dir), experiment_name=name, wandb_kwargs=wandb_kwargs)
 
 
 @torch.no_grad()
@@ -84,6 +101,9 @@ def evaluate(env: EnvBase, policy, episodes: int, max_steps: int = 100_000) -> t
     with set_exploration_type(ExplorationType.DETERMINISTIC):
         for _ in range(episodes):
             rollout = env.rollout(max_steps, policy, break_when_any_done=True)
+            end = torch.zeros_like(rollout["next", "done"])
+            end[-1] = True  # also where max_steps cut the episode short
+            rollout["next", "episode_end"] = end
             returns.append(rollout["next", "reward"].sum().item())
             if ("next", "is_success") in rollout.keys(True):
                 successes.append(float(rollout["next", "is_success"][-1]))
@@ -157,8 +177,10 @@ def make_run(cfg: DictConfig, run_dir: str | Path) -> Run:
     return Run(env, eval_env, info, backbone, shaping, rb, state, checkpoint, rotation, frame_skip)
 
 
-def train(cfg: DictConfig, run_dir: str | Path) -> dict:
-    """Run (or, with ``resume``, continue) one training job; write metrics, checkpoints and ``summary.json``."""
+def train(cfg: DictConfig, run_dir: str | Path, *, history: dict | None = None) -> dict:
+    """Run (or, with ``resume``, continue) one training job; write metrics, checkpoints and ``summary.json``.
+
+    ``history``: this session's entry for ``<run dir>/config_history.yaml`` (see ``config.prepare_run``)."""
     validate_config(cfg)  # before anything heavy
     run_dir = Path(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
@@ -172,7 +194,10 @@ def train(cfg: DictConfig, run_dir: str | Path) -> dict:
         else:
             log.info("resumed from %s at env step %d", restored, state.env_steps)
         truncate_csv_logs(run_dir / "metrics", state.env_steps)  # drop rows logged after that point
+    retire_later_checkpoints(rotation, state.env_steps)  # saves of a timeline left behind never outrank ours
     OmegaConf.save(cfg, run_dir / "config.yaml", resolve=True)
+    if history is not None:
+        append_config_history(run_dir, {**history, "env_steps": state.env_steps})
     logger = make_logger(cfg, run_dir)
 
     # locals for the hot loop
@@ -233,7 +258,8 @@ def train(cfg: DictConfig, run_dir: str | Path) -> dict:
             if stop:
                 log.warning("signal %d: checkpoint saved at env step %d; resume with resume=%s",
                             stop.signum, state.env_steps, run_dir)
-                raise SystemExit(128 + stop.signum)
+                collector.shutdown()
+                stop.hand_over()  # to the launcher's handler (submitit requeues), then exit 128 + signum
     pbar.close()
     collector.shutdown()
     if last_saved != state.env_steps:

@@ -168,12 +168,8 @@ def test_env_reward_key_wins_over_shaped_reward():
     assert torch.allclose(SSRSLoss(est)(td)["loss"], base["loss"])
 
 
-def test_reward_outside_z_and_bad_arguments_are_refused():
+def test_bad_arguments_are_refused():  # (a reward outside Z is left out: tests/test_long_runs.py)
     est = linear_estimator()
-    td = four_row_batch()
-    td["next", "reward"][0] = 7.0
-    with pytest.raises(ValueError, match="not in the reward set"):
-        SSRSLoss(est)(td)
     bad = [({"threshold": 0}, "threshold"), ({"beta": 1.1}, "beta"), ({"base_supervision": "x"}, "base_supervision")]
     for kwargs, match in bad:
         with pytest.raises(ValueError, match=match):

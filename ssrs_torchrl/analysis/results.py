@@ -1,0 +1,364 @@
+"""RESULTS.md, its figures and the merged results file, regenerated from run directories alone.
+
+    python -m ssrs_torchrl.analysis.results results/ --out RESULTS.md [--k 3] [--reps 2000]
+
+writes ``RESULTS.md`` (the main comparison, probability of improvement over the plain backbone, the Atari
+human-normalised aggregate, the ST/NST, augmentation and β / λ / p_u tables, with the paper's numbers
+beside ours where it prints any), ``figures/*.png`` and ``results.csv`` (see ``stats.write_merged``)
+beside it. Every number comes from the runs' ``summary.json`` and ``config.yaml``; the bootstrap is
+seeded, so the same runs give the same file.
+"""
+from __future__ import annotations
+
+import argparse
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+
+from ssrs_torchrl.analysis import stats
+from ssrs_torchrl.analysis.stats import ATARI_REFERENCE_SOURCE, Run, fmt, iqm_ci, mean_std, variant_label
+
+# The paper's Table "Average best score of SSRS with (SSRS-ST) and without (SSRS-NST) the monotonicity
+# constraint". Its caption says "mean ± std over 3 seeds", but the ± is over the augmentation variants
+# (issue 12); Venture's 262.5 ± 47.9 is, e.g., what four scores 200, 250, 300, 300 give with the sample std.
+PAPER_ST_NST = {
+    "seaquest": {"ST": "476.6 ± 85", "NST": "447.5 ± 18.9"},
+    "hero": {"ST": "8825 ± 2317", "NST": "7596.6 ± 81.4"},
+    "montezuma": {"ST": "166.6 ± 104", "NST": "100 ± 70.7"},
+    "venture": {"ST": "200 ± 0", "NST": "262.5 ± 47.9"},
+}
+# The paper's Table "Performance of SSRS with different consistency coefficients β in the Venture environment"
+# (best score, no spread given).
+PAPER_BETA = {"venture": {"0.3": "226", "0.4": "230", "0.5": "223", "0.6": "233", "0.7": "236"}}
+AUGMENT_NAMES = {"entropy": "SSRS-S", "entropy_histogram": "SSRS-S (histogram)", "cutout": "SSRS-C", "smooth": "SSRS-M"}
+PAPER_NOTE_MAIN = ("The paper prints no numbers for this comparison, only best-score curves; its text "
+                   "claims SSRS reaches nearly twice RCP's best score on MontezumaRevenge.")
+PAPER_NOTE_AUGMENT = ("The paper prints no augmentation table; its conclusion claims entropy augmentation (SSRS-S) gains "
+                      "15.8 % in best score over the other augmentations.")
+
+
+def _table(header: list[str], rows: list[list[str]]) -> str:
+    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
+    return "\n".join(lines + ["| " + " | ".join(r) + " |" for r in rows])
+
+
+def _steps(runs: list[Run]) -> str:
+    steps = sorted({r.env_steps for r in runs})
+    return f"{steps[0]:,}" if len(steps) == 1 else f"{steps[0]:,}–{steps[-1]:,}"
+
+
+def _wall(runs: list[Run]) -> str:
+    walls = [r.summary["wall_time_s"] for r in runs if r.summary.get("wall_time_s")]
+    return f"{np.mean(walls) / 3600:.2f}" if walls else "–"
+
+
+def _metric_name(metric: str) -> str:
+    return metric.removeprefix("eval/").replace("_", " ")
+
+
+def main_table(scores: dict, k: int, reps: int) -> str:
+    if not scores:
+        return "_No finished runs._"
+    rows = []
+    for key, g in scores.items():
+        hns = g.hns_final
+        rows.append([key[0], key[1], key[2], key[3] or "–", str(len(g.runs)), _steps(g.runs), _metric_name(g.metric),
+                     mean_std(g.best), iqm_ci(g.final, reps), iqm_ci(hns, reps) if hns is not None else "–",
+                     _wall(g.runs)])
+    header = ["env", "algo", "shaping", "variant", "seeds", "env steps", "metric", "best (mean ± std)",
+              f"final-{k} IQM [95% CI]", f"final-{k} human-norm. IQM [95% CI]", "wall h / run"]
+    return _table(header, rows)
+
+
+def improvement_table(scores: dict, reps: int) -> str:
+    """P(X > Y) on final-k scores of each group against the plain backbone (``shaping=none``, same env, algo and
+    budget) and against RCP (``algo=rcp``) on the same env and budget."""
+    rows = []
+    for (env, algo, shaping, variant), g in scores.items():
+        if shaping == "none":
+            continue
+        for (e2, a2, s2, v2), base in scores.items():
+            plain = (a2 == algo or a2 == "rcp") and s2 == "none"  # RCP: the paper's baseline on any backbone
+            if e2 == env and plain and _steps(base.runs) == _steps(g.runs):
+                p, lo, hi = stats.probability_of_improvement(g.final, base.final, reps=reps)
+                rows.append([env, algo, f"{shaping} ({variant})" if variant else shaping,
+                             f"{a2}/none ({v2})" if v2 else f"{a2}/none", f"{len(g.runs)} vs {len(base.runs)}",
+                             f"{p:.2f} [{lo:.2f}, {hi:.2f}]"])
+    if not rows:
+        return "_No group has a plain-backbone (`shaping=none`) baseline with the same env, algo and budget._"
+    return _table(["env", "algo", "X", "Y", "seeds", "P(X > Y) [95% CI]"], rows)
+
+
+def atari_aggregate(scores: dict, reps: int) -> tuple[str, dict, list]:
+    matrices, games, backbone = stats.atari_matrices(scores)
+    if not matrices:
+        return ("_Fewer than two Atari games have runs of the same method; no aggregate._", {}, games)
+    rows = []
+    for method, x in matrices.items():
+        iqm = stats.interval_estimate(x, reps=reps)
+        mean = stats.interval_estimate(x, func=lambda s: np.array([np.mean(s)]), reps=reps)
+        rows.append([method, str(x.shape[0]), *(f"{fmt(p)} [{fmt(lo)}, {fmt(hi)}]" for p, lo, hi in (iqm, mean))])
+    games_text = ", ".join(f"{g} ({backbone.get(g, '?')})" for g in games)
+    text = (f"Games (backbone): {games_text}. Final-k scores human-normalised, (score − random) / (human − random), "
+            f"with the reference scores of {ATARI_REFERENCE_SOURCE}; IQM and mean over all runs × games, "
+            "stratified bootstrap over runs within each game.\n\n")
+    return text + _table(["method", "runs per game", "IQM [95% CI]", "mean [95% CI]"], rows), matrices, games
+
+
+def _sort_key(value: str):
+    try:
+        return (0, float(value), value)
+    except ValueError:
+        return (1, 0.0, value)
+
+
+def ablation_table(runs: list[Run], key: str, name: str, value_of, k: int, reps: int, paper: dict | None = None,
+                   paper_header: str = "paper") -> str:
+    """One row per (env, algo, other variant keys, value of ``key``) over the SSRS runs.
+
+    A row group (env, algo, other keys) appears where ``key`` takes two or more values. On an env the paper has
+    numbers for, its main row group (the one with most runs among those, or among all if none varies) appears
+    anyway, with the paper's numbers beside ours and a row for each value only the paper has.
+    """
+    paper = paper or {}
+    metric = {env: stats.primary_metric([r for r in runs if r.env == env]) for env in {r.env for r in runs}}
+    rowgroups = defaultdict(lambda: defaultdict(list))
+    for r in runs:
+        if r.shaping == "ssrs":
+            rowgroups[(r.env, r.algo, variant_label(r.variant_items, without=key))][value_of(r)].append(r)
+    shown = {g for g, by_value in rowgroups.items() if len(by_value) >= 2}
+    with_paper = {}
+    for env in paper:
+        candidates = [g for g in rowgroups if g[0] == env and (g in shown or not any(s[0] == env for s in shown))]
+        if candidates:
+            with_paper[env] = max(candidates, key=lambda g: (sum(map(len, rowgroups[g].values())), g))
+    rows = []
+    for group in sorted(shown | set(with_paper.values())):
+        env, algo, rest = group
+        numbers = paper.get(env, {}) if with_paper.get(env) == group else {}
+        for v in sorted(set(rowgroups[group]) | set(numbers), key=_sort_key):
+            members = sorted(rowgroups[group].get(v, []), key=lambda r: r.seed)
+            m = metric[env]
+            best = [stats.best_score(r, m) for r in members]
+            final = [stats.final_k_score(r, m, k) for r in members]
+            rows.append([env, algo, rest or "–", v, str(len(members)), _metric_name(m) if members else "–",
+                         mean_std(best), iqm_ci(final, reps), numbers.get(v, "–")])
+    if not rows:
+        return f"_No SSRS runs with more than one value of `{key}`._"
+    return _table(["env", "algo", "other settings", name, "seeds", "metric", "best (mean ± std)",
+                   f"final-{k} IQM [95% CI]", paper_header], rows)
+
+
+def _value(dotted: str):
+    return lambda r: stats._text(r.get(dotted))
+
+
+def _monotonicity(r: Run) -> str:
+    return "ST" if r.get("shaping.monotonicity", True) else "NST"
+
+
+def _augment(r: Run) -> str:
+    label = stats.augment_label(r.config)
+    return AUGMENT_NAMES.get(label, label)
+
+
+# --------------------------------------------------------------------------------------------- figures
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def env_figure(env: str, scores: dict, k: int, reps: int, path: Path) -> bool:
+    """Three panels for one env: IQM learning curves with 95 % CI bands (dashed: mean best-so-far, the paper's
+    curve), final-k IQM with its CI per group, and the performance profile of the final-k scores."""
+    plt = _plt()
+    groups = {key: g for key, g in scores.items() if key[0] == env and np.isfinite(g.final).all()}
+    if not groups:  # runs never evaluated: nothing to draw
+        return False
+    fig, (ax_c, ax_i, ax_p) = plt.subplots(1, 3, figsize=(15, 4.2 + 0.25 * len(groups)))
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    all_final = np.concatenate([g.final for g in groups.values()])
+    taus = np.linspace(all_final.min(), all_final.max(), 60)
+    for i, (key, g) in enumerate(groups.items()):
+        color, label = colors[i % len(colors)], "/".join(p for p in key[1:] if p) + f" (n={len(g.runs)})"
+        steps, point, lo, hi = stats.iqm_curve(g.runs, g.metric, reps=min(reps, 500))
+        if steps.size:
+            ax_c.plot(steps, point, color=color, label=label)
+            ax_c.fill_between(steps, lo, hi, color=color, alpha=0.2)
+            best = np.mean([np.maximum.accumulate([dict(zip(*r.history(g.metric)))[s] for s in steps]) for r in g.runs], 0)
+            ax_c.plot(steps, best, color=color, ls="--", lw=1)
+        p, l, h = stats.interval_estimate(g.final, reps=reps)
+        ax_i.errorbar([p], [i], xerr=[[p - l], [h - p]], fmt="o", color=color, capsize=4)
+        prof, plo, phi = stats.performance_profile(g.final, taus, reps=min(reps, 500))
+        ax_p.plot(taus, prof, color=color)
+        ax_p.fill_between(taus, plo, phi, color=color, alpha=0.15)
+    name = _metric_name(next(iter(groups.values())).metric)
+    ax_c.set(xlabel="env steps", ylabel=f"eval {name}", title=f"{env}: IQM over seeds, 95% CI")
+    ax_i.set(yticks=[], ylim=(-0.5, len(groups) - 0.5), xlabel=f"final-{k} {name}", title=f"final-{k} IQM [95% CI]")
+    ax_i.invert_yaxis()
+    ax_p.set(xlabel=f"final-{k} {name} τ", ylabel="fraction of runs > τ", title="performance profile")
+    handles, labels = ax_c.get_legend_handles_labels()
+    handles.append(plt.Line2D([], [], color="grey", ls="--", lw=1))
+    labels.append("mean best so far (the paper's curve)")
+    fig.legend(handles, labels, loc="lower center", ncol=min(3, len(labels)), fontsize=8, frameon=False)
+    fig.tight_layout(rect=(0, 0.06 * ((len(labels) + 2) // 3), 1, 1))
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return True
+
+
+def atari_figure(matrices: dict, reps: int, path: Path) -> None:
+    plt = _plt()
+    fig, (ax_i, ax_p) = plt.subplots(1, 2, figsize=(10, 3.8 + 0.25 * len(matrices)))
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    taus = np.linspace(min(0.0, min(x.min() for x in matrices.values())), max(1.0, max(x.max() for x in matrices.values())), 60)
+    for i, (method, x) in enumerate(matrices.items()):
+        p, l, h = stats.interval_estimate(x, reps=reps)
+        color = colors[i % len(colors)]
+        ax_i.errorbar([p], [i], xerr=[[p - l], [h - p]], fmt="o", color=color, capsize=4)
+        prof, plo, phi = stats.performance_profile(x, taus, reps=min(reps, 500))
+        ax_p.plot(taus, prof, color=color, label=f"{method} (n={x.shape[0]} × {x.shape[1]} games)")
+        ax_p.fill_between(taus, plo, phi, color=color, alpha=0.15)
+    ax_i.set(yticks=[], ylim=(-0.5, len(matrices) - 0.5), xlabel="human-normalised score", title="Atari: IQM [95% CI]")
+    ax_i.invert_yaxis()
+    ax_p.set(xlabel="human-normalised score τ", ylabel="fraction of runs > τ", title="performance profile")
+    fig.legend(*ax_p.get_legend_handles_labels(), loc="lower center", ncol=min(3, len(matrices)), fontsize=8,
+               frameon=False)
+    fig.tight_layout(rect=(0, 0.07 * ((len(matrices) + 2) // 3), 1, 1))
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+# ------------------------------------------------------------------------------------------------ report
+
+
+def build(roots: list[str], out: str | Path, k: int = stats.DEFAULT_K, reps: int = stats.DEFAULT_REPS,
+          figures: str | Path | None = None, merged: str | Path | None = None, plots: bool = True) -> str:
+    """Write RESULTS.md (and figures, merged CSV) from the runs under ``roots``; returns the markdown."""
+    out = Path(out)
+    figures = Path(figures) if figures else out.parent / "figures"
+    merged = Path(merged) if merged else out.parent / "results.csv"
+    runs = stats.load_runs(*roots)
+    unfinished = stats.unfinished_runs(*roots)
+    no_cfg = [r for r in runs if not r.config]
+    scores = stats.group_scores(runs, k)
+    where = ", ".join(f"`{r}`" for r in roots)
+    md = [
+        "# Results",
+        "",
+        f"_Generated by `python -m ssrs_torchrl.analysis.results {' '.join(roots)} --out {out.name}` from "
+        f"{len(runs)} finished runs under {where}"
+        + (f" ({len(unfinished)} unfinished run directories without `summary.json` left out)" if unfinished else "")
+        + ". Do not edit by hand: rerun the command._",
+        *(["", f"**{len(no_cfg)} runs have no `config.yaml`**: their variant and ablation settings are unknown "
+           "(read as the defaults)."] if no_cfg else []),
+        "",
+        f"**How to read the numbers.** *best* is the best evaluation over a run (the paper's \"best score\"), "
+        "shown as mean ± sample std (ddof = 1) over seeds as the paper prints it. Best-so-far is biased upwards "
+        f"and noisy, so beside it is *final-{k}*: each run's mean over its last {k} evaluations, summarised over "
+        "seeds by the interquartile mean (IQM, the 25 %-trimmed mean; below 4 seeds it equals the mean) with a "
+        f"95 % stratified-bootstrap percentile interval (rliable, {reps} replications, seeded). With 3 seeds the "
+        "interval spans little more than the seeds' range: read it as a lower bound on the uncertainty. "
+        "Fetch is scored by success rate, Atari by return; human-normalised Atari scores use the random / human "
+        f"reference scores of {ATARI_REFERENCE_SOURCE}. *variant* names the config keys that differ between runs "
+        "of the same env / algo / shaping.",
+        "",
+        "## Main comparison",
+        "",
+        main_table(scores, k, reps),
+        "",
+        PAPER_NOTE_MAIN,
+        "",
+        "### Probability of improvement over the plain backbone and RCP",
+        "",
+        f"P(X > Y): the probability that a random run of X has a higher final-{k} score than a random run of Y "
+        "(rliable; 0.5 = no difference), 95 % bootstrap CI.",
+        "",
+        improvement_table(scores, reps),
+        "",
+        "### Atari, human-normalised",
+        "",
+    ]
+    text, matrices, _ = atari_aggregate(scores, reps)
+    md += [text, "", "## Monotonicity constraint: SSRS-ST vs SSRS-NST (`shaping.monotonicity`)", "",
+           ablation_table(runs, "shaping.monotonicity", "L_QV", _monotonicity, k, reps, PAPER_ST_NST,
+                          "paper (best, mean ± std)"),
+           "",
+           "The paper's ± is over its augmentation variants (SSRS-S/C/M), not over seeds (issue 12), although its "
+           "caption says \"over 3 seeds\"; Venture's 262.5 ± 47.9 is, e.g., what four scores 200, 250, 300, 300 give "
+           "with the sample std. It is not comparable with our ± over seeds. The paper trains for 1M emulator frames (250k env "
+           "steps) with its own backbones.",
+           "", "## Augmentation: SSRS-S / SSRS-C / SSRS-M (`augment=entropy / cutout / smooth`)", "",
+           ablation_table(runs, "augment", "augmentation", _augment, k, reps),
+           "", PAPER_NOTE_AUGMENT, "",
+           "## Sensitivity", "",
+           "### Consistency coefficient β (`shaping.beta`)", "",
+           ablation_table(runs, "shaping.beta", "β", _value("shaping.beta"), k, reps, PAPER_BETA,
+                          "paper (best score)"),
+           "",
+           "The paper's β table is on Venture, one number per β with no spread or seed count given.",
+           "", "### Confidence threshold λ (`shaping.threshold`)", "",
+           ablation_table(runs, "shaping.threshold", "λ", _value("shaping.threshold"), k, reps),
+           "", "### Update probability p_u (`shaping.p_u`)", "",
+           ablation_table(runs, "shaping.p_u", "p_u", _value("shaping.p_u"), k, reps),
+           "",
+           "The paper shows λ and p_u only as a figure (Venture): performance peaks at λ between 0.8 and 0.9 and "
+           "is flat in p_u unless p_u approaches 0.",
+           ""]
+    if runs:
+        n = stats.write_merged(runs, merged, k, root=out.parent)
+        md += ["## Files", "", f"- `{_rel(merged, out)}`: {n} rows, long format (`{','.join(stats.MERGED_COLUMNS)}`): "
+               f"every evaluation of every run and its scores (`score/best_*`, `score/final{k}_*`, `*_hns`); "
+               "`pandas.read_csv` reads it. `python -m ssrs_torchrl.analysis.stats <dir> --merged FILE --all-metrics` "
+               "adds every logged scalar."]
+        if plots:
+            figures.mkdir(parents=True, exist_ok=True)
+            for env in sorted({key[0] for key in scores}):
+                path = figures / f"{env}.png"
+                if env_figure(env, scores, k, reps, path):
+                    md.append(f"- `{_rel(path, out)}`: {env}: IQM learning curves with 95 % CIs, final-{k} IQM [CI] "
+                              "per group, performance profile.")
+            if matrices:
+                path = figures / "atari_human_normalised.png"
+                atari_figure(matrices, reps, path)
+                md.append(f"- `{_rel(path, out)}`: Atari human-normalised IQM [CI] and performance profile.")
+        md.append("")
+    text = "\n".join(md)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(text)
+    return text
+
+
+def _rel(path: Path, out: Path) -> str:
+    try:
+        return path.resolve().relative_to(out.parent.resolve()).as_posix()
+    except ValueError:
+        return str(path)
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("roots", nargs="+", help="directories searched recursively for summary.json (e.g. results/)")
+    parser.add_argument("--out", default="RESULTS.md", help="the markdown file to write")
+    parser.add_argument("--k", type=int, default=stats.DEFAULT_K, help="final-k: evaluations averaged at the end of each run")
+    parser.add_argument("--reps", type=int, default=stats.DEFAULT_REPS, help="bootstrap replications")
+    parser.add_argument("--figures", help="figure directory (default: figures/ beside --out)")
+    parser.add_argument("--merged", help="merged long-format CSV (default: results.csv beside --out)")
+    parser.add_argument("--no-plots", action="store_true", help="tables only")
+    args = parser.parse_args(argv)
+    missing = [r for r in args.roots if not Path(r).is_dir()]
+    if missing:
+        parser.error(f"no such directory: {', '.join(missing)}")
+    build(args.roots, args.out, args.k, args.reps, args.figures, args.merged, plots=not args.no_plots)
+    print(f"wrote {args.out}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,528 @@
+"""Statistics over run directories: final-k scores, IQM with stratified-bootstrap CIs, probability of
+improvement, performance profiles, Atari human-normalised scores, and one merged long-format file.
+
+    python -m ssrs_torchrl.analysis.stats results/ [--k 3] [--reps 2000] [--merged results.csv [--all-metrics]]
+
+prints one row per group of runs (env, algo, shaping, variant) and optionally writes every run's
+evaluations (and, with ``--all-metrics``, every logged scalar) as ``env,algo,shaping,variant,seed,
+env_steps,metric,value,run`` rows that pandas (``pd.read_csv``), rliable or marl-eval can read.
+
+Scores. Each run gives two numbers per evaluation metric: ``best`` (the best evaluation so far at the
+end, the paper's "best score") and ``final-k`` (the mean of its last ``k`` evaluations, fewer where the
+run has fewer; Agarwal et al. 2021 recommend final rather than best scores). Across seeds we report
+the interquartile mean (rliable's ``aggregate_iqm``: the 25 %-trimmed mean, which equals the plain
+mean below 4 runs) with a 95 % percentile stratified-bootstrap interval (rliable's
+``StratifiedBootstrap``; it resamples with NumPy's global generator, which each call seeds and then restores,
+so every regeneration prints the same numbers).
+
+Variant. Runs of one env/algo/shaping that differ in some config key (besides the seed and the
+bookkeeping keys in ``IGNORED_KEYS``) are told apart by a ``variant`` label of those keys, e.g.
+``β=0.3`` or ``aug=cutout, total_frames=100000``. A key absent from some runs' ``config.yaml`` (an
+older run, before the key existed) is read as "same as the others" when every run that has it agrees.
+
+Needs the ``analysis`` extra (``pip install -e ".[analysis]"``: rliable, ``pandas<3``).
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+from collections import Counter, defaultdict
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+# Random-agent and professional-human scores on Atari-57 (undiscounted returns, no-op starts), as (random, human),
+# from DeepMind's DQN Zoo `dqn_zoo/atari_data.py`: the table DQN Zoo, rliable (Agarwal et al. 2021) and most later
+# work normalise with. The Nature DQN paper (Mnih et al. 2015) prints other human scores for some of these games;
+# do not mix the two tables. Keyed by our `env.name`.
+ATARI_REFERENCE_SOURCE = "DeepMind dqn_zoo atari_data.py (Atari-57 random / human), as used by rliable"
+ATARI_REFERENCE_SCORES: dict[str, tuple[float, float]] = {
+    "venture": (0.0, 1187.5),
+    "montezuma": (0.0, 4753.3),
+    "kangaroo": (52.0, 3035.0),
+    "seaquest": (68.4, 42054.7),
+    "hero": (1027.0, 30826.4),
+}
+
+# Config keys that never make two runs different experiments (the seed is the replicate, the rest is bookkeeping).
+IGNORED_KEYS = ("seed", "resume", "device", "threads", "progress", "logger", "checkpoint", "hydra", "augment")
+SHORT_NAMES = {"shaping.beta": "β", "shaping.threshold": "λ", "shaping.monotonicity": "L_QV", "shaping.p_u": "p_u"}
+# Values a key had before it existed, for runs whose config.yaml predates it (by shaping name).
+KNOWN_DEFAULTS = {"ssrs": {"shaping.base_weight": 1.0, "shaping.target_shaped_fraction": None, "shaping.controller_rate": 0.05}}
+DEFAULT_K = 3
+DEFAULT_REPS = 2000
+
+
+def _require_rliable():
+    try:
+        from rliable import library, metrics
+    except ImportError as e:  # pragma: no cover - depends on the install
+        raise ImportError('ssrs_torchrl.analysis.stats needs rliable: pip install -e ".[analysis]"') from e
+    return library, metrics
+
+
+# ---------------------------------------------------------------------------------------------- runs
+
+
+@dataclass
+class Run:
+    """One finished run directory: its ``summary.json``, its resolved ``config.yaml`` and its variant label."""
+
+    path: Path
+    summary: dict
+    config: dict
+    variant_items: dict[str, str] = field(default_factory=dict)
+
+    env = property(lambda self: self.summary["env"])
+    algo = property(lambda self: self.summary["algo"])
+    shaping = property(lambda self: self.summary["shaping"])
+    seed = property(lambda self: int(self.summary["seed"]))
+    env_steps = property(lambda self: int(self.summary.get("env_steps", 0)))
+
+    @property
+    def variant(self) -> str:
+        return variant_label(self.variant_items)
+
+    @property
+    def group(self) -> tuple[str, str, str, str]:
+        return self.env, self.algo, self.shaping, self.variant
+
+    def get(self, dotted: str, default=None):
+        """A config value by dotted key, ``default`` where an older run's config lacks it."""
+        node: Any = self.config
+        for part in dotted.split("."):
+            if not isinstance(node, dict) or part not in node:
+                return default
+            node = node[part]
+        return node
+
+    def history(self, metric: str) -> tuple[np.ndarray, np.ndarray]:
+        """Evaluation steps and values of ``metric`` (e.g. ``eval/return``) from ``summary.json``'s history."""
+        rows = [(h["env_steps"], h[metric]) for h in self.summary.get("eval_history", []) if metric in h]
+        steps, values = zip(*rows) if rows else ((), ())
+        return np.asarray(steps, dtype=np.int64), np.asarray(values, dtype=float)
+
+
+def load_runs(*roots: str | Path) -> list[Run]:
+    """Every directory under ``roots`` holding a ``summary.json`` (unfinished runs have none), variants labelled."""
+    runs = []
+    for root in roots:
+        for path in sorted(Path(root).rglob("summary.json")):
+            summary = json.loads(path.read_text())
+            cfg_path = path.parent / "config.yaml"
+            runs.append(Run(path.parent, summary, _load_yaml(cfg_path) if cfg_path.is_file() else {}))
+    label_variants(runs)
+    return runs
+
+
+def unfinished_runs(*roots: str | Path) -> list[Path]:
+    """Run directories (a ``config.yaml``, no ``summary.json``): running, pre-empted or crashed."""
+    return [p.parent for root in roots for p in sorted(Path(root).rglob("config.yaml"))
+            if ".hydra" not in p.parts and not (p.parent / "summary.json").is_file()]
+
+
+def _load_yaml(path: Path) -> dict:
+    from omegaconf import OmegaConf
+
+    return OmegaConf.to_container(OmegaConf.load(path), resolve=False)
+
+
+def augment_label(cfg: dict) -> str:
+    """The ``augment=`` option a config came from, read off its strong view (``entropy``, ``cutout``, ...)."""
+    strong = (cfg.get("augment") or {}).get("strong") or {}
+    name = str(strong.get("name", "?"))
+    return f"{name}_{strong['mode']}" if strong.get("mode") else name
+
+
+def _flat(cfg: dict, prefix: str = "") -> dict[str, str]:
+    out = {}
+    for k, v in cfg.items():
+        key = f"{prefix}{k}"
+        if isinstance(v, dict):
+            out.update(_flat(v, f"{key}."))
+        else:
+            out[key] = _text(v)
+    return out
+
+
+def _text(v) -> str:
+    """A config value as the label prints it; 1 and 1.0 read the same."""
+    if isinstance(v, bool) or v is None:
+        return json.dumps(v)
+    if isinstance(v, (int, float)):
+        return format(float(v), ".12g")
+    return v if isinstance(v, str) else json.dumps(v)
+
+
+def comparable_config(cfg: dict) -> dict[str, str]:
+    """The flattened config without the ``IGNORED_KEYS``, with the augmentation as one ``augment`` key and the
+    ``KNOWN_DEFAULTS`` filled in where an older run's config lacks them."""
+    flat = {k: v for k, v in _flat(cfg).items() if k.split(".")[0] not in IGNORED_KEYS}
+    if "augment" in cfg:
+        flat["augment"] = augment_label(cfg)
+    for k, v in KNOWN_DEFAULTS.get((cfg.get("shaping") or {}).get("name"), {}).items():
+        flat.setdefault(k, _text(v))
+    return flat
+
+
+def label_variants(runs: list[Run]) -> None:
+    """Set each run's ``variant_items``: the config keys that differ between runs of one env/algo/shaping.
+
+    The keys found for a shaping label all its runs, on every env, so that one variant reads the same on every
+    game. A run lacking a key takes the value every other run of its group has (``–`` if they disagree).
+    """
+    groups = defaultdict(list)
+    for r in runs:
+        groups[(r.env, r.algo, r.shaping)].append((r, comparable_config(r.config)))
+    varying = defaultdict(set)
+    for (_, _, shaping), members in groups.items():
+        flats = [f for _, f in members]
+        for k in {k for f in flats for k in f}:
+            if len({f[k] for f in flats if k in f}) > 1:
+                varying[shaping].add(k)
+    for (_, _, shaping), members in groups.items():
+        for r, f in members:
+            items = {}
+            for k in sorted(varying[shaping]):
+                present = {g[k] for _, g in members if k in g}
+                if present:  # a key no run of this group has stays out of its label
+                    items[k] = f[k] if k in f else present.pop() if len(present) == 1 else "–"
+            r.variant_items = items
+
+
+def variant_label(items: dict[str, str], without: str | None = None) -> str:
+    parts = []
+    for k, v in items.items():
+        if k == without:
+            continue
+        if k == "shaping.monotonicity":
+            parts.append({"true": "ST", "false": "NST"}.get(v, f"L_QV={v}"))
+        elif k == "augment":
+            parts.append(f"aug={v}")
+        else:
+            name = SHORT_NAMES.get(k, k.removeprefix("shaping."))
+            parts.append(f"{name}={v}")
+    return ", ".join(parts)
+
+
+def group_runs(runs: list[Run]) -> dict[tuple, list[Run]]:
+    """Runs by (env, algo, shaping, variant), sorted, each group's runs by seed."""
+    groups = defaultdict(list)
+    for r in runs:
+        groups[r.group].append(r)
+    return {k: sorted(groups[k], key=lambda r: (r.seed, str(r.path))) for k in sorted(groups)}
+
+
+def primary_metric(runs: list[Run]) -> str:
+    """The success rate where every run's evaluations report one (Fetch), else the return (Atari)."""
+    ok = runs and all("eval/success_rate" in h for r in runs for h in r.summary.get("eval_history", []))
+    return "eval/success_rate" if ok else "eval/return"
+
+
+# -------------------------------------------------------------------------------------------- scores
+
+
+def final_k_score(run: Run, metric: str = "eval/return", k: int = DEFAULT_K) -> float:
+    """Mean of the run's last ``k`` evaluations of ``metric`` (all of them where it has fewer)."""
+    _, values = run.history(metric)
+    return float(values[-k:].mean()) if values.size else float("nan")
+
+
+def best_score(run: Run, metric: str = "eval/return") -> float:
+    """The best evaluation of ``metric`` over the run (the paper's "best score")."""
+    _, values = run.history(metric)
+    return float(values.max()) if values.size else float("nan")
+
+
+def human_normalized(env: str, score):
+    """(score − random) / (human − random) with ``ATARI_REFERENCE_SCORES``; ``KeyError`` for a non-Atari env."""
+    random_score, human_score = ATARI_REFERENCE_SCORES[env]
+    return (np.asarray(score, dtype=float) - random_score) / (human_score - random_score)
+
+
+def iqm(scores) -> float:
+    """Interquartile mean over all entries: rliable's ``aggregate_iqm`` (scipy's 25 % ``trim_mean``)."""
+    return float(_iqm(np.asarray(scores, dtype=float)))
+
+
+def _iqm(scores: np.ndarray, axis_last: bool = False):
+    """``scipy.stats.trim_mean(x, 0.25, axis=None)`` (what rliable's ``aggregate_iqm`` calls) by sorting, ~50× faster
+    inside the bootstrap; with ``axis_last`` one IQM per index of the last axis."""
+    x = scores.reshape(-1, scores.shape[-1]) if axis_last else scores.reshape(-1)
+    n = x.shape[0]
+    cut = int(0.25 * n)
+    return np.sort(x, axis=0)[cut:n - cut].mean(axis=0)
+
+
+def _probability_of_improvement(x: np.ndarray, y: np.ndarray) -> float:
+    """rliable's ``probability_of_improvement`` (Mann–Whitney U / (n_x·n_y) per task, averaged over tasks) by
+    counting pairs: P(x > y) + ½ P(x = y). scipy's test is ~100× slower inside the bootstrap."""
+    diff = x[:, None, :] - y[None, :, :]  # runs_x × runs_y × tasks
+    return float(((diff > 0) + 0.5 * (diff == 0)).mean(axis=(0, 1)).mean())
+
+
+class _bootstrap:
+    """An rliable bootstrap whose ``conf_int`` runs under ``np.random.seed(seed)``: rliable draws its resampling
+    indices from NumPy's global generator (``np.random.choice``) and ignores arch's ``seed`` / ``random_state``.
+    The caller's global state is restored afterwards."""
+
+    def __init__(self, bs, seed: int):
+        self.bs, self.seed = bs, seed
+
+    def conf_int(self, *args, **kwargs):
+        state = np.random.get_state()
+        np.random.seed(self.seed)
+        try:
+            return self.bs.conf_int(*args, **kwargs)
+        finally:
+            np.random.set_state(state)
+
+
+def _matrix(scores) -> np.ndarray:
+    """Scores as rliable's (runs × tasks) matrix; a 1-D array is one task."""
+    x = np.asarray(scores, dtype=float)
+    return x.reshape(-1, 1) if x.ndim == 1 else x
+
+
+def interval_estimate(scores, func=None, reps: int = DEFAULT_REPS, seed: int = 0, size: float = 0.95):
+    """Point estimate and 95 % stratified-bootstrap percentile CI of ``func`` (default: IQM) on (runs × tasks) scores.
+
+    Returns ``(point, lower, upper)`` as floats (or arrays where ``func`` returns several values).
+    """
+    library, _ = _require_rliable()
+    x = _matrix(scores)
+    func = func or (lambda s: np.array([_iqm(s)]))
+    point = func(x)
+    lo, hi = _bootstrap(library.StratifiedBootstrap(x), seed).conf_int(
+        func, reps=reps, size=size, method="percentile")
+    return (float(point[0]), float(lo[0]), float(hi[0])) if len(point) == 1 else (point, lo, hi)
+
+
+def probability_of_improvement(scores_x, scores_y, reps: int = DEFAULT_REPS, seed: int = 0, size: float = 0.95):
+    """P(X > Y) (rliable: the Mann–Whitney statistic per task, averaged over tasks) with its bootstrap CI."""
+    library, _ = _require_rliable()
+    x, y = _matrix(scores_x), _matrix(scores_y)
+
+    def func(a, b):
+        return np.array([_probability_of_improvement(a, b)])
+
+    point = func(x, y)
+    lo, hi = _bootstrap(library.StratifiedIndependentBootstrap(x, y), seed).conf_int(
+        func, reps=reps, size=size, method="percentile")
+    return float(point[0]), float(lo[0]), float(hi[0])
+
+
+def performance_profile(scores, taus, reps: int = DEFAULT_REPS, seed: int = 0, size: float = 0.95):
+    """Fraction of runs scoring above each τ (rliable's score distribution) with pointwise bootstrap CIs."""
+    library, _ = _require_rliable()
+    x, taus = _matrix(scores), np.asarray(taus, dtype=float)
+
+    def func(s):
+        return library.score_distributions(s, taus)
+
+    lo, hi = _bootstrap(library.StratifiedBootstrap(x), seed).conf_int(
+        func, reps=reps, size=size, method="percentile")
+    return func(x), lo, hi
+
+
+def iqm_curve(runs: list[Run], metric: str, reps: int = DEFAULT_REPS, seed: int = 0):
+    """IQM over runs of ``metric`` at each evaluation step they all share, with its bootstrap CI band."""
+    library, _ = _require_rliable()
+    histories = [dict(zip(*map(np.ndarray.tolist, r.history(metric)))) for r in runs]
+    steps = sorted(set.intersection(*(set(h) for h in histories))) if histories else []
+    if not steps:
+        return np.array([]), np.array([]), np.array([]), np.array([])
+    x = np.array([[h[s] for s in steps] for h in histories])[:, None, :]  # runs × 1 task × steps
+
+    def func(s):
+        return _iqm(s, axis_last=True)
+
+    lo, hi = _bootstrap(library.StratifiedBootstrap(x), seed).conf_int(
+        func, reps=reps, size=0.95, method="percentile")
+    return np.array(steps), func(x), lo, hi
+
+
+@dataclass
+class GroupScores:
+    """One group's per-run scores on its env's primary metric, in seed order."""
+
+    key: tuple
+    runs: list[Run]
+    metric: str
+    best: np.ndarray
+    final: np.ndarray
+
+    @property
+    def hns_final(self) -> np.ndarray | None:
+        env = self.key[0]
+        return human_normalized(env, self.final) if env in ATARI_REFERENCE_SCORES else None
+
+
+def group_scores(runs: list[Run], k: int = DEFAULT_K, metric: str | None = None) -> dict[tuple, GroupScores]:
+    """Best and final-k scores per group, each env on its primary metric (or ``metric``)."""
+    by_env = defaultdict(list)
+    for r in runs:
+        by_env[r.env].append(r)
+    env_metric = {env: metric or primary_metric(rs) for env, rs in by_env.items()}
+    out = {}
+    for key, members in group_runs(runs).items():
+        m = env_metric[key[0]]
+        out[key] = GroupScores(key, members, m, np.array([best_score(r, m) for r in members]),
+                               np.array([final_k_score(r, m, k) for r in members]))
+    return out
+
+
+def atari_matrices(scores: dict[tuple, GroupScores]) -> tuple[dict[str, np.ndarray], list[str], dict[str, str]]:
+    """Final-k human-normalised scores as rliable's {method: runs × games} across the Atari games.
+
+    A method is ``shaping`` (+ variant) on each game's backbone (the algo with most runs there; RCP, a policy
+    learner rather than a backbone, is its own method), kept where it covers every Atari game with runs; empty
+    below 2 games.
+    A method with unequal seed counts on its games keeps its smallest count on each (lowest seeds first).
+    Returns the matrices, the games (columns) and each game's backbone.
+    """
+    atari = {k: g for k, g in scores.items() if k[0] in ATARI_REFERENCE_SCORES}
+    runs_per_algo = defaultdict(Counter)
+    for (env, algo, shaping, _), g in atari.items():
+        if algo != "rcp":
+            runs_per_algo[env][algo] += len(g.runs)
+    backbone = {env: c.most_common(1)[0][0] for env, c in runs_per_algo.items()}
+    per_method = defaultdict(dict)
+    for (env, algo, shaping, variant), g in atari.items():
+        if algo == "rcp" or algo == backbone.get(env):
+            name = "rcp" if algo == "rcp" else shaping
+            per_method[f"{name} ({variant})" if variant else name][env] = g.hns_final
+    games = sorted({env for v in per_method.values() for env in v})
+    per_method = {m: v for m, v in per_method.items() if set(v) == set(games)}
+    if len(games) < 2 or not per_method:
+        return {}, games, backbone
+    n = {m: min(len(v[g]) for g in games) for m, v in per_method.items()}  # rliable wants runs × games, rectangular
+    return {m: np.stack([v[g][: n[m]] for g in games], axis=1) for m, v in per_method.items()}, games, backbone
+
+
+# -------------------------------------------------------------------------------------- merged file
+
+MERGED_COLUMNS = ("env", "algo", "shaping", "variant", "seed", "env_steps", "metric", "value", "run")
+
+
+def merged_rows(runs: list[Run], k: int = DEFAULT_K, all_metrics: bool = False, root: str | Path | None = None):
+    """Long-format rows: every evaluation (from the CSVs, or ``summary.json`` where a run logged no CSV), every
+    other scalar CSV with ``all_metrics``, and per-run scores ``score/best_<m>``, ``score/final<k>_<m>``
+    (``_hns`` on Atari) at the run's last step."""
+    for r in runs:
+        base = {"env": r.env, "algo": r.algo, "shaping": r.shaping, "variant": r.variant, "seed": r.seed,
+                "run": _relative(r.path, root)}
+        seen = set()
+        scalars = r.path / "metrics" / "scalars"
+        for path in sorted(scalars.rglob("*.csv")) if scalars.is_dir() else []:
+            metric = path.relative_to(scalars).with_suffix("").as_posix()
+            if not (all_metrics or metric.startswith("eval/")):
+                continue
+            seen.add(metric)
+            with path.open(newline="") as f:
+                for row in csv.reader(f):
+                    if len(row) >= 2:
+                        yield {**base, "env_steps": int(float(row[0])), "metric": metric, "value": float(row[1])}
+        for h in r.summary.get("eval_history", []):
+            for metric, value in h.items():
+                if metric != "env_steps" and metric not in seen and isinstance(value, (int, float)):
+                    yield {**base, "env_steps": h["env_steps"], "metric": metric, "value": float(value)}
+        for m in ("eval/return", "eval/success_rate"):
+            if not r.history(m)[1].size:
+                continue
+            name = m.removeprefix("eval/")
+            scores = {f"score/best_{name}": best_score(r, m), f"score/final{k}_{name}": final_k_score(r, m, k)}
+            if m == "eval/return" and r.env in ATARI_REFERENCE_SCORES:
+                scores.update({f"score/best_{name}_hns": float(human_normalized(r.env, scores[f"score/best_{name}"])),
+                               f"score/final{k}_{name}_hns": float(human_normalized(r.env, scores[f"score/final{k}_{name}"]))})
+            for metric, value in scores.items():
+                yield {**base, "env_steps": r.env_steps, "metric": metric, "value": value}
+
+
+def _relative(path: Path, root: str | Path | None) -> str:
+    try:
+        return path.resolve().relative_to(Path(root).resolve()).as_posix() if root else str(path)
+    except ValueError:  # not under root
+        return str(path)
+
+
+def write_merged(runs: list[Run], path: str | Path, k: int = DEFAULT_K, all_metrics: bool = False,
+                 root: str | Path | None = None) -> int:
+    """Write :func:`merged_rows` as CSV with a header (``.csv.gz`` also works with pandas); returns the row count."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    n = 0
+    with path.open("w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=MERGED_COLUMNS)
+        writer.writeheader()
+        for row in merged_rows(runs, k, all_metrics, root):
+            writer.writerow(row)
+            n += 1
+    return n
+
+
+# ---------------------------------------------------------------------------------------- formatting
+
+
+def fmt(x: float) -> str:
+    if x is None or not np.isfinite(x):
+        return "–"
+    return f"{x:.3g}" if abs(x) < 10 else f"{x:.1f}" if abs(x) < 1000 else f"{x:.0f}"
+
+
+def mean_std(values) -> str:
+    """``mean ± std`` over seeds (sample std, ddof = 1; ``–`` with one seed)."""
+    v = np.asarray(values, dtype=float)
+    v = v[np.isfinite(v)]
+    if not v.size:
+        return "–"
+    return f"{fmt(v.mean())} ± {fmt(v.std(ddof=1)) if v.size > 1 else '–'}"
+
+
+def iqm_ci(values, reps: int = DEFAULT_REPS, seed: int = 0) -> str:
+    """``IQM [lower, upper]`` over seeds."""
+    v = np.asarray(values, dtype=float)
+    v = v[np.isfinite(v)]
+    if not v.size:
+        return "–"
+    return _iqm_ci_text(tuple(v.tolist()), reps, seed)
+
+
+@lru_cache(maxsize=4096)
+def _iqm_ci_text(values: tuple, reps: int, seed: int) -> str:  # one bootstrap per distinct cell
+    point, lo, hi = interval_estimate(np.array(values), reps=reps, seed=seed)
+    return f"{fmt(point)} [{fmt(lo)}, {fmt(hi)}]"
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("roots", nargs="+", help="directories searched recursively for summary.json")
+    parser.add_argument("--k", type=int, default=DEFAULT_K, help="final-k: evaluations averaged at the end of each run")
+    parser.add_argument("--reps", type=int, default=DEFAULT_REPS, help="bootstrap replications")
+    parser.add_argument("--metric", help="eval/return or eval/success_rate (default: success rate where reported)")
+    parser.add_argument("--merged", help="write the merged long-format CSV here")
+    parser.add_argument("--all-metrics", action="store_true", help="merged file: every scalar CSV, not only eval/*")
+    args = parser.parse_args(argv)
+    runs = load_runs(*args.roots)
+    if not runs:
+        raise SystemExit(f"no summary.json under {args.roots}")
+    header = ["env", "algo", "shaping", "variant", "seeds", "metric", "best (mean ± std)",
+              f"final-{args.k} IQM [95% CI]", f"final-{args.k} HNS IQM [95% CI]"]
+    rows = [header]
+    for key, g in group_scores(runs, args.k, args.metric).items():
+        hns = g.hns_final
+        rows.append([*map(str, key[:3]), key[3] or "–", str(len(g.runs)), g.metric, mean_std(g.best),
+                     iqm_ci(g.final, args.reps), iqm_ci(hns, args.reps) if hns is not None else "–"])
+    widths = [max(len(r[i]) for r in rows) for i in range(len(header))]
+    print("\n".join(" | ".join(c.ljust(w) for c, w in zip(r, widths)) for r in rows))
+    if args.merged:
+        n = write_merged(runs, args.merged, args.k, args.all_metrics)
+        print(f"{n} rows written to {args.merged}")
+
+
+if __name__ == "__main__":
+    main()

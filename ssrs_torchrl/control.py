@@ -1,0 +1,102 @@
+"""How much SSRS shapes, held where the user asks: an offset on the estimator's non-base log-probabilities.
+
+A transition is shaped when its decoded reward α(q, λ) is not r0. Adding an offset δ to every non-base
+log q (and renormalising) moves each row's non-base mass monotonically, so the set of shaped rows only
+grows with δ. Each row has a closed-form *threshold offset* δ_i, the smallest δ at which it would be
+shaped; the fraction shaped at δ is the fraction of rows with δ_i < δ. Holding a target share f is then
+a quantile: δ = the f-quantile of δ_i. The controller measures that quantile on each batch of candidate
+rows and moves δ a step ``rate`` towards it (an exponential average, so one batch's noise does not jerk
+the offset). It acts at inference only: the estimator is trained as before and stays a classifier of
+what is rewarded; the offset says how confident "rewarded" must look before it is used.
+"""
+from __future__ import annotations
+
+import torch
+from torch import nn
+
+from ssrs_torchrl.estimator import RewardSet
+
+#: threshold offsets are clipped here: past ±30 nats a row is always / never shaped in float32
+OFFSET_LIMIT = 30.0
+
+
+def threshold_offsets(log_q: torch.Tensor, threshold: float) -> torch.Tensor:
+    """Per row, the smallest offset δ on the non-base log q at which α(q, λ) is not r0 (``+inf``: never).
+
+    With q_0 the base probability, q_k the largest non-base one and S the non-base total, the shifted
+    q'_k = q_k e^δ / (q_0 + S e^δ) must exceed λ (``e^δ (q_k − λS) > λ q_0``) and q'_0 (``q_k e^δ > q_0``).
+
+    Examples:
+        >>> log_q = torch.tensor([[0.9, 0.1], [0.5, 0.5]]).log()
+        >>> threshold_offsets(log_q, 0.8)  # row 0 needs log(0.8·0.9 / (0.1 − 0.8·0.1)) = 3.58
+        tensor([3.5835, 1.3863])
+    """
+    q = log_q.exp()
+    q0, rest = q[..., 0], q[..., 1:]
+    qk, total = rest.max(-1).values, rest.sum(-1)
+    gap = qk - threshold * total
+    confident = torch.where(gap > 0, (threshold * q0).log() - gap.clamp_min(1e-38).log(), torch.full_like(gap, torch.inf))
+    return torch.maximum(confident, q0.log() - qk.log())
+
+
+class ShapedFractionController(nn.Module):
+    """Decodes α(q, λ) with an offset on the non-base log q; with a ``target``, steers the offset so that
+    a ``target`` share of the *unlabelled* rows gets shaped.
+
+    Candidates reach it already thinned by p_u (each unlabelled row is a candidate with probability p_u),
+    so the share it holds among candidates is ``target / p_u``; a target above p_u cannot be reached and
+    is capped (validation refuses it when p_u is a constant). ``target=None`` fixes the offset at 0: the
+    plain decoding rule. ``target=0`` shapes nothing. The offset lifts every non-base value alike, so a
+    row whose non-base mass is split between values such that none can pass λ is never shaped: the
+    controller says how sure "rewarded" must be, never which reward.
+
+    Args:
+        target (float, optional): φ*, the share of unlabelled rows to shape, in [0, 1].
+
+    Keyword Args:
+        rate (float): step of the offset towards each batch's quantile, in (0, 1]. Defaults to ``0.05``.
+
+    Examples:
+        >>> z = RewardSet(2, base_reward=0.0)
+        >>> _ = z.update(torch.tensor([1.0]))
+        >>> ctrl = ShapedFractionController(0.25, rate=1.0)
+        >>> log_q = torch.linspace(0.05, 0.95, 100).unsqueeze(-1)
+        >>> log_q = torch.cat([1 - log_q, log_q], -1).log()  # q(rewarded) from 0.05 to 0.95
+        >>> (ctrl.decode(log_q, z, threshold=0.8, p_u=1.0) != 0).float().mean()  # the offset set from this batch
+        tensor(0.2500)
+    """
+
+    def __init__(self, target: float | None = None, *, rate: float = 0.05):
+        super().__init__()
+        if target is not None and not 0.0 <= target <= 1.0:
+            raise ValueError(f"target shaped fraction {target} must lie in [0, 1]; set shaping.target_shaped_fraction.")
+        if not 0.0 < rate <= 1.0:
+            raise ValueError(f"controller rate {rate} must lie in (0, 1]; set shaping.controller_rate.")
+        self.target, self.rate = target, float(rate)
+        self.register_buffer("offset", torch.tensor(-torch.inf if target == 0 else 0.0))
+        self.register_buffer("started", torch.tensor(False))
+
+    def shift(self, log_q: torch.Tensor) -> torch.Tensor:
+        """log q with the offset added to every non-base slot, renormalised."""
+        if float(self.offset) == 0.0:
+            return log_q
+        bump = torch.zeros(log_q.shape[-1], dtype=log_q.dtype, device=log_q.device)
+        bump[1:] = self.offset.clamp(-1e4, 1e4)
+        return (log_q + bump).log_softmax(-1)
+
+    @torch.no_grad()
+    def decode(self, log_q: torch.Tensor, reward_set: RewardSet, threshold: float, *, p_u: float = 1.0,
+               update: bool = True, rate: float | None = None) -> torch.Tensor:
+        """α(q, λ) of each row. With ``update`` and a target, the offset first moves ``rate`` (default: the
+        controller's; the first batch sets it outright) towards the value that shapes the target share
+        of these rows."""
+        if update and self.target and log_q.shape[0] and p_u > 0:
+            share = min(self.target / p_u, 1.0)
+            goal = threshold_offsets(log_q, threshold).clamp(-OFFSET_LIMIT, OFFSET_LIMIT).quantile(share)
+            step = 1.0 if not self.started else self.rate if rate is None else rate
+            self.offset.add_(step * (goal - self.offset))
+            self.started.fill_(True)
+        return reward_set.decode(self.shift(log_q).exp(), threshold)
+
+    def extra_repr(self) -> str:
+        return f"target={self.target}, rate={self.rate}, offset={float(self.offset):.3f}"

@@ -1,0 +1,54 @@
+"""Where shaped rewards land: the distance from each unlabelled transition to the next env reward of its
+episode, the shaped share per distance, and the lift over transitions with no reward ahead.
+
+Useful shaping concentrates just before rewards: a lift well above 1 at small distances says the
+estimator marks the approach to a reward, a lift near 1 says it shapes at random.
+"""
+from __future__ import annotations
+
+import torch
+
+#: upper edges of the distance bins (steps to the next reward); past the last: ``32+``; no reward: ``never``
+EDGES = (1, 2, 4, 8, 16, 31)
+BINS = ("d1", "d2", "d3-4", "d5-8", "d9-16", "d17-31", "d32+", "never")
+LIFT_AT = (1, 4, 16)
+
+
+def steps_to_next_reward(rewarded: torch.Tensor, done: torch.Tensor) -> torch.Tensor:
+    """For each step of concatenated episodes, the steps until the next rewarded transition of the same
+    episode (1: the next transition is rewarded), ``inf`` where none follows. ``done`` marks episode ends.
+
+    Examples:
+        >>> rewarded = torch.tensor([0, 0, 1, 0, 0, 0, 1, 0], dtype=torch.bool)
+        >>> done = torch.tensor([0, 0, 0, 1, 0, 0, 0, 1], dtype=torch.bool)
+        >>> steps_to_next_reward(rewarded, done)
+        tensor([2., 1., inf, inf, 2., 1., inf, inf])
+    """
+    rewarded, done = rewarded.reshape(-1), done.reshape(-1)
+    t = torch.arange(rewarded.numel())
+    # each step's sentinel is one past its episode's end: nothing later in another episode can be smaller
+    ends = torch.where(done, t + 1, torch.full_like(t, rewarded.numel()))
+    episode_end = ends.flip(0).cummin(0).values.flip(0)
+    candidate = torch.where(rewarded, t, episode_end)
+    nxt = torch.cat([candidate[1:], candidate.new_tensor([rewarded.numel()])])  # strictly after t
+    nxt = torch.minimum(nxt.flip(0).cummin(0).values.flip(0), episode_end)
+    return torch.where(nxt < episode_end, (nxt - t).float(), torch.full_like(t, torch.inf, dtype=torch.float))
+
+
+def landing_metrics(shaped: torch.Tensor, unlabelled: torch.Tensor, distance: torch.Tensor) -> dict[str, float]:
+    """Shaped share of the unlabelled transitions per distance bin (``landing/<bin>``, empty bins left
+    out) and ``lift_d<k>`` = P(shaped | d ≤ k) / P(shaped | no reward ahead), each share smoothed
+    as (shaped + 1) / (n + 2) so that an empty or unshaped bin gives a finite ratio."""
+    shaped, unlabelled, distance = shaped.reshape(-1), unlabelled.reshape(-1), distance.reshape(-1)
+    shaped, distance = shaped[unlabelled].float(), distance[unlabelled]
+    finite = torch.isfinite(distance)
+    index = torch.where(finite, torch.bucketize(distance.clamp_max(1e6), torch.tensor(EDGES, dtype=distance.dtype)),
+                        torch.full_like(distance, len(BINS) - 1, dtype=torch.long))
+    counts = torch.bincount(index, minlength=len(BINS)).float()
+    hits = torch.bincount(index, weights=shaped, minlength=len(BINS))
+    metrics = {f"landing/{name}": float(hits[i] / counts[i]) for i, name in enumerate(BINS) if counts[i] > 0}
+    never = (hits[-1] + 1) / (counts[-1] + 2)
+    for k in LIFT_AT:
+        near = finite & (distance <= k)
+        metrics[f"lift_d{k}"] = float((shaped[near].sum() + 1) / (near.sum() + 2) / never)
+    return metrics

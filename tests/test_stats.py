@@ -1,0 +1,228 @@
+"""Statistics and the paper-shaped tables, on fake run directories with known scores."""
+import json
+
+import numpy as np
+import pytest
+import yaml
+
+pytest.importorskip("rliable")
+
+from ssrs_torchrl.analysis import results, stats  # noqa: E402
+
+REPS = 200  # few bootstrap replications: the tests check formulas and plumbing, not coverage
+
+
+def make_run(root, name, *, env="venture", algo="discrete_sac", shaping="ssrs", seed=0, returns=(0.0, 1.0, 2.0),
+             success=None, shaping_cfg=None, augment="entropy", every=1000, csv=True, wall=3600.0):
+    """A run directory as train.py leaves it: config.yaml, summary.json and metrics/scalars/<group>/<name>.csv."""
+    d = root / name
+    (d / "metrics" / "scalars" / "eval").mkdir(parents=True)
+    strong = {"entropy": {"name": "entropy", "n_chunks": 16}, "cutout": {"name": "cutout", "n_features": None},
+              "smooth": {"name": "smooth", "window": 3}}[augment]
+    cfg = {"seed": seed, "total_frames": every * len(returns), "env": {"name": env}, "algo": {"name": algo},
+           "shaping": {"name": shaping, **({"beta": 0.5, "threshold": 0.8, "p_u": 0.1, "monotonicity": True}
+                                          if shaping == "ssrs" else {}), **(shaping_cfg or {})},
+           "augment": {"weak": {"name": "gaussian", "sigma": 0.1}, "strong": strong},
+           "checkpoint": {"every": 5000}, "resume": None}
+    (d / "config.yaml").write_text(yaml.safe_dump(cfg))
+    hist = []
+    for i, ret in enumerate(returns):
+        h = {"env_steps": every * (i + 1), "eval/return": float(ret)}
+        if success is not None:
+            h["eval/success_rate"] = float(success[i])
+        hist.append(h)
+    if csv:
+        (d / "metrics" / "scalars" / "eval" / "return.csv").write_text(
+            "".join(f"{h['env_steps']},{h['eval/return']}\n" for h in hist))
+        (d / "metrics" / "scalars" / "train").mkdir()
+        (d / "metrics" / "scalars" / "train" / "loss_actor.csv").write_text("50,0.5\n100,0.25\n")
+    summary = {"env": env, "algo": algo, "shaping": shaping, "seed": seed, "env_steps": every * len(returns),
+               "best_eval_return": max(returns), "final_eval_return": returns[-1], "wall_time_s": wall,
+               "eval_history": hist}
+    (d / "summary.json").write_text(json.dumps(summary))
+    return d
+
+
+def test_iqm_and_ci_match_a_hand_computation():
+    x = np.arange(1, 9, dtype=float)
+    assert stats.iqm(x) == pytest.approx(4.5)  # 25 % trimmed: mean(3, 4, 5, 6)
+    point, lo, hi = stats.interval_estimate(x, reps=REPS)
+    assert point == pytest.approx(4.5)
+    # percentile bootstrap of the IQM of 8 resampled values lies inside the data's range and brackets the estimate
+    assert 1.0 <= lo < point < hi <= 8.0
+    assert stats.interval_estimate(x, reps=REPS) == (point, lo, hi)  # seeded: same numbers every time
+    # the same bootstrap by hand: resample the 8 runs with replacement (rliable draws from NumPy's global generator,
+    # which interval_estimate seeds), IQM of each resample, 2.5 / 97.5 percentiles
+    np.random.seed(0)
+    boots = [np.sort(x[np.random.choice(8, (8, 1))].ravel())[2:6].mean() for _ in range(REPS)]
+    assert (lo, hi) == pytest.approx(tuple(np.percentile(boots, [2.5, 97.5])))
+    assert stats.iqm([5.0]) == 5.0 and stats.interval_estimate([5.0], reps=REPS) == (5.0, 5.0, 5.0)
+    assert stats.iqm([1.0, 2.0, 6.0]) == pytest.approx(3.0)  # below 4 runs nothing is trimmed
+
+
+def test_fast_iqm_is_rliables_iqm():
+    from rliable import metrics
+
+    rng = np.random.default_rng(1)
+    for n in range(1, 12):
+        a = rng.normal(size=(n, 2, 5))
+        assert stats.iqm(a) == pytest.approx(metrics.aggregate_iqm(a))
+        np.testing.assert_allclose(stats._iqm(a, axis_last=True), [metrics.aggregate_iqm(a[..., i]) for i in range(5)])
+
+
+def test_fast_probability_of_improvement_is_rliables():
+    from rliable import metrics
+
+    rng = np.random.default_rng(2)
+    for nx, ny in [(1, 1), (3, 2), (5, 5)]:
+        x, y = rng.integers(0, 4, size=(nx, 3)).astype(float), rng.integers(0, 4, size=(ny, 3)).astype(float)
+        assert stats._probability_of_improvement(x, y) == pytest.approx(metrics.probability_of_improvement(x, y))
+    x = rng.normal(size=(4, 2))
+    assert stats._probability_of_improvement(x, x) == pytest.approx(metrics.probability_of_improvement(x, x))
+
+
+def test_probability_of_improvement_and_profile():
+    hi_scores, lo_scores = np.array([10.0, 11.0, 12.0, 13.0]), np.array([0.0, 1.0, 2.0, 3.0])
+    p, lo, hi = stats.probability_of_improvement(hi_scores, lo_scores, reps=REPS)
+    assert p == pytest.approx(1.0) and lo == pytest.approx(1.0)
+    assert stats.probability_of_improvement(lo_scores, hi_scores, reps=REPS)[0] == pytest.approx(0.0)
+    assert stats.probability_of_improvement(lo_scores, lo_scores, reps=REPS)[0] == pytest.approx(0.5)
+    # pairs (x, y): (1, 1) a tie, counts ½; (1, 0), (2, 1), (2, 0) wins -> 3.5 / 4
+    assert stats.probability_of_improvement([1.0, 2.0], [1.0, 0.0], reps=REPS)[0] == pytest.approx(0.875)
+    prof, plo, phi = stats.performance_profile(lo_scores, [-1.0, 1.5, 5.0], reps=REPS)
+    np.testing.assert_allclose(prof, [1.0, 0.5, 0.0])
+    assert np.all(plo <= prof) and np.all(prof <= phi)
+
+
+def test_human_normalised_score_formula():
+    assert stats.human_normalized("venture", 1187.5) == pytest.approx(1.0)
+    assert stats.human_normalized("hero", 1027.0) == pytest.approx(0.0)
+    assert stats.human_normalized("seaquest", 476.6) == pytest.approx((476.6 - 68.4) / (42054.7 - 68.4))
+    np.testing.assert_allclose(stats.human_normalized("kangaroo", [52.0, 3035.0]), [0.0, 1.0])
+    assert set(stats.ATARI_REFERENCE_SCORES) == {"venture", "montezuma", "kangaroo", "seaquest", "hero"}
+    with pytest.raises(KeyError):
+        stats.human_normalized("fetch_push", 1.0)
+
+
+def test_final_k_best_and_variants(tmp_path):
+    make_run(tmp_path, "a", seed=0, returns=(0, 300, 100, 200, 600))
+    make_run(tmp_path, "b", seed=1, returns=(0, 100), shaping_cfg={"beta": 0.3})
+    make_run(tmp_path, "c", shaping="none", seed=0, returns=(5, 5))
+    runs = {r.path.name: r for r in stats.load_runs(tmp_path)}
+    assert stats.final_k_score(runs["a"], k=3) == pytest.approx(300.0)  # mean(100, 200, 600)
+    assert stats.final_k_score(runs["a"], k=1) == 600.0
+    assert stats.final_k_score(runs["b"], k=3) == pytest.approx(50.0)  # fewer evaluations than k: all of them
+    assert stats.best_score(runs["a"]) == 600.0
+    # β differs between the two ssrs runs (total_frames too); the none run has no siblings and no label
+    assert runs["a"].variant == "β=0.5, total_frames=5000" and runs["b"].variant == "β=0.3, total_frames=2000"
+    assert runs["c"].variant == ""
+
+
+def test_an_older_config_without_a_new_key_joins_its_default_group(tmp_path):
+    make_run(tmp_path, "old", seed=0)  # before shaping.base_weight existed
+    make_run(tmp_path, "new", seed=1, shaping_cfg={"base_weight": 1})
+    make_run(tmp_path, "dial", seed=0, shaping_cfg={"base_weight": 0.1})
+    runs = {r.path.name: r for r in stats.load_runs(tmp_path)}
+    assert runs["old"].variant == runs["new"].variant == "base_weight=1"
+    assert runs["dial"].variant == "base_weight=0.1"
+    assert len(stats.group_runs(list(runs.values()))) == 2
+
+
+def test_merged_file_round_trips_with_pandas(tmp_path):
+    pd = pytest.importorskip("pandas")
+    make_run(tmp_path / "runs", "a", seed=0, returns=(10.0, 20.0, 30.0))
+    make_run(tmp_path / "runs", "b", seed=1, returns=(0.0, 40.0), csv=False)  # logger=none: from summary.json
+    runs = stats.load_runs(tmp_path / "runs")
+    n = stats.write_merged(runs, tmp_path / "merged.csv", k=2, root=tmp_path / "runs")
+    df = pd.read_csv(tmp_path / "merged.csv")
+    assert len(df) == n and tuple(df.columns) == stats.MERGED_COLUMNS
+    a = df[(df.seed == 0) & (df.metric == "eval/return")]
+    assert a.env_steps.tolist() == [1000, 2000, 3000] and a.value.tolist() == [10.0, 20.0, 30.0]
+    assert df[(df.seed == 1) & (df.metric == "eval/return")].value.tolist() == [0.0, 40.0]
+    score = df[df.metric.str.startswith("score/")].set_index(["seed", "metric"]).value
+    assert score[(0, "score/final2_return")] == 25.0 and score[(0, "score/best_return")] == 30.0
+    assert score[(1, "score/final2_return_hns")] == pytest.approx(20.0 / 1187.5)
+    assert set(df.run) == {"a", "b"} and (df.env == "venture").all()
+    assert "train/loss_actor" not in set(df.metric)  # only with all_metrics
+    stats.write_merged(runs, tmp_path / "all.csv", all_metrics=True)
+    assert "train/loss_actor" in set(pd.read_csv(tmp_path / "all.csv").metric)
+
+
+def _paper_grid(root):
+    # Venture: none and ssrs (3 seeds each, ssrs clearly better), an NST run, a cutout run, a β sweep
+    for s in range(3):
+        make_run(root, f"none{s}", shaping="none", seed=s, returns=(0, 0, 0, 10 * s))
+        make_run(root, f"ssrs{s}", seed=s, returns=(0, 100, 200, 300 + 100 * s))
+    make_run(root, "nst0", seed=0, returns=(0, 50, 100, 150), shaping_cfg={"monotonicity": False})
+    make_run(root, "cut0", seed=0, returns=(0, 50, 100, 120), augment="cutout")
+    make_run(root, "beta3", seed=0, returns=(0, 10, 20, 30), shaping_cfg={"beta": 0.3})
+    make_run(root, "rcp0", algo="rcp", shaping="none", seed=0, returns=(0, 0, 0, 400))
+    (root / "ssrs0" / ".hydra" / "20261214-101500").mkdir(parents=True)  # Hydra's own record: not a run
+    (root / "ssrs0" / ".hydra" / "20261214-101500" / "config.yaml").write_text("seed: 0\n")
+    # Hero: same two methods, so an Atari aggregate over 2 games exists
+    for s in range(2):
+        make_run(root, f"hero_none{s}", env="hero", algo="c51", shaping="none", seed=s, returns=(1000, 1500, 2000, 2500))
+        make_run(root, f"hero_ssrs{s}", env="hero", algo="c51", seed=s, returns=(1000, 4000, 6000, 8000 + s))
+    # FetchPush: scored by success rate
+    for s in range(2):
+        make_run(root, f"push{s}", env="fetch_push", algo="ddpg", shaping="her", seed=s, returns=(-50, -40, -30),
+                 success=(0.0, 0.5, 0.9))
+
+
+def test_results_md_has_the_expected_rows_and_numbers(tmp_path):
+    _paper_grid(tmp_path / "results")
+    out = tmp_path / "RESULTS.md"
+    text = results.build([str(tmp_path / "results")], out, k=2, reps=REPS)
+    assert out.read_text() == text
+    lines = text.splitlines()
+
+    def row(*cells):
+        return next(line for line in lines if all(f"| {c} |" in line for c in cells))
+
+    main = row("venture", "discrete_sac", "ssrs", "aug=entropy, β=0.5, ST")
+    # best: 300, 400, 500 -> 400 ± 100 (ddof 1); final-2 = 250, 300, 350 -> IQM (= mean below 4 seeds) 300
+    assert "| 3 | 4,000 | return | 400.0 ± 100.0 | 300.0 [" in main
+    assert f"| {300 / 1187.5:.3g} [" in main and "| 1.00 |" in main  # human-normalised IQM; wall time 1 h
+    assert "success rate | 0.9 ± 0 | 0.7 [0.7, 0.7]" in row("fetch_push", "ddpg", "her")
+    p_row = row("venture", "discrete_sac", "ssrs (aug=entropy, β=0.5, ST)", "discrete_sac/none")
+    assert "| 3 vs 3 | 1.00 [" in p_row
+    # against RCP (one seed, final-2 = 200): every ssrs seed (250, 300, 350) beats it
+    assert "| 3 vs 1 | 1.00 [" in row("venture", "discrete_sac", "ssrs (aug=entropy, β=0.5, ST)", "rcp/none")
+    assert "unfinished" not in text
+    assert "hero (c51), venture (discrete_sac)" in text
+    st = row("venture", "discrete_sac", "aug=entropy, β=0.5", "NST")
+    assert "| 1 | return | 150.0 ± – | 125.0 [125.0, 125.0] | 262.5 ± 47.9 |" in st
+    assert "| ST | 3 |" in row("venture", "discrete_sac", "aug=entropy, β=0.5", "ST")
+    assert "| 8825 ± 2317 |" in row("hero", "c51", "aug=entropy, β=0.5", "ST")  # our ST next to the paper's, no NST run
+    assert "| SSRS-C | 1 | return | 120.0 ± – |" in text and "| SSRS-S | 3 |" in text
+    assert "| 0.3 | 1 | return | 30.0 ± – | 25.0 [25.0, 25.0] | 226 |" in text
+    assert "| 0.7 | 0 | – | – | – | 236 |" in text  # the paper's β values we have no run for
+    assert "No SSRS runs with more than one value of `shaping.threshold`" in text
+    assert "over augmentation variants" in text or "over its augmentation variants" in text
+    for name in ("venture.png", "hero.png", "fetch_push.png", "atari_human_normalised.png"):
+        assert (tmp_path / "figures" / name).stat().st_size > 0
+    assert (tmp_path / "results.csv").is_file()
+
+
+def test_empty_and_unfinished_inputs(tmp_path, capsys):
+    (tmp_path / "results" / "crashed" / "metrics").mkdir(parents=True)
+    (tmp_path / "results" / "crashed" / "config.yaml").write_text("seed: 0\n")
+    text = results.build([str(tmp_path / "results")], tmp_path / "RESULTS.md", reps=REPS)
+    assert "from 0 finished runs" in text and "1 unfinished" in text
+    assert "_No finished runs._" in text
+    assert "No SSRS runs with more than one value of `shaping.monotonicity`" in text
+    assert "Fewer than two Atari games" in text and "no aggregate" in text
+    assert "No group has a plain-backbone" in text
+    assert stats.load_runs(tmp_path / "nowhere") == []
+    assert stats.mean_std([]) == "–" and stats.iqm_ci([]) == "–"
+    with pytest.raises(SystemExit, match="no summary.json"):
+        stats.main([str(tmp_path / "results")])
+
+
+def test_stats_cli_prints_groups_and_writes_the_merged_file(tmp_path, capsys):
+    _paper_grid(tmp_path / "runs")
+    stats.main([str(tmp_path / "runs"), "--reps", str(REPS), "--merged", str(tmp_path / "m.csv")])
+    out = capsys.readouterr().out
+    assert "hero" in out and "fetch_push" in out and "rows written" in out
+    results.main([str(tmp_path / "runs"), "--out", str(tmp_path / "R.md"), "--reps", str(REPS), "--no-plots"])
+    assert (tmp_path / "R.md").is_file() and not (tmp_path / "figures").exists()
