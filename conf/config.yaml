@@ -8,7 +8,7 @@ defaults:
   - logger: csv
   - _self_
 
-seed: 0                 # seeds torch, numpy, random, the envs (eval env: seed + 10000) and the transforms
+seed: 0                 # every random stream (torch, numpy, random, each env, each transform) from (seed, stream name)
 total_frames: 20000     # env steps (agent steps) to collect; Atari emulator frames = env steps × env.frame_skip
 init_random_frames: 1000  # env steps of uniform-random actions before learning starts
 frames_per_batch: 50    # env steps per collector batch (one Fetch episode)

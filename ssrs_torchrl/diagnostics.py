@@ -38,7 +38,8 @@ def steps_to_next_reward(rewarded: torch.Tensor, done: torch.Tensor) -> torch.Te
 def landing_metrics(shaped: torch.Tensor, unlabelled: torch.Tensor, distance: torch.Tensor) -> dict[str, float]:
     """Shaped share of the unlabelled transitions per distance bin (``landing/<bin>``, empty bins left
     out) and ``lift_d<k>`` = P(shaped | d ≤ k) / P(shaped | no reward ahead), each share smoothed
-    as (shaped + 1) / (n + 2) so that an empty or unshaped bin gives a finite ratio."""
+    as (shaped + 1) / (n + 2) so that an unshaped bin gives a finite ratio; a lift is left out when
+    either side has no transition (no reward in the rollouts, or a reward ahead of every step)."""
     shaped, unlabelled, distance = shaped.reshape(-1), unlabelled.reshape(-1), distance.reshape(-1)
     shaped, distance = shaped[unlabelled].float(), distance[unlabelled]
     finite = torch.isfinite(distance)
@@ -47,8 +48,11 @@ def landing_metrics(shaped: torch.Tensor, unlabelled: torch.Tensor, distance: to
     counts = torch.bincount(index, minlength=len(BINS)).float()
     hits = torch.bincount(index, weights=shaped, minlength=len(BINS))
     metrics = {f"landing/{name}": float(hits[i] / counts[i]) for i, name in enumerate(BINS) if counts[i] > 0}
+    if counts[-1] == 0:  # no transition without a reward ahead: no baseline to lift over
+        return metrics
     never = (hits[-1] + 1) / (counts[-1] + 2)
     for k in LIFT_AT:
         near = finite & (distance <= k)
-        metrics[f"lift_d{k}"] = float((shaped[near].sum() + 1) / (near.sum() + 2) / never)
+        if near.any():
+            metrics[f"lift_d{k}"] = float((shaped[near].sum() + 1) / (near.sum() + 2) / never)
     return metrics

@@ -16,7 +16,8 @@ README = (ROOT / "README.md").read_text()
 BUDGET = ["total_frames=200", "init_random_frames=100", "eval_every=100", "eval_episodes=1", "batch_size=32",
           "env.eval_max_steps=200", "checkpoint.every=100", "progress=false"]
 RUN_DIR = re.compile(r"runs/[\w/.-]+/seed\d+_\d{8}-\d{6}")
-SCRIPT_BUDGET = {"benchmarks/fps.py": ["--frames", "300", "--repeats", "1"]}
+SCRIPT_BUDGET = {"benchmarks/fps.py": ["--frames", "300", "--repeats", "1"],
+                 "ssrs_torchrl.analysis.inference": ["--steps", "30", "--seeds", "1"]}
 
 
 def bash_blocks(text: str) -> list[str]:
@@ -70,7 +71,7 @@ def test_every_command_of_the_running_section_works_as_written(workdir):
         resumes = any(a.startswith("resume=") for a in argv)
         if is_train and not resumes:  # a resumed run keeps its saved budget
             full += BUDGET
-        full += SCRIPT_BUDGET.get(argv[1], [])
+        full += SCRIPT_BUDGET.get(argv[2] if argv[1] == "-m" else argv[1], [])
         if first_run is not None:  # the README's example run directories stand for a real one
             full = [RUN_DIR.sub(str(first_run), a.replace("<run dir>", str(first_run))) for a in full]
         proc = run(full, workdir)

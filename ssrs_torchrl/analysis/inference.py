@@ -9,7 +9,8 @@ truth: ``recall_hidden`` (hidden positives decoded as rewarded: what shaping is 
 negatives decoded as rewarded: noise) and ``shaped`` (share of the reported-r0 rows decoded as rewarded).
 
     python -m ssrs_torchrl.analysis.inference                 # the synthetic table
-    python -m ssrs_torchrl.analysis.inference runs/ multirun/  # plus the held-out table of those runs
+    python -m ssrs_torchrl.analysis.inference runs/ multirun/ --landing landing.png  # plus those runs' held-out
+                                                      # table and where their shaping lands
 """
 from __future__ import annotations
 
@@ -23,6 +24,7 @@ from tensordict import TensorDict
 
 from ssrs_torchrl.augment import EntropyAugmentation, GaussianNoise
 from ssrs_torchrl.control import ShapedFractionController
+from ssrs_torchrl.diagnostics import BINS
 from ssrs_torchrl.estimator import RewardEstimator, RewardSet
 from ssrs_torchrl.objectives import SSRSLoss
 
@@ -115,8 +117,8 @@ def synthetic_table(variants=VARIANTS, *, seeds=(0, 1, 2), steps: int = 600, hid
 HELDOUT = ("ssrs/heldout_recall", "ssrs/heldout_specificity", "ssrs/lift_d1", "ssrs/lift_d4", "ssrs/lift_d16")
 
 
-def heldout_table(roots: list[Path]) -> list[dict]:
-    """The last evaluation's held-out metrics of each run under ``roots``, averaged per (env, variant)."""
+def last_evaluations(roots: list[Path]) -> dict[tuple, list[dict]]:
+    """The last evaluation of every SSRS run under ``roots``, grouped by (env, estimator variant)."""
     from omegaconf import OmegaConf
 
     groups: dict[tuple, list[dict]] = {}
@@ -131,14 +133,39 @@ def heldout_table(roots: list[Path]) -> list[dict]:
         if cfg.get("target_shaped_fraction") is not None:
             variant += f" target={cfg.target_shaped_fraction}"
         groups.setdefault((summary["env"], variant), []).append(summary["eval_history"][-1])
+    return groups
+
+
+def heldout_table(roots: list[Path]) -> list[dict]:
+    """The last evaluation's held-out metrics of each run under ``roots``, averaged per (env, variant)."""
     rows = []
-    for (env, variant), lasts in sorted(groups.items()):
+    for (env, variant), lasts in sorted(last_evaluations(roots).items()):
         row = {"env": env, "variant": variant, "runs": len(lasts)}
         for key in HELDOUT:
             values = [h[key] for h in lasts if key in h]
             row[key.split("/")[-1]] = sum(values) / len(values) if values else float("nan")
         rows.append(row)
     return rows
+
+
+def plot_landing(roots: list[Path], path: Path) -> None:
+    """Shaped share of held-out unlabelled transitions per distance to the next reward, one line per
+    (env, variant), mean over runs of their last evaluation."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for (env, variant), lasts in sorted(last_evaluations(roots).items()):
+        shares = [[h.get(f"ssrs/landing/{b}", float("nan")) for b in BINS] for h in lasts]
+        ax.plot(BINS, torch.tensor(shares).nanmean(0).tolist(), marker="o", label=f"{env} / {variant} (n={len(lasts)})")
+    ax.set_xlabel("steps to the next env reward")
+    ax.set_ylabel("shaped share of unlabelled transitions")
+    ax.set_yscale("symlog", linthresh=1e-3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
 
 
 def format_table(rows: list[dict]) -> str:
@@ -157,14 +184,20 @@ def main(argv=None) -> None:
     parser.add_argument("--steps", type=int, default=600, help="estimator updates per synthetic run")
     parser.add_argument("--seeds", type=int, default=3)
     parser.add_argument("--hidden", type=float, default=0.5, help="share of rewarded transitions reported as r0")
+    parser.add_argument("--landing", type=Path, help="with runs: draw where their shaping lands to this image")
+    parser.add_argument("--no-synthetic", action="store_true", help="only the runs' table")
     args = parser.parse_args(argv)
     torch.set_num_threads(1)
-    print(f"Synthetic positive-unlabelled task ({args.hidden:.0%} of rewards hidden, {args.steps} updates, "
-          f"{args.seeds} seeds):\n")
-    print(format_table(synthetic_table(seeds=range(args.seeds), steps=args.steps, hidden=args.hidden)))
+    if not args.no_synthetic:
+        print(f"Synthetic positive-unlabelled task ({args.hidden:.0%} of rewards hidden, {args.steps} updates, "
+              f"{args.seeds} seeds):\n")
+        print(format_table(synthetic_table(seeds=range(args.seeds), steps=args.steps, hidden=args.hidden)))
     if args.runs:
         print("\nHeld-out evaluation transitions (last evaluation, mean over runs):\n")
         print(format_table(heldout_table(args.runs)))
+        if args.landing:
+            plot_landing(args.runs, args.landing)
+            print(f"\nlanding plot written to {args.landing}")
 
 
 if __name__ == "__main__":
