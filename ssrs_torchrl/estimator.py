@@ -35,7 +35,8 @@ class RewardSet(nn.Module):
 
     Examples:
         >>> z = RewardSet(4, base_reward=-1.0)
-        >>> z.update(torch.tensor([-1.0, 0.0, -1.0]))
+        >>> z.update(torch.tensor([-1.0, 0.0, -1.0]))  # one value added
+        1
         >>> z.values[z.mask]
         tensor([-1.,  0.])
         >>> z.index_of(torch.tensor([0.0, -1.0, 5.0]))

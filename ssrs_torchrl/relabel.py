@@ -42,7 +42,7 @@ class SSRSRelabel(Transform):
         >>> from ssrs_torchrl.estimator import RewardEstimator, RewardSet
         >>> est = RewardEstimator(3, 2, RewardSet(2, base_reward=-1.0))
         >>> rb = TensorDictReplayBuffer(storage=LazyTensorStorage(100), batch_size=8)
-        >>> rb.append_transform(SSRSRelabel(est, threshold=0.8, p_u=0.5, seed=0))
+        >>> _ = rb.append_transform(SSRSRelabel(est, threshold=0.8, p_u=0.5, seed=0))
         >>> # rb.sample() now returns ("next", "reward") shaped, ("next", "reward_env") and ("next", "shaped")
 
     """

@@ -182,8 +182,8 @@ class SSRSShaping(Shaping):
             self._warned_outside = True
             log.warning(
                 "the reward set Z is full (N_z=%d: %s) and reward %s is not in it: such transitions are not "
-                "used to train the estimator or relabelled (the backbone still gets their reward). Set "
-                "shaping.n_z=%d or more to include them.", self.reward_set.capacity,
+                "used to train the estimator or relabelled (the backbone still gets their reward; ssrs/rewards_outside_z "
+                "counts them). Set shaping.n_z to %d or more to include the values seen so far.", self.reward_set.capacity,
                 self.reward_set.values[self.reward_set.mask].tolist(), sorted(new),
                 self.reward_set.capacity + len(self._outside_values),
             )

@@ -1,0 +1,197 @@
+"""Evaluate a saved policy: ``python -m ssrs_torchrl.evaluate <run dir> [key=value ...]``.
+
+    python -m ssrs_torchrl.evaluate runs/fetch_reach/ddpg-ssrs/seed0_20261213-101500
+    python -m ssrs_torchrl.evaluate <run dir> episodes=50 checkpoint=best
+    python -m ssrs_torchrl.evaluate <run dir> video=true video_episodes=2
+
+Options (``key=value``):
+  episodes        deterministic episodes on the run's eval env (default: the run's eval_episodes)
+  checkpoint      latest (default) | best | a checkpoint directory (or its name under <run dir>/checkpoints)
+  video           true: record episodes with torchrl's VideoRecorder through a CSVLogger (default false)
+  video_episodes  how many of the episodes to record, from the first (default 1)
+  video_format    pt (default) | memmap | mp4 (mp4 needs torchcodec and the FFmpeg libraries)
+
+The policy runs in ``ExplorationType.DETERMINISTIC`` on the run's separately seeded eval env, restored
+with the rest of the checkpoint (read-only: nothing in the run directory but ``evaluate/`` is written).
+The result goes to ``<run dir>/evaluate/<checkpoint name>.json``; videos to
+``<run dir>/evaluate/<checkpoint name>/videos/episode_<i>_<env step>.<format>`` (a ``pt`` file holds a
+uint8 tensor ``[1, T, 3, H, W]``: ``torch.load`` it; every second step at half resolution, 240 × 240 on
+Fetch, ~4 MB per 50-step episode).
+Fetch renders through MuJoCo: headless, ``MUJOCO_GL=egl`` is used unless it is already set.
+"""
+from __future__ import annotations
+
+import json
+import math
+import os
+import sys
+from pathlib import Path
+
+from ssrs_torchrl.errors import ConfigError
+
+OPTIONS = {"episodes", "checkpoint", "video", "video_episodes", "video_format"}
+VIDEO_FORMATS = ("pt", "memmap", "mp4")
+
+
+class VideoError(RuntimeError):
+    """Recording was asked for and cannot work here; the message says why and what to do."""
+
+
+def parse_args(argv: list[str]) -> tuple[Path, dict]:
+    """``<run dir> [key=value ...]`` → the run directory and the checked options."""
+    if not argv or argv[0] in ("-h", "--help"):
+        raise ConfigError(__doc__.strip())
+    run_dir, opts = Path(argv[0]), {}
+    for arg in argv[1:]:
+        key, sep, value = arg.partition("=")
+        if not sep or key not in OPTIONS:
+            raise ConfigError(f"{arg!r}: expected key=value with key one of {sorted(OPTIONS)}")
+        opts[key] = value
+    out = {"checkpoint": opts.get("checkpoint", "latest"), "video_format": opts.get("video_format", "pt")}
+    for key in ("episodes", "video_episodes"):
+        if key in opts:
+            if not opts[key].isdigit() or int(opts[key]) < 1:
+                raise ConfigError(f"{key}={opts[key]!r}: must be a positive integer")
+            out[key] = int(opts[key])
+    video = opts.get("video", "false").lower()
+    if video not in ("true", "false", "1", "0", "yes", "no"):
+        raise ConfigError(f"video={opts['video']!r}: must be true or false")
+    out["video"] = video in ("true", "1", "yes")
+    out.setdefault("video_episodes", 1)
+    if out["video_format"] not in VIDEO_FORMATS:
+        raise ConfigError(f"video_format={out['video_format']!r}: choose one of {VIDEO_FORMATS}")
+    if not (run_dir / "config.yaml").is_file():
+        raise ConfigError(f"{run_dir}: no config.yaml there; pass the directory of a run made by train.py")
+    return run_dir, out
+
+
+def enable_rendering(eval_env) -> None:
+    """Let the eval env render ``rgb_array`` frames though :func:`~ssrs_torchrl.envs.make_env` built it
+    without a ``render_mode``: MuJoCo (Fetch) and ALE envs read ``render_mode`` when they render."""
+    gym_env = eval_env.base_env._env.unwrapped
+    gym_env.render_mode = "rgb_array"
+    try:
+        frame = gym_env.render()
+    except Exception as err:  # noqa: BLE001 - the message below says what to do
+        raise VideoError(
+            f"video=true: the env cannot render headless here ({type(err).__name__}: {err}). Fetch renders "
+            f"through MuJoCo's OpenGL backends: set MUJOCO_GL=egl (needs libEGL) or MUJOCO_GL=osmesa (needs "
+            f"libOSMesa); MUJOCO_GL is {os.environ.get('MUJOCO_GL')!r} now. Evaluate without video=true meanwhile."
+        ) from err
+    if frame is None or getattr(frame, "ndim", 0) != 3:
+        raise VideoError(f"video=true: render() returned {type(frame).__name__}, not an RGB frame")
+
+
+def half_resolution(frame):
+    """Every second pixel of a rendered frame, as a contiguous copy (MuJoCo's have negative strides)."""
+    import numpy as np
+
+    return np.ascontiguousarray(frame[::2, ::2])
+
+
+def attach_recorder(run, log_dir: Path, exp_name: str, video_format: str):
+    """Append a render transform and a :class:`~torchrl.record.VideoRecorder` (writing through a
+    :class:`~torchrl.record.loggers.csv.CSVLogger`) to the eval env; returns (render switch, recorder)."""
+    from torchrl.record import PixelRenderTransform, VideoRecorder
+    from torchrl.record.loggers.csv import CSVLogger
+
+    from ssrs_torchrl.checkpointing import EnvRNGState
+
+    if video_format == "mp4":
+        from torchrl.record.loggers.common import _has_torchcodec
+
+        if not _has_torchcodec:
+            raise VideoError("video_format=mp4 needs torchcodec (pip install 'torchcodec>=0.10') and the FFmpeg "
+                               "shared libraries; video_format=pt needs neither")
+    enable_rendering(run.eval_env)
+    logger = CSVLogger(exp_name=exp_name, log_dir=str(log_dir), video_format=video_format)
+    render = PixelRenderTransform(preproc=half_resolution)
+    recorder = VideoRecorder(logger, tag="episode", skip=2)
+    recorder.set_missing_tolerance(True)  # frames stop once the render transform is switched off
+    env_rng = EnvRNGState([run.eval_env])
+    saved = env_rng.state_dict()
+    run.eval_env.append_transform(render)
+    run.eval_env.append_transform(recorder)
+    _ = run.eval_env.observation_spec  # the render transform resets the env once to build its spec...
+    env_rng.load_state_dict(saved)  # ...so the evaluated episodes are the same with and without video
+    return render, recorder
+
+
+def evaluate_run(run_dir: str | Path, *, episodes: int | None = None, checkpoint: str = "latest", video: bool = False,
+                 video_episodes: int = 1, video_format: str = "pt") -> dict:
+    """Evaluate a run's saved policy deterministically; write and return the result."""
+    from torch import cat
+
+    from ssrs_torchrl.runs import restore_run
+    from ssrs_torchrl.trainer import evaluate
+
+    run = restore_run(run_dir, checkpoint=checkpoint, buffer=False)
+    cfg = run.cfg
+    episodes = int(episodes or cfg.eval_episodes)
+    out_dir = Path(run_dir) / "evaluate"
+    name = run.checkpoint_path.name
+    render = recorder = None
+    if video:
+        render, recorder = attach_recorder(run, out_dir, name, video_format)
+    returns, successes, rollouts, videos = [], [], [], []
+    for i in range(episodes):  # one call per episode: per-episode numbers, same episodes as one call
+        if render is not None and i == video_episodes:
+            render.switch(False)
+        metrics, rollout = evaluate(run.eval_env, run.backbone.eval_policy, 1, int(cfg.env.eval_max_steps))
+        returns.append(metrics["eval/return"])
+        if "eval/success_rate" in metrics:
+            successes.append(metrics["eval/success_rate"])
+        rollouts.append(rollout.exclude("pixels", ("next", "pixels")))
+        if recorder is not None and i < video_episodes:
+            recorder.dump(suffix=str(i), step=int(run.state.env_steps))
+            videos.extend(str(p) for p in sorted((out_dir / name / "videos").glob(f"episode_{i}_{run.state.env_steps}.*")))
+    result = {
+        "run_dir": str(run_dir), "checkpoint": name, "checkpoint_path": str(run.checkpoint_path),
+        "requested": str(checkpoint), "env": cfg.env.name, "algo": cfg.algo.name, "shaping": cfg.shaping.name,
+        "seed": int(cfg.seed), "env_steps": int(run.state.env_steps), "frames": int(run.state.env_steps) * run.frame_skip,
+        "episodes": episodes, "return": sum(returns) / episodes, "returns": returns,
+    }
+    if successes:
+        result.update(success_rate=sum(successes) / episodes, successes=successes)
+    heldout = run.shaping.evaluate(cat(rollouts))  # the estimator on these episodes (SSRS only)
+    result["shaping_metrics"] = {k: float(v) for k, v in heldout.items()}
+    if videos:
+        result["videos"] = videos
+    out_dir.mkdir(exist_ok=True)
+    path = out_dir / f"{name}.json"
+    path.write_text(json.dumps(result, indent=2))
+    result["path"] = str(path)
+    return result
+
+
+def main(argv: list[str] | None = None) -> int:
+    try:
+        run_dir, opts = parse_args(sys.argv[1:] if argv is None else argv)
+        if opts["video"]:
+            os.environ.setdefault("MUJOCO_GL", "egl")  # before MuJoCo is imported; headless rendering
+        from ssrs_torchrl.quiet import quiet_libraries
+
+        quiet_libraries()  # before torchrl and gymnasium_robotics are imported
+        result = evaluate_run(run_dir, **opts)
+    except ConfigError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    except VideoError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 1
+    line = (f"{result['checkpoint']} (env step {result['env_steps']}): return {result['return']:.3f} "
+            f"over {result['episodes']} episodes")
+    if "success_rate" in result:
+        line += f", success rate {result['success_rate']:.3f}"
+    print(line)
+    for key, value in result["shaping_metrics"].items():
+        if math.isfinite(value):
+            print(f"  {key} {value:.3f}")
+    for video in result.get("videos", []):
+        print(f"  video: {video}")
+    print(f"written to {result['path']}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
