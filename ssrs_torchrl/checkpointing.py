@@ -16,6 +16,7 @@ import math
 import os
 import signal
 import sys
+import threading
 import warnings
 from pathlib import Path
 
@@ -176,9 +177,34 @@ def save_checkpoint(rotation: CheckpointRotation, checkpoint: Checkpoint, *, ste
     # the rotation ranks checkpoints by a metric it requires to be finite; one saved before the first
     # evaluation has no score yet (-inf), so it ranks below every evaluated one instead
     metadata = {k: -sys.float_info.max if isinstance(v, float) and not math.isfinite(v) else v for k, v in metadata.items()}
+    retire_later_checkpoints(rotation, step)  # else keep_last would prune the save below as the oldest
     path = rotation.save(checkpoint, step=step, metadata=metadata)
     write_integrity(path)
     return path
+
+
+def _step(path: Path) -> int:
+    return int(path.name.rsplit("-", 1)[-1].split(".", 1)[0])
+
+
+def retire_later_checkpoints(rotation: CheckpointRotation, step: int) -> list[Path]:
+    """Take the checkpoints of a later step than ``step`` out of the rotation (renamed ``superseded-<name>``).
+
+    They belong to a timeline this run has left (a resume from an earlier checkpoint, a restart into a
+    directory that holds a longer run): the rotation keeps the ``keep_last`` highest steps, so left in
+    place they would make it delete the checkpoint just written.
+    """
+    retired = []
+    for path in rotation.checkpoints():
+        if _step(path) > step:
+            target = path.with_name(f"superseded-{path.name}")
+            n = 1
+            while target.exists():
+                target, n = path.with_name(f"superseded{n}-{path.name}"), n + 1
+            path.rename(target)
+            log.warning("checkpoint %s is ahead of this run (env step %d): moved to %s", path, step, target.name)
+            retired.append(target)
+    return retired
 
 
 def load_latest_good(rotation: CheckpointRotation, checkpoint: Checkpoint) -> Path | None:
@@ -205,15 +231,24 @@ def truncate_csv_logs(metrics_dir: Path, last_step: int) -> None:
 
 
 class StopRequested:
-    """Turn SIGTERM / SIGINT into a flag the loop checks, so it can checkpoint before exiting."""
+    """Turn SIGTERM, SIGINT and SIGUSR2 into a flag the loop checks, so it can checkpoint before exiting.
+
+    After the checkpoint, :meth:`hand_over` gives the signal to the handler that was installed before
+    (a launcher's: submitit requeues the job on SIGUSR2, its pre-emption and time-out signal) and then
+    exits with ``128 + signum`` if that handler returned. Signals can only be trapped in the main thread;
+    elsewhere the previous handlers stay in place.
+    """
+
+    SIGNALS = (signal.SIGTERM, signal.SIGINT, signal.SIGUSR2)
 
     def __init__(self):
         self.signum: int | None = None
         self._previous = {}
 
     def __enter__(self):
-        for sig in (signal.SIGTERM, signal.SIGINT):
-            self._previous[sig] = signal.signal(sig, self._handle)
+        if threading.current_thread() is threading.main_thread():
+            for sig in self.SIGNALS:
+                self._previous[sig] = signal.signal(sig, self._handle)
         return self
 
     def _handle(self, signum, frame):
@@ -222,7 +257,17 @@ class StopRequested:
     def __bool__(self) -> bool:
         return self.signum is not None
 
+    def hand_over(self) -> None:
+        """Restore the previous handlers, call the one for the received signal, then exit ``128 + signum``."""
+        signum = self.signum
+        previous = self._previous.get(signum)
+        self.__exit__()
+        if callable(previous) and previous is not signal.default_int_handler:
+            previous(signum, None)  # submitit: requeue and exit; its SIGTERM handler only logs and returns
+        raise SystemExit(128 + signum)
+
     def __exit__(self, *exc):
         for sig, handler in self._previous.items():
             signal.signal(sig, handler)
+        self._previous = {}
         return False

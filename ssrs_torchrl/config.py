@@ -209,11 +209,11 @@ def prepare_run(cfg: DictConfig, output_dir: str, *, overrides=(), multirun: boo
         from hydra.core.override_parser.overrides_parser import OverridesParser
 
         parsed = OverridesParser.create().parse_overrides(overrides)
-        keys = [o.key_or_group for o in parsed if o.key_or_group != "resume"]
-        refused = [o.input_line for o in parsed if o.key_or_group != "resume" and (o.is_delete() or not _may_change(o.key_or_group))]
+        parsed = [o for o in parsed if o.key_or_group != "resume"]
+        refused = [o.input_line for o in parsed if o.is_delete() or not _may_change(o.key_or_group)]
         if refused:
             _refuse(f"resume={cfg.resume}", refused)
-        new = {key: _value(cfg, key) for key in keys}
+        new = {o.key_or_group: _value(cfg, o.key_or_group) for o in parsed}
         session = "resume"
     else:
         run_dir = Path(output_dir)
@@ -226,7 +226,8 @@ def prepare_run(cfg: DictConfig, output_dir: str, *, overrides=(), multirun: boo
                               f"checkpoint.auto_resume=true), or choose another hydra.run.dir.")
         now = _flat(OmegaConf.to_container(cfg, resolve=True))
         before = _flat(OmegaConf.to_container(OmegaConf.load(saved), resolve=True))
-        differ = sorted(k for k in now.keys() | before.keys() if k != "resume" and now.get(k, _MISSING) != before.get(k, _MISSING))
+        differ = sorted(k for k in now.keys() | before.keys()
+                        if k != "resume" and now.get(k, _MISSING) != before.get(k, _MISSING))
         refused = [f"{k} ({before.get(k, '<absent>')} -> {now.get(k, '<absent>')})" for k in differ if not _may_change(k)]
         if refused:
             _refuse(f"{run_dir} already holds a different run (auto-resume); choose another output directory, or", refused)

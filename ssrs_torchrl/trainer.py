@@ -13,6 +13,7 @@ import numpy as np
 import torch
 from omegaconf import DictConfig, OmegaConf
 from tensordict import TensorDictBase
+from torchrl._utils import timeit
 from torchrl.checkpoint import CheckpointRotation
 from torchrl.collectors import Collector
 from torchrl.data import TensorDictReplayBuffer
@@ -162,7 +163,8 @@ def make_run(cfg: DictConfig, run_dir: str | Path) -> Run:
     info = describe_env(env, frame_skip)
 
     backbone = make_backbone(env, cfg.algo)
-    shaping = make_shaping(cfg.shaping, cfg.augment, info, float(cfg.env.base_reward), seed=seed, env=env)
+    shaping = make_shaping(cfg.shaping, cfg.augment, info, float(cfg.env.base_reward), seed=seed, env=env,
+                           buffer_size=int(cfg.buffer_size))
     if shaping.backbone_reward_key != backbone.reward_key:
         backbone.use_reward_key(shaping.backbone_reward_key)
     scale = make_reward_scale(cfg, backbone.reward_key) if shaping.rescale_reward else []
@@ -218,22 +220,31 @@ def train(cfg: DictConfig, run_dir: str | Path, *, history: dict | None = None) 
         save_checkpoint(rotation, checkpoint, step=state.env_steps, metadata={"best_eval_return": state.best["eval/return"]})
         last_saved = state.env_steps
 
+    derived = tuple(backbone.derived_keys)
+    timeit.erase()  # phase timers (time/*): per-call means since this session's start
     with StopRequested() as stop:
+        timeit.mark_start("collect")
         for data in (collector if state.env_steps < total else []):
+            timeit.mark_end("collect")
             data = data.reshape(-1)
-            stored = data if backbone.prepare is None else backbone.prepare(data)
-            if stored is not None:
-                shaping.observe(stored)
-                rb.extend(stored)
+            with timeit("extend"):
+                stored = data if backbone.prepare is None else backbone.prepare(data)
+                if stored is not None:
+                    if derived:
+                        stored = stored.exclude(*derived)
+                    shaping.observe(stored)
+                    rb.extend(stored)
             state.env_steps += data.numel()
             shaping_metrics = shaping.after_extend(rb, state.env_steps, state.env_steps / total)
             backbone.step_exploration(data.numel())
             sums, counts = defaultdict(float), defaultdict(int)
             if state.env_steps >= init_random and len(rb) >= int(cfg.batch_size):
                 for _ in range(updates_per_batch):
-                    batch = shaping.post_sample(rb.sample())
-                    metrics = backbone.update(batch)
-                    metrics.update(shaping.update(batch, state.updates))
+                    with timeit("sample"):
+                        batch = shaping.post_sample(rb.sample())
+                    with timeit("backbone update"):
+                        metrics = backbone.update(batch)
+                    metrics.update(shaping.update(batch, state.updates))  # times its own estimator step
                     state.updates += 1
                     for k, v in metrics.items():
                         sums[k] += float(v)
@@ -245,8 +256,10 @@ def train(cfg: DictConfig, run_dir: str | Path, *, history: dict | None = None) 
             metrics["train/updates"] = state.updates
             if state.env_steps >= state.next_eval or state.env_steps >= total:
                 state.next_eval += eval_every
-                eval_metrics = _evaluate(eval_env, backbone, shaping, eval_episodes, eval_max_steps, state)
+                with timeit("eval"):
+                    eval_metrics = _evaluate(eval_env, backbone, shaping, eval_episodes, eval_max_steps, state)
                 metrics.update(eval_metrics)
+                metrics.update(timeit.todict(prefix="time"))  # seconds per call of each phase so far
                 pbar.set_postfix(_postfix(metrics))
             if logger is not None:
                 for k, v in metrics.items():
@@ -254,12 +267,14 @@ def train(cfg: DictConfig, run_dir: str | Path, *, history: dict | None = None) 
             pbar.update(data.numel())
             if (next_ckpt and state.env_steps >= next_ckpt) or stop:
                 next_ckpt = next_ckpt and next_ckpt + ckpt_every
-                save()
+                with timeit("checkpoint"):
+                    save()
             if stop:
                 log.warning("signal %d: checkpoint saved at env step %d; resume with resume=%s",
                             stop.signum, state.env_steps, run_dir)
                 collector.shutdown()
                 stop.hand_over()  # to the launcher's handler (submitit requeues), then exit 128 + signum
+            timeit.mark_start("collect")
     pbar.close()
     collector.shutdown()
     if last_saved != state.env_steps:

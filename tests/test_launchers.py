@@ -1,0 +1,249 @@
+"""Sweeps through the launcher presets, pre-emption and requeue, sweep-safe errors, extending a run,
+auto-resume and the W&B logger's settings."""
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+import types
+from pathlib import Path
+
+import pytest
+from hydra import compose, initialize_config_dir
+from omegaconf import OmegaConf
+from torchrl.checkpoint import CheckpointRotation
+
+from ssrs_torchrl.checkpointing import RunState, StopRequested, save_checkpoint, verify_integrity
+from ssrs_torchrl.config import ConfigError, prepare_run
+
+ROOT = Path(__file__).resolve().parents[1]
+CONF = ROOT / "conf"
+ENV = {**os.environ, "RL_LOGGING_LEVEL": "WARNING"}
+TINY = ["total_frames=400", "init_random_frames=100", "frames_per_batch=50", "eval_every=200",
+        "eval_episodes=1", "batch_size=32", "progress=false", "shaping=none"]
+
+
+def train_cmd(*overrides):
+    return [sys.executable, str(ROOT / "train.py"), *overrides]
+
+
+def run(cwd, *overrides, timeout=600):
+    return subprocess.run(train_cmd(*overrides), cwd=cwd, capture_output=True, text=True, env=ENV, timeout=timeout)
+
+
+def make_cfg(*overrides):
+    with initialize_config_dir(str(CONF), version_base="1.3"):
+        return compose("config", overrides=list(overrides))
+
+
+def csv_steps(path: Path) -> list[int]:
+    return [int(float(r[0])) for r in csv.reader(path.open()) if r]
+
+
+def assert_every_step_once(run_dir: Path, expected_updates: list[int]) -> None:
+    files = list((run_dir / "metrics").rglob("*.csv"))
+    assert files
+    for path in files:
+        steps = csv_steps(path)
+        assert steps == sorted(set(steps)), f"{path.name}: a step logged twice or out of order: {steps}"
+    assert csv_steps(run_dir / "metrics" / "scalars" / "train" / "updates.csv") == expected_updates
+
+
+def summaries(sweep_dir: Path) -> dict[str, dict]:
+    return {p.parent.name: json.loads(p.read_text()) for p in sweep_dir.glob("*/summary.json")}
+
+
+@pytest.mark.slow
+def test_joblib_sweep_runs_its_cells_and_a_bad_cell_fails_alone(tmp_path):
+    # algo=c51 needs discrete actions: those two cells are refused (a ConfigError, no longer a SystemExit that
+    # ended the whole sweep); the two ddpg cells run, two at a time
+    sweep = tmp_path / "sweep"
+    proc = run(tmp_path, "-m", "hydra/launcher=local", "hydra.launcher.n_jobs=2", "seed=0,1", "algo=ddpg,c51", *TINY,
+               f"hydra.sweep.dir={sweep}")
+    assert proc.returncode != 0  # Hydra reports the failed cells once the sweep has ended
+    assert "algo=c51 needs discrete actions" in proc.stderr
+    found = summaries(sweep)
+    # short, readable, unique job directories: <job num>-<env>-<algo>-<shaping>-seed<k>
+    assert sorted(found) == ["0-fetch_reach-ddpg-none-seed0", "2-fetch_reach-ddpg-none-seed1"], sorted(found)
+    for name, summary in found.items():
+        assert summary["env_steps"] == 400 and summary["seed"] == int(name[-1])
+        assert [h["env_steps"] for h in summary["eval_history"]] == [200, 400]
+
+
+@pytest.mark.slow
+def test_submitit_local_sweep_of_two_cells(tmp_path):
+    sweep = tmp_path / "sweep"
+    proc = run(tmp_path, "-m", "hydra/launcher=local_submitit", "seed=0,1", *TINY, f"hydra.sweep.dir={sweep}")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    found = summaries(sweep)
+    assert sorted(found) == ["0-fetch_reach-ddpg-none-seed0", "1-fetch_reach-ddpg-none-seed1"], sorted(found)
+    assert all(s["env_steps"] == 400 and len(s["eval_history"]) == 2 for s in found.values())
+
+
+def _task_pids(sweep: Path) -> list[int]:
+    """The submitit task processes (``python -m submitit.core._submit <sweep>/.submitit/...``) of this sweep."""
+    pids = []
+    for proc in Path("/proc").iterdir():
+        try:
+            cmdline = (proc / "cmdline").read_bytes()
+        except (OSError, ValueError):
+            continue
+        if b"submitit.core._submit" in cmdline and str(sweep).encode() in cmdline:
+            pids.append(int(proc.name))
+    return pids
+
+
+@pytest.mark.slow
+def test_preempted_submitit_job_is_requeued_and_resumes(tmp_path):
+    # submitit's own pre-emption path: SIGUSR2 to the task (what the local controller sends signal_delay_s before
+    # the time-out, and SLURM before its limit); the run saves, submitit requeues, the new attempt auto-resumes
+    sweep, total = tmp_path / "sweep", 1200
+    args = ["-m", "hydra/launcher=local_submitit", "seed=0", *TINY, f"total_frames={total}", "eval_every=100",
+            "checkpoint.every=300", "utd=0.25", f"hydra.sweep.dir={sweep}"]
+    proc = subprocess.Popen(train_cmd(*args), cwd=tmp_path, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    run_dir = sweep / "0-fetch_reach-ddpg-none-seed0"
+    updates = run_dir / "metrics" / "scalars" / "train" / "updates.csv"
+    deadline = time.time() + 300
+    while time.time() < deadline and proc.poll() is None and not (updates.exists() and csv_steps(updates)[-1:] >= [450]):
+        time.sleep(0.1)
+    pids = _task_pids(sweep)
+    assert proc.poll() is None and len(pids) == 1, "the job should still be running"
+    os.kill(pids[0], signal.SIGUSR2)
+    out = proc.communicate(timeout=400)[0].decode()
+    assert proc.returncode == 0, out[-3000:]
+
+    logs = "".join(p.read_text() for p in (sweep / ".submitit").rglob("*_log.*"))
+    assert "Requeued job" in logs, logs[-3000:]
+    history = OmegaConf.to_container(OmegaConf.load(run_dir / "config_history.yaml"))
+    assert [h["session"] for h in history] == ["start", "auto-resume"]
+    assert 450 <= history[1]["env_steps"] < total  # resumed from the checkpoint the signal wrote, not step 0
+    summary = json.loads((run_dir / "summary.json").read_text())
+    assert summary["env_steps"] == total
+    assert [h["env_steps"] for h in summary["eval_history"]] == list(range(100, total + 1, 100))
+    assert_every_step_once(run_dir, list(range(50, total + 1, 50)))
+
+
+@pytest.mark.slow
+def test_extend_a_run_with_total_frames(tmp_path):
+    run_dir = tmp_path / "run"
+    first = run(tmp_path, *TINY, f"hydra.run.dir={run_dir}")
+    assert first.returncode == 0, first.stderr[-3000:]
+    proc = run(tmp_path, f"resume={run_dir}", "total_frames=600", "checkpoint.keep_last=3")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    summary = json.loads((run_dir / "summary.json").read_text())
+    assert summary["env_steps"] == 600
+    assert [h["env_steps"] for h in summary["eval_history"]] == [200, 400, 600]
+    saved = OmegaConf.load(run_dir / "config.yaml")
+    assert (saved.total_frames, saved.checkpoint.keep_last, saved.shaping.name) == (600, 3, "none")
+    history = OmegaConf.to_container(OmegaConf.load(run_dir / "config_history.yaml"))
+    assert [h["session"] for h in history] == ["start", "resume"]
+    assert history[1]["changed"] == {"total_frames": {"from": 400, "to": 600},
+                                     "checkpoint.keep_last": {"from": 2, "to": 3}}
+    assert history[1]["env_steps"] == 400
+    assert_every_step_once(run_dir, list(range(50, 601, 50)))
+
+
+def _saved_run(run_dir: Path, *overrides) -> Path:
+    run_dir.mkdir(parents=True)
+    OmegaConf.save(make_cfg(*overrides), run_dir / "config.yaml", resolve=True)
+    return run_dir
+
+
+def test_resume_refuses_overrides_that_change_the_run(tmp_path):
+    run_dir = _saved_run(tmp_path / "run", *TINY)
+    before = (run_dir / "config.yaml").read_text()
+    start = time.perf_counter()
+    proc = run(tmp_path, f"resume={run_dir}", "algo=sac", "seed=3", "total_frames=800")
+    assert proc.returncode == 2
+    assert "algo=sac, seed=3 cannot change when a run is continued" in proc.stderr
+    assert "total_frames, eval_every, eval_episodes, checkpoint.*, logger.*, progress" in proc.stderr
+    assert (run_dir / "config.yaml").read_text() == before
+    assert time.perf_counter() - start < 30  # refused before torch loads (~3 s when idle)
+
+
+def test_prepare_run_applies_only_the_keys_that_may_change(tmp_path):
+    run_dir = _saved_run(tmp_path / "run", *TINY)
+    overrides = [f"resume={run_dir}", "total_frames=900", "logger=none", "checkpoint.every=50"]
+    cfg, out, entry = prepare_run(make_cfg(*overrides), "unused", overrides=overrides)
+    assert out == run_dir and cfg.resume == str(run_dir)
+    assert (cfg.total_frames, cfg.logger.backend, cfg.checkpoint.every, cfg.eval_every) == (900, "", 50, 200)
+    assert set(entry["changed"]) == {"total_frames", "logger", "checkpoint.every"}
+    with pytest.raises(ConfigError, match=r"\+experiment=ablation_nst cannot change"):
+        prepare_run(make_cfg(f"resume={run_dir}", "+experiment=ablation_nst"), "unused",
+                    overrides=[f"resume={run_dir}", "+experiment=ablation_nst"])
+
+
+def test_auto_resume_continues_only_the_same_run(tmp_path):
+    run_dir = _saved_run(tmp_path / "run", *TINY, "seed=0")
+    # a requeued sweep job composes the same config: resumed, with a larger budget applied
+    cfg, out, entry = prepare_run(make_cfg(*TINY, "seed=0", "total_frames=800"), str(run_dir), multirun=True)
+    assert (cfg.resume, cfg.total_frames, entry["session"]) == (str(run_dir), 800, "auto-resume")
+    # another cell landing in the same directory is refused, naming the difference
+    with pytest.raises(ConfigError, match=r"already holds a different run.*seed \(0 -> 1\)"):
+        prepare_run(make_cfg(*TINY, "seed=1"), str(run_dir), multirun=True)
+    # a single run does not auto-resume by default: it refuses the directory and names both ways out
+    with pytest.raises(ConfigError, match=r"already holds a run.*resume=.*checkpoint.auto_resume=true"):
+        prepare_run(make_cfg(*TINY, "seed=0"), str(run_dir))
+    cfg, _, _ = prepare_run(make_cfg(*TINY, "checkpoint.auto_resume=true"), str(run_dir))
+    assert cfg.resume == str(run_dir)
+    # a new directory just starts
+    cfg, out, entry = prepare_run(make_cfg(*TINY), str(tmp_path / "new"), multirun=True)
+    assert (cfg.resume, entry["session"]) == (None, "start")
+
+
+def test_rotation_never_prunes_the_newest_save(tmp_path):
+    # checkpoints ahead of the restored state (an earlier, longer attempt) used to make keep_last delete the
+    # checkpoint just written (FileNotFoundError on its .integrity.json.tmp)
+    rotation = CheckpointRotation(tmp_path / "checkpoints", keep_last=2, keep_best=("best_eval_return", "max"))
+    state = RunState()
+    from torchrl.checkpoint import Checkpoint
+
+    checkpoint = Checkpoint(run=state)
+    for step in (800, 900):
+        save_checkpoint(rotation, checkpoint, step=step, metadata={"best_eval_return": 1.0})
+    path = save_checkpoint(rotation, checkpoint, step=500, metadata={"best_eval_return": -float("inf")})
+    verify_integrity(path)
+    assert rotation.checkpoints() == (path,)
+    assert sorted(p.name for p in rotation.directory.iterdir()) == [
+        "checkpoint-000000000500", "superseded-checkpoint-000000000800", "superseded-checkpoint-000000000900"]
+
+
+def test_a_signal_is_handed_over_to_the_previous_handler():
+    received = []
+    previous = signal.signal(signal.SIGUSR2, lambda signum, frame: received.append(signum))
+    try:
+        with StopRequested() as stop:
+            os.kill(os.getpid(), signal.SIGUSR2)
+            time.sleep(0.05)
+            assert stop.signum == signal.SIGUSR2 and not received  # only flagged: the loop saves first
+            with pytest.raises(SystemExit) as exit_info:
+                stop.hand_over()
+        assert received == [signal.SIGUSR2] and exit_info.value.code == 128 + signal.SIGUSR2
+    finally:
+        signal.signal(signal.SIGUSR2, previous)
+
+
+def test_wandb_logger_receives_its_settings(tmp_path, monkeypatch):
+    import torchrl.record.loggers.wandb as torchrl_wandb
+
+    from ssrs_torchrl.trainer import make_logger
+
+    calls = []
+
+    def init(**kwargs):
+        calls.append(kwargs)
+        return types.SimpleNamespace(id=kwargs.get("id"), config=types.SimpleNamespace(update=lambda *a, **k: None))
+
+    monkeypatch.setitem(sys.modules, "wandb", types.SimpleNamespace(init=init))
+    monkeypatch.setattr(torchrl_wandb, "_has_wandb", True)
+    make_logger(make_cfg("logger=wandb", "seed=2"), tmp_path)
+    make_logger(make_cfg("logger=wandb", "logger.options.project=mine", "+logger.options.group=g",
+                         "+logger.options.name=n"), tmp_path)
+    first, second = calls
+    assert (first["project"], first["mode"], first["group"], first["name"]) == (
+        "ssrs_torchrl", "offline", "fetch_reach-ddpg-ssrs", "fetch_reach-ddpg-ssrs-seed2")
+    assert first["dir"] == str(tmp_path) and first["config"]["seed"] == 2
+    assert (second["project"], second["group"], second["name"]) == ("mine", "g", "n")
+    assert first["id"] == second["id"]  # the run directory's id: a resumed run continues the same W&B run
