@@ -1,15 +1,16 @@
 """Checks on the composed config, run before any env or network is built (and before torch is imported)."""
 from __future__ import annotations
 
-from collections.abc import Callable
-from dataclasses import dataclass
-
 from omegaconf import DictConfig, OmegaConf
 
 from ssrs_torchrl.errors import ConfigError
-from ssrs_torchrl.registry import ALGO_ACTIONS, AUGMENTATION_NAMES, FAMILIES, SHAPINGS
+from ssrs_torchrl.registry import validate_sections
+from ssrs_torchrl.schema import CHECKPOINT, RUN
+from ssrs_torchrl.schema import check as _check
 
-__all__ = ["ConfigError", "RULES", "validate_config"]
+__all__ = ["ConfigError", "validate_config"]
+
+_MISSING = object()
 
 # ``${ssrs.or:${resume},<default>}``: the value unless it is null or empty. (``oc.select`` returns a
 # present null as it is, which broke Hydra's default run directory.)
@@ -17,140 +18,18 @@ if not OmegaConf.has_resolver("ssrs.or"):
     OmegaConf.register_new_resolver("ssrs.or", lambda value, default: default if value in (None, "") else value)
 
 
-def _check(ok: bool, message: str) -> None:
-    if not ok:
-        raise ConfigError(message)
-
-
-@dataclass(frozen=True)
-class Rule:
-    """One config key: its type and allowed range or choices (``when``: only checked if it holds)."""
-
-    key: str
-    kind: type
-    lo: float | None = None
-    hi: float | None = None
-    lo_open: bool = False
-    hi_open: bool = False
-    choices: tuple = ()
-    when: Callable[[DictConfig], bool] | None = None
-    nullable: bool = False  # ``null`` is allowed too (the feature is off)
-
-    def allowed(self) -> str:
-        if self.choices:
-            return "one of " + ", ".join(map(str, self.choices))
-        if self.lo is None and self.hi is None:
-            return f"any {self.kind.__name__}"
-        if self.hi is None:
-            return f"an {self.kind.__name__} {'>' if self.lo_open else '>='} {self.lo:g}"
-        left, right = "(" if self.lo_open else "[", ")" if self.hi_open else "]"
-        return f"a {self.kind.__name__} in {left}{self.lo:g}, {self.hi:g}{right}"
-
-    def check(self, cfg: DictConfig) -> None:
-        if self.when is not None and not self.when(cfg):
-            return
-        value = OmegaConf.select(cfg, self.key, default=_MISSING)
-        _check(value is not _MISSING, f"{self.key} is missing; it must be {self.allowed()}.")
-        if value is None and self.nullable:
-            return
-        fail = f"{self.key}={value!r} is not allowed: it must be {self.allowed()}{' or null' if self.nullable else ''}."
-        if self.kind is bool:
-            _check(isinstance(value, bool), fail)
-        elif self.kind in (int, float):
-            ok_type = isinstance(value, (int, float)) and not isinstance(value, bool)
-            _check(ok_type and (self.kind is float or float(value).is_integer()), fail)
-            above = self.lo is None or (value > self.lo if self.lo_open else value >= self.lo)
-            below = self.hi is None or (value < self.hi if self.hi_open else value <= self.hi)
-            _check(above and below, fail)
-        if self.choices:
-            _check(value in self.choices, fail)
-
-
-_MISSING = object()
-_SSRS = lambda cfg: cfg.shaping.name == "ssrs"  # noqa: E731
-_SORS = lambda cfg: cfg.shaping.name == "sors"  # noqa: E731
-_HER = lambda cfg: cfg.shaping.name == "her"  # noqa: E731
-_PROB = dict(lo=0.0, hi=1.0)
-
-RULES = (
-    Rule("seed", int), Rule("total_frames", int, lo=0, lo_open=True), Rule("init_random_frames", int, lo=0),
-    Rule("frames_per_batch", int, lo=1), Rule("utd", float, lo=0, lo_open=True), Rule("batch_size", int, lo=1),
-    Rule("buffer_size", int, lo=1), Rule("eval_every", int, lo=1), Rule("eval_episodes", int, lo=1),
-    Rule("reward_scale", str, choices=("clip", "scale", "none")), Rule("reward_scale_factor", float, lo=0, lo_open=True),
-    Rule("threads", int, lo=1), Rule("progress", bool), Rule("verbose", bool),
-    Rule("checkpoint.every", int, lo=0), Rule("checkpoint.keep_last", int, lo=1), Rule("checkpoint.save_buffer", bool),
-    Rule("checkpoint.auto_resume", bool, when=lambda cfg: cfg.checkpoint.get("auto_resume") is not None),  # null: auto
-    Rule("env.family", str, choices=FAMILIES), Rule("env.action_type", str, choices=("continuous", "discrete")),
-    Rule("env.base_reward", float), Rule("env.eval_max_steps", int, lo=1),
-    Rule("algo.name", str, choices=tuple(sorted(ALGO_ACTIONS))),
-    Rule("shaping.name", str, choices=SHAPINGS),
-    Rule("shaping.ensemble", int, lo=1, when=_SORS), Rule("shaping.trajectories", int, lo=2, when=_SORS),
-    Rule("shaping.update_every", int, lo=1, when=_SORS), Rule("shaping.updates", int, lo=1, when=_SORS),
-    Rule("shaping.pairs", int, lo=1, when=_SORS), Rule("shaping.lr", float, lo=0, lo_open=True, when=_SORS),
-    Rule("shaping.ties", str, choices=("half", "skip"), when=_SORS),
-    Rule("shaping.her_ratio", float, lo=0, hi=1, when=_HER),
-    Rule("shaping.strategy", str, choices=("future", "final", "episode", "random"), when=_HER),
-    Rule("shaping.n_z", int, lo=2, when=_SSRS), Rule("shaping.threshold", float, lo=0, hi=1, lo_open=True, when=_SSRS),
-    Rule("shaping.p_u", float, **_PROB, when=_SSRS), Rule("shaping.beta", float, **_PROB, when=_SSRS),
-    Rule("shaping.c", float, **_PROB, when=_SSRS), Rule("shaping.dropout", float, lo=0, hi=1, hi_open=True, when=_SSRS),
-    Rule("shaping.update_every", int, lo=1, when=_SSRS), Rule("shaping.lr", float, lo=0, lo_open=True, when=_SSRS),
-    Rule("shaping.base_supervision", str, choices=("balanced", "uniform", "none"), when=_SSRS),
-    Rule("shaping.mode", str, choices=("sample", "buffer"), when=_SSRS),
-    Rule("shaping.relabel_every", int, lo=1, when=_SSRS), Rule("shaping.adaptive_p_u", bool, when=_SSRS),
-    Rule("shaping.monotonicity", bool, when=_SSRS), Rule("shaping.strong_mask", bool, when=_SSRS),
-    Rule("shaping.labelled_confidence_mask", bool, when=_SSRS), Rule("shaping.base_weight", float, **_PROB, when=_SSRS),
-    Rule("shaping.target_shaped_fraction", float, **_PROB, nullable=True, when=_SSRS),
-    Rule("shaping.controller_rate", float, lo=0, hi=1, lo_open=True, when=_SSRS),
-    Rule("shaping.labelled_capacity", int, lo=1, when=_SSRS), Rule("shaping.labelled_batch_size", int, lo=1, when=_SSRS),
-    Rule("augment.weak.name", str, choices=AUGMENTATION_NAMES, when=_SSRS),
-    Rule("augment.strong.name", str, choices=AUGMENTATION_NAMES, when=_SSRS),
-)
-#: sections whose keys are all known: anything else there is a typo
-CLOSED = {"": {"env", "algo", "shaping", "augment", "logger", "checkpoint", "device", "resume"}, "checkpoint": {"auto_resume"},
-          "shaping": {"hidden"}}
-
-
-def _check_unknown_keys(cfg: DictConfig) -> None:
-    for section, extra in CLOSED.items():
-        node = cfg if not section else cfg[section]
-        if section == "shaping" and cfg.shaping.name == "none":
-            continue
-        prefix = f"{section}." if section else ""
-        known = extra | {r.key[len(prefix):] for r in RULES if r.key.startswith(prefix) and "." not in r.key[len(prefix):]
-                         and (r.when is None or r.when(cfg))}
-        unknown = sorted(set(node.keys()) - known)
-        if unknown:
-            raise ConfigError(f"unknown config key {prefix}{unknown[0]}; the keys of {section or 'the top level'} are "
-                              f"{', '.join(sorted(known))}.")
-
-
 def validate_config(cfg: DictConfig) -> None:
     """Raise :class:`ConfigError` on the first unknown key or value of the wrong type or out of range,
-    naming the key and what it allows; then the checks that span several keys."""
-    _check_unknown_keys(cfg)
-    for rule in RULES:
-        rule.check(cfg)
+    naming the key and what it allows; then each method's requirements (``_registry_.requires`` in its
+    yaml) and the checks that span keys. Torch is imported only to ask whether CUDA is there."""
+    RUN.validate(cfg)
+    CHECKPOINT.validate(cfg.checkpoint, "checkpoint.")
+    validate_sections(cfg)
     _check(str(cfg.device).startswith(("cpu", "cuda", "mps")), f"device={cfg.device!r}: use cpu, cuda or cuda:N.")
     if str(cfg.device).startswith("cuda"):
         import torch
 
         _check(torch.cuda.is_available(), f"device={cfg.device!r} but CUDA is not available here; set device=cpu.")
-    _check(cfg.shaping.name != "her" or cfg.env.family == "fetch",
-           f"shaping=her relabels goals and needs a goal-conditioned env (fetch_*), not env={cfg.env.name}.")
-    if cfg.shaping.name == "ssrs" and cfg.shaping.target_shaped_fraction is not None and not cfg.shaping.adaptive_p_u:
-        target, p_u = cfg.shaping.target_shaped_fraction, cfg.shaping.p_u
-        _check(target <= p_u, f"shaping.target_shaped_fraction={target} exceeds shaping.p_u={p_u}: only a p_u share of "
-               f"the unlabelled rows is ever a candidate for shaping; set shaping.p_u={target} or more.")
-    algo, needs = cfg.algo.name, ALGO_ACTIONS[cfg.algo.name]
-    _check(algo != "rcp" or cfg.shaping.name == "none",
-           f"algo=rcp learns from env returns stored with each episode; it is a baseline to SSRS, not a backbone "
-           f"for it: use shaping=none (got shaping={cfg.shaping.name}).")
-    _check(
-        needs in ("any", cfg.env.action_type),
-        f"algo={algo} needs {needs} actions but env={cfg.env.name} has {cfg.env.action_type} actions; "
-        f"choose an algo for {cfg.env.action_type} actions: "
-        f"{sorted(n for n, t in ALGO_ACTIONS.items() if t in ('any', cfg.env.action_type))}.",
-    )
 
 
 #: what may change when a run is continued: its budget and what is only logged, evaluated or checkpointed

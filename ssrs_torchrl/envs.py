@@ -24,7 +24,7 @@ from torchrl.envs.libs.gym import default_info_dict_reader
 from torchrl.envs.transforms import Transform
 
 from ssrs_torchrl.errors import ConfigError
-from ssrs_torchrl.registry import FAMILIES
+from ssrs_torchrl.registry import build
 
 STATE_KEY = "state"
 FETCH_KEYS = ["observation", "achieved_goal", "desired_goal"]
@@ -69,33 +69,35 @@ def _register_fetch() -> None:
     gym.register_envs(gymnasium_robotics)
 
 
-def make_env(cfg, *, seed: int | None = None, device: str = "cpu", obs_stats: dict | None = None) -> TransformedEnv:
-    """Build the env described by an ``env/`` config (``family``, ``id`` and family options).
+def make_fetch_env(cfg, *, device: str = "cpu") -> TransformedEnv:
+    """A gymnasium-robotics Fetch env: the dict observation flattened into ``state`` = [observation,
+    achieved_goal, desired_goal] (float32, the originals kept for HER), ``is_success`` read from info."""
+    _register_fetch()
+    base = GymEnv(cfg.id, device=device)
+    base.set_info_dict_reader(default_info_dict_reader(["is_success"]))
+    return TransformedEnv(base, Compose(DoubleToFloat(), CatTensors(FETCH_KEYS, STATE_KEY, del_keys=False, sort=False)))
 
-    Fetch: the dict observation is flattened into ``state`` = [observation, achieved_goal,
-    desired_goal] (float32, the originals kept for HER) and ``is_success`` is read from info.
-    Atari: ``ALE/<Game>-v5`` RAM, ``frame_skip`` passed explicitly (torchrl's default of 1 would
-    silently replace v5's 4), sticky actions, RAM scaled to [0, 1].
+
+def make_atari_env(cfg, *, device: str = "cpu") -> TransformedEnv:
+    """``ALE/<Game>-v5`` RAM with ``frame_skip`` passed explicitly (torchrl's default of 1 would silently
+    replace v5's 4), sticky actions, RAM scaled to [0, 1] under ``state``."""
+    base = GymEnv(cfg.id, obs_type="ram", frame_skip=int(cfg.frame_skip),
+                  repeat_action_probability=float(cfg.sticky_actions), device=device)
+    return TransformedEnv(base, ScaleRAM(in_keys=["observation"], out_keys=[STATE_KEY]))
+
+
+def make_env(cfg, *, seed: int | None = None, device: str = "cpu", obs_stats: dict | None = None) -> TransformedEnv:
+    """Build the env described by an ``env/`` config: its family's builder (``_registry_.builder``, e.g.
+    :func:`make_fetch_env`, :func:`make_atari_env`) gives the env with a flat ``state``; every env then
+    counts its steps and sums its episode rewards.
 
     With ``normalize_obs`` the state is standardised by an :class:`ObservationNorm` whose statistics
     come from ``norm_init_steps`` random steps of this env, or from ``obs_stats`` (see
     :func:`obs_norm_stats`) so that the evaluation env uses the training env's statistics.
     """
-    family = cfg.family
-    if family == "fetch":
-        _register_fetch()
-        base = GymEnv(cfg.id, device=device)
-        base.set_info_dict_reader(default_info_dict_reader(["is_success"]))
-        transforms = [DoubleToFloat(), CatTensors(FETCH_KEYS, STATE_KEY, del_keys=False, sort=False)]
-    elif family == "atari":
-        base = GymEnv(
-            cfg.id, obs_type="ram", frame_skip=int(cfg.frame_skip),
-            repeat_action_probability=float(cfg.sticky_actions), device=device,
-        )
-        transforms = [ScaleRAM(in_keys=["observation"], out_keys=[STATE_KEY])]
-    else:
-        raise ConfigError(f"Unknown env family {family!r} for env {cfg.id!r}; choose one of {FAMILIES}.")
-    env = TransformedEnv(base, Compose(*transforms, StepCounter(), RewardSum()))
+    env = build(cfg, "env", cfg, device=device)
+    env.append_transform(StepCounter())
+    env.append_transform(RewardSum())
     if seed is not None:
         env.set_seed(int(seed))
     if cfg.get("normalize_obs", False):

@@ -2,7 +2,7 @@ import pytest
 import torch
 from test_config import make_cfg
 
-from ssrs_torchrl.algos import ALGOS, make_backbone
+from ssrs_torchrl.algos import make_backbone
 from ssrs_torchrl.algos.c51 import make_c51_network
 from ssrs_torchrl.config import ConfigError, validate_config
 from ssrs_torchrl.envs import make_env
@@ -85,7 +85,11 @@ def test_action_type_mismatch_is_refused(env, algo):
         validate_config(make_cfg(f"env={env}", f"algo={algo}"))
 
 
-def test_registry_names_match_configs():
+def test_every_algo_config_builds_its_backbone(venture):
     from test_config import GROUPS
 
-    assert set(ALGOS) == set(GROUPS["algo"])
+    fetch = make_env(make_cfg().env, seed=0)
+    for name in GROUPS["algo"]:
+        cfg = make_cfg(f"algo={name}", "shaping=none")
+        env = venture if cfg.algo._registry_.get("requires", {}).get("actions") == ["discrete"] else fetch
+        assert make_backbone(env, cfg.algo).loss is not None, name

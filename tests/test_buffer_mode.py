@@ -1,6 +1,7 @@
 import pytest
 import torch
 from conftest import make_batch, set_constant_logits
+from test_relabel import decodable_batch, set_feature_decoder
 from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
 
 from ssrs_torchrl.relabel import BufferRelabel, adaptive_p_u
@@ -58,15 +59,25 @@ def test_below_threshold_keeps_r0_and_samples_carry_the_key(estimator):
     assert ("next", "reward_shaped") in rb.sample().keys(True)
 
 
-def test_chunked_inference_matches_one_pass(estimator):
-    set_constant_logits(estimator, [0.0, 10.0, 0.0])
-    torch.nn.init.normal_(estimator.net.q_head[0].weight)  # make rows differ
-    a, b = BufferRelabel(estimator, p_u=1.0, seed=0), BufferRelabel(estimator, p_u=1.0, seed=0, chunk_size=7)
-    rb_a, _ = filled_buffer(a)
-    rb_b, _ = filled_buffer(b)
-    a(rb_a)
-    b(rb_b)
-    assert torch.equal(stored(rb_a, ("next", "reward_shaped")), stored(rb_b, ("next", "reward_shaped")))
+def test_chunked_inference_shapes_each_row_from_its_own_transition(estimator):
+    set_feature_decoder(estimator, q_feature=4, v_feature=0)  # each row's decision depends on its own a and s'
+    rewards = torch.cat([torch.zeros(N_UNLABELLED), torch.full((N_LABELLED,), 5.0)])
+    data, expected = decodable_batch(rewards, seed=5)
+    assert {0.0, 1.0, 5.0} <= set(expected[:N_UNLABELLED].tolist())  # rows really differ
+    results = []
+    for chunk_size in (65536, 7):  # one pass, and 22 chunks of the 150 drawn rows (the last one short)
+        relabel = BufferRelabel(estimator, threshold=0.8, p_u=0.5, seed=0, chunk_size=chunk_size)
+        rb = TensorDictReplayBuffer(storage=LazyTensorStorage(1000), batch_size=32)
+        rb.extend(relabel.init_keys(data.clone()))
+        chosen = relabel(rb)
+        shaped = stored(rb, ("next", "reward_shaped"))
+        want = torch.zeros(N_UNLABELLED)
+        want[chosen] = expected[chosen]  # a drawn row gets its own α(q, λ), an undrawn one r0
+        assert torch.equal(shaped[:N_UNLABELLED], want)
+        assert torch.equal(stored(rb, ("next", "shaped"))[:N_UNLABELLED], want != 0)
+        assert (shaped[N_UNLABELLED:] == 5.0).all()  # labelled rows keep their reward
+        results.append(shaped)
+    assert torch.equal(results[0], results[1])
 
 
 @pytest.mark.parametrize(

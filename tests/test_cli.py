@@ -23,15 +23,30 @@ def run_train(tmp_path, *overrides):
     )
 
 
+# Per shaping, what makes the tiny run exercise the shaping's own learning:
+# SSRS: its estimator trains only once a rewarded (r = 0) transition is stored, which random play on FetchReach
+# reaches in roughly one episode in five: these seeds reach the goal in the first 400 steps with each backbone
+# (asserted below as a precondition, so a seeding change that loses it says so instead of passing);
+# SORS: a ranking round every 200 env steps instead of every 1000 (none would run in 400 steps).
+SHAPING_EXTRA = {"ssrs": {"ddpg": ["seed=3"], "sac": ["seed=0"]},
+                 "sors": {"ddpg": ["shaping.update_every=200", "shaping.updates=5"],
+                          "sac": ["shaping.update_every=200", "shaping.updates=5"]}}
+
+
+def read_scalar(path):
+    return [(int(step), float(value)) for step, value in csv.reader(path.open())]
+
+
 @pytest.mark.parametrize("algo", ["ddpg", "sac"])
 @pytest.mark.parametrize("shaping", ["ssrs", "none", "sors", "her"])
 def test_train_writes_finite_summary_and_metrics(tmp_path, algo, shaping):
     run_dir = tmp_path / "run"
-    proc = run_train(run_dir, f"algo={algo}", f"shaping={shaping}", *TINY)
+    proc = run_train(run_dir, f"algo={algo}", f"shaping={shaping}", *TINY, *SHAPING_EXTRA.get(shaping, {}).get(algo, []))
     assert proc.returncode == 0, proc.stderr[-3000:]
     summary = json.loads((run_dir / "summary.json").read_text())
     assert (summary["env"], summary["algo"], summary["shaping"]) == ("fetch_reach", algo, shaping)
     assert summary["env_steps"] == 400 and summary["frames"] == 400
+    assert summary["updates"] == 7 * 25  # 25 per 50-step batch from env step 100 on
     for key in ("best_eval_return", "final_eval_return", "best_eval_success_rate", "final_eval_success_rate",
                 "wall_time_s", "fps"):
         assert math.isfinite(summary[key]), key
@@ -47,6 +62,17 @@ def test_train_writes_finite_summary_and_metrics(tmp_path, algo, shaping):
         assert all(math.isfinite(float(r[1])) for r in csv.reader(f.open()))
     if shaping == "ssrs":
         assert (scalars / "ssrs" / "heldout_specificity.csv").exists()
+        returns = [v for _, v in read_scalar(scalars / "train" / "episode_return.csv")]
+        assert max(returns) > -50, f"precondition: no rewarded step in this run ({returns}); pick a seed that scores"
+        updates = scalars / "ssrs" / "estimator_updates.csv"
+        assert updates.exists(), "a rewarded transition was stored but the estimator never took a step"
+        counts = [v for _, v in read_scalar(updates)]
+        assert counts[-1] > 0 and counts == sorted(counts)  # cumulative
+        assert all(math.isfinite(v) for _, v in read_scalar(scalars / "ssrs" / "loss.csv"))
+    if shaping == "sors":
+        assert (scalars / "sors" / "rounds.csv").exists(), "no ranking round ran: the reward model never trained"
+        assert read_scalar(scalars / "sors" / "rounds.csv") == [(200, 1.0), (400, 2.0)]
+        assert all(math.isfinite(v) for _, v in read_scalar(scalars / "sors" / "loss.csv"))
 
 
 def test_checkpoint_before_the_first_eval(tmp_path):

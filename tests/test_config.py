@@ -5,7 +5,6 @@ import pytest
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
-from ssrs_torchrl.algos import ALGOS
 from ssrs_torchrl.config import ConfigError, validate_config
 
 CONF = Path(__file__).resolve().parents[1] / "conf"
@@ -30,7 +29,7 @@ def test_every_option_composes_and_resolves(group, option):
     overrides = [f"{group}={option}"]
     if group == "env" and make_cfg(*overrides).env.action_type == "discrete":
         overrides.append("algo=c51")  # the default ddpg needs continuous actions
-    if group == "algo" and ALGOS[option][1] == "discrete":
+    if group == "algo" and make_cfg(*overrides).algo._registry_.get("requires", {}).get("actions") == ["discrete"]:
         overrides.append("env=venture")
     if group == "algo" and option == "rcp":
         overrides.append("shaping=none")  # RCP is a baseline to SSRS, not a backbone for it
@@ -79,7 +78,6 @@ def test_n_z_follows_the_env_unless_overridden():
         ("utd=0", "utd"),
         ("device=tpu", "device"),
         ("env.action_type=discrete", "algo=ddpg"),
-        ("env.family=mujoco", "env.family"),
         ("augment.strong.name=rotate", "augment.strong.name"),
         ("shaping.update_every=0", "shaping.update_every"),
         ("shaping.dropout=1.0", "shaping.dropout"),
@@ -98,12 +96,32 @@ def test_threshold_of_one_is_allowed():
     validate_config(make_cfg("shaping.threshold=1.0", "shaping.p_u=0", "shaping.beta=1"))
 
 
-def test_light_registry_matches_the_builders():
+def test_every_registered_builder_and_schema_loads():
     from ssrs_torchrl.augment import AUGMENTATIONS
-    from ssrs_torchrl.registry import AUGMENTATION_NAMES, SHAPINGS
+    from ssrs_torchrl.registry import AUGMENTATION_NAMES, load
 
     assert sorted(AUGMENTATIONS) == sorted(AUGMENTATION_NAMES)
-    assert sorted(SHAPINGS) == sorted(GROUPS["shaping"])
+    for group in ("env", "algo", "shaping"):
+        for option in GROUPS[group]:
+            meta = make_cfg(f"{group}={option}")[group]._registry_
+            assert callable(load(meta.builder)), (group, option)
+            if meta.get("schema"):
+                assert load(meta.schema).rules, (group, option)
+
+
+def test_a_builder_that_does_not_exist_is_refused_by_name():
+    from ssrs_torchrl.registry import load
+
+    with pytest.raises(ConfigError, match=r"cannot load 'ssrs_torchrl.envs:make_mujoco_env'"):
+        load("ssrs_torchrl.envs:make_mujoco_env")
+
+
+def test_a_section_without_a_registry_entry_is_refused_with_the_fix():
+    cfg = make_cfg()
+    OmegaConf.set_struct(cfg, False)
+    del cfg.algo["_registry_"]
+    with pytest.raises(ConfigError, match=r"algo='ddpg' has no _registry_.builder .* docs/extending.md"):
+        validate_config(cfg)
 
 
 def test_validation_imports_no_torch():

@@ -40,9 +40,12 @@ def test_base_reward_that_never_occurs_is_refused(fetch):
         check_base_reward(fetch, 5.0, steps=50)
 
 
-def test_unknown_family_is_refused():
-    with pytest.raises(ValueError, match="Unknown env family"):
-        make_env(OmegaConf.create({"family": "mujoco", "id": "Hopper-v5"}))
+def test_an_env_without_a_builder_is_refused_with_the_fix():
+    with pytest.raises(ValueError, match="has no _registry_.builder"):
+        make_env(OmegaConf.create({"name": "hopper", "family": "mujoco", "id": "Hopper-v5"}))
+    with pytest.raises(ValueError, match="cannot load 'ssrs_torchrl.envs:make_mujoco_env'"):
+        make_env(OmegaConf.create({"name": "hopper", "id": "Hopper-v5",
+                                   "_registry_": {"builder": "ssrs_torchrl.envs:make_mujoco_env"}}))
 
 
 def test_normalised_state_uses_the_training_env_statistics():
@@ -61,7 +64,8 @@ def test_normalised_state_uses_the_training_env_statistics():
 
 
 def test_atari_ram_env_is_scaled_and_skips_four_frames():
-    cfg = OmegaConf.create({"family": "atari", "id": "ALE/Venture-v5", "frame_skip": 4, "sticky_actions": 0.25})
+    cfg = OmegaConf.create({"id": "ALE/Venture-v5", "frame_skip": 4, "sticky_actions": 0.25,
+                            "_registry_": {"builder": "ssrs_torchrl.envs:make_atari_env"}})
     env = make_env(cfg, seed=0)
     td = env.rollout(20)
     assert td["state"].shape == (20, 128) and td["state"].dtype == torch.float32

@@ -56,10 +56,27 @@ def test_infer_decodes_without_dropout_or_grad(estimator):
     assert out.tolist() == [1.0] * 4
     assert estimator.training  # mode restored
     assert not out.requires_grad
-    # dropout off: two calls agree exactly even with a random net
-    torch.nn.init.normal_(estimator.net.q_head[0].weight)
-    a = estimator.infer(b["state"], b["action"], b["next", "state"], 0.3)
-    assert torch.equal(a, estimator.infer(b["state"], b["action"], b["next", "state"], 0.3))
+
+
+def test_infer_has_dropout_off_on_a_random_net(estimator):
+    # every layer random (nothing zeroed), so dropout really changes the output in training mode
+    torch.manual_seed(1)
+    for m in estimator.modules():
+        if isinstance(m, torch.nn.Linear):
+            torch.nn.init.normal_(m.weight, std=0.5)
+    b = make_batch(256)
+    args = (b["state"], b["action"], b["next", "state"])
+    estimator.train()
+    with torch.no_grad():
+        assert not torch.equal(estimator.net(*args).log_q, estimator.net(*args).log_q)  # dropout is live in training
+    estimator.eval()
+    with torch.no_grad():
+        expected = estimator.reward_set.decode(estimator.net(*args).log_q.exp(), 0.5)
+    assert len(expected.unique()) == 3  # rows decode to every value of Z: a changed decision shows
+    estimator.train()
+    for _ in range(3):  # called in training mode, infer decodes exactly what the eval-mode net decodes
+        assert torch.equal(estimator.infer(*args, 0.5), expected)
+    assert estimator.training
 
 
 def test_bad_c_is_refused(reward_set):

@@ -4,14 +4,15 @@ from test_config import make_cfg
 
 from ssrs_torchrl.baselines.her import HERShaping
 from ssrs_torchrl.config import ConfigError, validate_config
-from ssrs_torchrl.envs import make_env, obs_norm_stats
+from ssrs_torchrl.envs import describe_env, make_env, obs_norm_stats
+from ssrs_torchrl.shaping import ShapingContext
 
 
 @pytest.fixture(scope="module")
 def setup():
     cfg = make_cfg("shaping=her", "env.norm_init_steps=200", "shaping.her_ratio=1.0", "batch_size=256")
     env = make_env(cfg.env, seed=0)
-    her = HERShaping(cfg.shaping, env)
+    her = HERShaping(cfg.shaping, ShapingContext(describe_env(env), base_reward=-1.0, env=env))
     rb = her.make_replay_buffer(cfg, [])
     torch.manual_seed(0)
     data = env.rollout(500, break_when_any_done=False)
@@ -43,7 +44,7 @@ def test_state_is_rebuilt_from_the_relabelled_goal(setup):
 
 
 def test_her_needs_a_goal_conditioned_env():
-    with pytest.raises(ConfigError, match="shaping=her relabels goals"):
+    with pytest.raises(ConfigError, match="shaping=her needs an env of the fetch family.*relabels goals"):
         validate_config(make_cfg("shaping=her", "env=venture", "algo=c51"))
     with pytest.raises(ConfigError, match="shaping.her_ratio"):
         validate_config(make_cfg("shaping=her", "shaping.her_ratio=1.5"))

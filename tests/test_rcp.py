@@ -5,6 +5,7 @@ import torch
 from tensordict import TensorDict
 from test_config import make_cfg
 from torch import nn
+from torchrl.envs import ExplorationType, set_exploration_type
 
 from ssrs_torchrl.algos import make_backbone
 from ssrs_torchrl.baselines.rcp import RTG_KEY, TARGET_KEY, EpisodeAssembler, TargetConditioner
@@ -82,19 +83,65 @@ def test_conditioned_policy_inputs_and_collection_target(fetch):
     assert math.isclose(evaluated[TARGET_KEY].item() * 10, -16.0, rel_tol=1e-5)  # evaluation: μ + σ
 
 
+def test_weighted_likelihood_trains_the_conditioned_policy(fetch):
+    torch.manual_seed(0)
+    bb = make_backbone(fetch, make_cfg("algo=rcp", "algo.beta=5", "algo.lr=1e-3").algo)
+    # every state twice: once with a high return-to-go and action +0.6, once with a low one and action −0.6,
+    # so only the conditioning target can tell which action to take
+    n = 64
+    state = torch.randn(n // 2, 16, generator=torch.Generator().manual_seed(0)).repeat(2, 1)
+    high = torch.arange(n) < n // 2
+    action = torch.where(high, 0.6, -0.6).reshape(n, 1).expand(n, 4).clone()
+    td = TensorDict({"state": state, "action": action, RTG_KEY: torch.where(high, 10.0, 0.0).reshape(n, 1)}, [n])
+    scale = bb.loss.scale
+
+    def mean_action(c):
+        with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
+            x = TensorDict({"state": state, TARGET_KEY: torch.full((n, 1), c / scale)}, [n])
+            return bb.loss.actor(x)["action"].mean().item()
+
+    # the loss is the weighted likelihood, −mean(w · log π(a | s, c)), with c the return-to-go
+    target, weight, _ = bb.loss.targets_and_weights(td)
+    with torch.no_grad():
+        x = td.clone(False).set(TARGET_KEY, target / scale)
+        log_prob = bb.loss.actor.get_dist(x).log_prob(action).reshape(weight.shape)
+        assert torch.allclose(bb.loss(td)["loss_actor"], -(weight * log_prob).mean(), rtol=1e-5)
+    assert abs(mean_action(10.0)) < 0.1 and abs(mean_action(0.0)) < 0.1
+    losses = [float(bb.update(td.clone())["train/loss_actor"]) for _ in range(150)]
+    assert losses[-1] < losses[0] - 2.0  # it trains on a fixed batch
+    assert mean_action(10.0) > 0.45  # conditioned on the high return, the policy takes the high-return action
+    assert mean_action(10.0) - mean_action(0.0) > 0.4  # and the target, not the state, decides
+
+
 def test_rcp_with_ssrs_is_refused():
     with pytest.raises(ConfigError, match="algo=rcp"):
         validate_config(make_cfg("algo=rcp", "shaping=ssrs"))
 
 
-TINY = ["algo=rcp", "shaping=none", "total_frames=300", "init_random_frames=100", "eval_every=300",
-        "eval_episodes=1", "batch_size=32", "progress=false", "logger=none"]
+TINY = ["algo=rcp", "shaping=none", "init_random_frames=100", "eval_episodes=1", "batch_size=32",
+        "progress=false", "logger=csv"]
+
+
+def read_scalar(path):
+    import csv
+
+    return [(int(step), float(value)) for step, value in csv.reader(path.open())]
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("env, variant", [("fetch_reach", "R"), ("fetch_reach", "A"), ("hero", "R"), ("venture", "A")])
+@pytest.mark.parametrize("env, variant", [("fetch_reach", "R"), ("fetch_reach", "A"), ("seaquest", "R"), ("seaquest", "A")])
 def test_rcp_trains_on_fetch_and_atari(tmp_path, env, variant):
-    extra = ["env.eval_max_steps=100", "frames_per_batch=100"] if env != "fetch_reach" else ["env.norm_init_steps=200"]
-    summary = train(make_cfg(f"env={env}", f"algo.variant={variant}", *TINY, *extra), tmp_path)
-    assert summary["algo"] == "rcp" and summary["env_steps"] == 300
+    # RCP stores an episode only when it ends: 50 steps on Fetch; a random Seaquest episode lasts ~300-700
+    # steps, so the Atari runs get 1000 (Venture's or Hero's random episodes may outlast that: nothing to train on)
+    frames = 300 if env == "fetch_reach" else 1000
+    extra = (["env.eval_max_steps=100", "frames_per_batch=100", "utd=0.2"] if env != "fetch_reach"
+             else ["env.norm_init_steps=200"])
+    summary = train(make_cfg(f"env={env}", f"algo.variant={variant}", *TINY, f"total_frames={frames}",
+                             f"eval_every={frames}", *extra), tmp_path)
+    assert summary["algo"] == "rcp" and summary["env_steps"] == frames
     assert math.isfinite(summary["best_eval_return"])
+    assert summary["updates"] > 0, "no episode was stored, so the policy never trained"
+    train_dir = tmp_path / "metrics" / "scalars" / "train"
+    losses = {p.stem: read_scalar(p) for p in train_dir.glob("loss_*.csv")}
+    assert set(losses) == {"loss_actor"} | ({"loss_value"} if variant == "A" else set())
+    assert all(math.isfinite(v) for rows in losses.values() for _, v in rows)

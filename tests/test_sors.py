@@ -81,30 +81,65 @@ def test_training_ranks_the_rewarded_trajectory_higher():
 
     from ssrs_torchrl.baselines.sors import SORSShaping
     from ssrs_torchrl.envs import EnvInfo
+    from ssrs_torchrl.shaping import ShapingContext
 
     torch.manual_seed(0)
-    cfg = OmegaConf.create({"ensemble": 2, "hidden": [32], "lr": 3e-3, "trajectories": 50, "update_every": 1,
-                            "updates": 150, "pairs": 8, "ties": "half"})
-    sors = SORSShaping(cfg, EnvInfo(3, 2, False, False, 1))
+    cfg = OmegaConf.create({"ensemble": 2, "hidden": [32], "lr": 3e-3, "trajectories": 50, "update_every": 10,
+                            "updates": 10, "pairs": 8, "ties": "half"})
+    sors = SORSShaping(cfg, ShapingContext(EnvInfo(3, 2, False, False, 1), base_reward=0.0))
     good = [episode([0.0, 0.0, 1.0], seed=s) for s in range(5)]
     for e in good:
         e["state"][:, 0] = 2.0  # rewarded trajectories visit states with a large first feature
     bad = [episode([0.0, 0.0, 0.0], seed=10 + s) for s in range(5)]
+    good_rows, bad_rows = torch.cat(good), torch.cat(bad)
+
+    def learned(rows):
+        return sors.model.reward(rows["state"], rows["action"]).mean().item()
+
+    r_good_before, r_bad_before = learned(good_rows), learned(bad_rows)
     sors.observe(torch.cat(good + bad))
-    sors.after_extend(None, 1, 0.0)
-    r_good = sors.model.reward(torch.cat(good)["state"], torch.cat(good)["action"]).mean()
-    r_bad = sors.model.reward(torch.cat(bad)["state"], torch.cat(bad)["action"]).mean()
-    assert r_good > r_bad + 0.2
+    assert sors.after_extend(None, 9, 0.0) == {}  # before P_r = 10 env steps: no round
+    rounds = [sors.after_extend(None, steps, 0.0) for steps in (10, 20, 25, 30, 40, 50)]
+    assert rounds[2] == {}  # 25 < 30: not due
+    logged = [m for m in rounds if m]
+    assert [m["sors/rounds"] for m in logged] == [1.0, 2.0, 3.0, 4.0, 5.0] and int(sors.rounds) == 5
+    assert all(m["sors/trajectories"] == 10.0 for m in logged)
+    # the ranking loss falls (ties keep a floor of ln 2 per member on their pairs) ...
+    assert logged[-1]["sors/loss"] < 0.7 * logged[0]["sors/loss"]
+    # ... because the learned reward moved toward the higher-return trajectories
+    r_good, r_bad = learned(good_rows), learned(bad_rows)
+    assert r_good > r_good_before + 0.2 and r_good > r_bad + 0.4
+    assert r_good - r_bad > (r_good_before - r_bad_before) + 0.4
 
 
 TINY = ["total_frames=300", "init_random_frames=100", "eval_every=300", "eval_episodes=1", "batch_size=32",
-        "progress=false", "logger=none", "shaping=sors", "shaping.update_every=100", "shaping.updates=3"]
+        "progress=false", "logger=csv", "shaping=sors", "shaping.update_every=100", "shaping.updates=3"]
+
+
+def read_scalar(path):
+    import csv
+
+    return [(int(step), float(value)) for step, value in csv.reader(path.open())]
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("env, algo", [("fetch_reach", "ddpg"), ("fetch_reach", "sac"), ("venture", "c51")])
+@pytest.mark.parametrize("env, algo", [("fetch_reach", "ddpg"), ("fetch_reach", "sac"), ("seaquest", "c51")])
 def test_sors_trains_with_each_backbone(tmp_path, env, algo):
-    extra = ["env.eval_max_steps=100"] if env == "venture" else ["env.norm_init_steps=200"]
+    # a round needs two complete stored trajectories: random Seaquest episodes last ~300-700 steps, so it gets
+    # 2500, at a low UTD to keep it cheap (Venture's random episodes run for thousands of steps: no round there)
+    frames = 2500 if env == "seaquest" else 300
+    extra = (["env.eval_max_steps=100", f"total_frames={frames}", f"eval_every={frames}", "frames_per_batch=100", "utd=0.05"]
+             if env == "seaquest" else ["env.norm_init_steps=200"])
     summary = train(make_cfg(f"env={env}", f"algo={algo}", *TINY, *extra), tmp_path)
-    assert summary["shaping"] == "sors" and summary["env_steps"] == 300
+    assert summary["shaping"] == "sors" and summary["env_steps"] == frames
     assert math.isfinite(summary["best_eval_return"])
+    scalars = tmp_path / "metrics" / "scalars"
+    assert (scalars / "sors" / "rounds.csv").exists(), "no ranking round ran: the reward model never trained"
+    rounds = read_scalar(scalars / "sors" / "rounds.csv")
+    if env == "fetch_reach":  # 50-step episodes: two stored by env step 100, then one round per 100 steps
+        assert rounds == [(100, 1.0), (200, 2.0), (300, 3.0)]
+    else:
+        assert rounds and [r for _, r in rounds] == [float(k) for k in range(1, len(rounds) + 1)]
+        assert all(b - a >= 100 for (a, _), (b, _) in zip(rounds, rounds[1:]))  # on schedule, no burst
+    assert all(math.isfinite(v) for _, v in read_scalar(scalars / "sors" / "loss.csv"))
+    assert read_scalar(scalars / "sors" / "trajectories.csv")[-1][1] >= 2

@@ -1,5 +1,8 @@
 # C51 (torchrl.objectives.DistributionalDQNLoss): distributional Q over a fixed support, ε-greedy.
 name: c51
+_registry_:  # builder, schema and requirements of this method (ssrs_torchrl/registry.py)
+  builder: ssrs_torchrl.algos.c51:make_c51
+  requires: {actions: [discrete]}
 hidden_sizes: [256, 256]
 num_atoms: 51
 v_min: -10.0            # the support must cover the rewards fed to the loss (see reward_scale)

@@ -1,5 +1,8 @@
 # DDPG (torchrl.objectives.DDPGLoss): deterministic tanh actor with Gaussian exploration noise.
 name: ddpg
+_registry_:  # builder, schema and requirements of this method (ssrs_torchrl/registry.py)
+  builder: ssrs_torchrl.algos.ddpg:make_ddpg
+  requires: {actions: [continuous]}
 hidden_sizes: [256, 256]
 gamma: 0.98
 tau: 0.005              # soft target-update rate

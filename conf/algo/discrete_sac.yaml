@@ -1,5 +1,8 @@
 # Discrete SAC (torchrl.objectives.DiscreteSACLoss): categorical actor, twin Q over actions.
 name: discrete_sac
+_registry_:  # builder, schema and requirements of this method (ssrs_torchrl/registry.py)
+  builder: ssrs_torchrl.algos.discrete_sac:make_discrete_sac
+  requires: {actions: [discrete]}
 hidden_sizes: [256, 256]
 gamma: 0.99
 tau: 0.005

@@ -1,5 +1,8 @@
 # DQN (torchrl.objectives.DQNLoss), optionally with double-DQN targets.
 name: dqn
+_registry_:  # builder, schema and requirements of this method (ssrs_torchrl/registry.py)
+  builder: ssrs_torchrl.algos.dqn:make_dqn
+  requires: {actions: [discrete]}
 hidden_sizes: [256, 256]
 gamma: 0.99
 lr: 1e-4

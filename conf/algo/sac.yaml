@@ -1,5 +1,8 @@
 # SAC (torchrl.objectives.SACLoss): tanh-Gaussian actor, twin Q critics, learned temperature.
 name: sac
+_registry_:  # builder, schema and requirements of this method (ssrs_torchrl/registry.py)
+  builder: ssrs_torchrl.algos.sac:make_sac
+  requires: {actions: [continuous]}
 hidden_sizes: [256, 256]
 gamma: 0.98
 tau: 0.005

@@ -1,6 +1,7 @@
 # FetchPush-v4: goal-conditioned, state = [observation, achieved_goal, desired_goal] (float32), 50-step episodes.
 name: fetch_push
 family: fetch
+_registry_: {builder: 'ssrs_torchrl.envs:make_fetch_env', schema: 'ssrs_torchrl.schema:ENV'}
 id: FetchPush-v4
 action_type: continuous
 base_reward: -1.0       # r0: the "nothing happened" reward (failure is -1, success 0)

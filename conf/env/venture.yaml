@@ -2,6 +2,7 @@
 # One env step = frame_skip emulator frames; total_frames counts env steps, summary.frames counts emulator frames.
 name: venture
 family: atari
+_registry_: {builder: 'ssrs_torchrl.envs:make_atari_env', schema: 'ssrs_torchrl.schema:ENV'}
 id: ALE/Venture-v5
 action_type: discrete
 frame_skip: 4           # passed explicitly: torchrl's GymEnv would otherwise replace v5's 4 with 1

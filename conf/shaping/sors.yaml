@@ -1,6 +1,9 @@
 # SORS (Memarian et al. 2021): a reward ensemble learned by ranking stored trajectories by their
 # sparse return (Bradley-Terry); its mean replaces the env reward for the backbone.
 name: sors
+_registry_:  # builder, schema and requirements of this method (ssrs_torchrl/registry.py)
+  builder: ssrs_torchrl.baselines.sors:SORSShaping
+  schema: ssrs_torchrl.schema:SORS
 ensemble: 4             # reward-model members
 hidden: [64, 64]        # MLP widths of each member
 lr: 3e-4

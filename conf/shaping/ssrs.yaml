@@ -1,5 +1,8 @@
 # Semi-Supervised Reward Shaping. Symbols follow the paper (Methodology, Algorithm 1).
 name: ssrs
+_registry_:  # builder, schema and requirements of this method (ssrs_torchrl/registry.py)
+  builder: ssrs_torchrl.shaping:SSRSShaping
+  schema: ssrs_torchrl.schema:SSRS
 n_z: ${env.n_z}         # N_z, capacity of the reward set Z (>= 2)
 threshold: 0.8          # λ in (0, 1]: confidence needed to shape a reward / to pseudo-label
 beta: 0.5               # β in [0, 1]: L = L_QV + β·L_s + (1−β)·L_r
@@ -15,7 +18,7 @@ controller_rate: 0.05   # step of the φ* controller's logit offset towards each
 mode: sample            # sample: shaped afresh at every sample | buffer: Algorithm 1, persisted in storage
 relabel_every: 1000     # buffer mode: env steps between relabelling passes over the stored transitions
 adaptive_p_u: false     # the authors' p_u schedule (0.01 until 50 labelled, then min(10·N_r/|D|, 0.1), 8· after 1/3)
-update_every: 2         # K: one estimator step every K backbone updates
+update_every: 25        # K: one estimator step every K backbone updates (25: once per 50-step Fetch episode at utd 0.5, the paper's once per episode)
 lr: 1e-3                # Adam learning rate of the estimator
 hidden: [128, 64, 32]   # MLP widths of both heads
 dropout: 0.2            # dropout of both heads while training (off at inference)

@@ -38,8 +38,9 @@ class HERShaping(Shaping):
 
     name = "her"
 
-    def __init__(self, cfg, env):
+    def __init__(self, cfg, ctx):
         super().__init__()
+        env = ctx.env
         if cfg.strategy not in STRATEGIES:
             raise ValueError(f"shaping.strategy={cfg.strategy!r}; choose one of {STRATEGIES}.")
         self.her_ratio, self.strategy = float(cfg.her_ratio), cfg.strategy

@@ -18,7 +18,7 @@ from torchrl.envs import EnvBase
 from torchrl.envs.transforms import Transform
 from torchrl.modules import MLP
 
-from ssrs_torchrl.envs import STATE_KEY, EnvInfo
+from ssrs_torchrl.envs import STATE_KEY
 from ssrs_torchrl.estimator import encode_action
 from ssrs_torchrl.seeding import stream_seed
 from ssrs_torchrl.shaping import Shaping
@@ -164,8 +164,9 @@ class SORSShaping(Shaping):
     name = "sors"
     rescale_reward = False  # the ensemble mean lies in (-1, 1) already; sign-clipping would make it ±1
 
-    def __init__(self, cfg, info: EnvInfo, *, seed: int = 0):
+    def __init__(self, cfg, ctx):
         super().__init__()
+        info, seed = ctx.info, ctx.seed
         if cfg.ties not in TIES:
             raise ValueError(f"shaping.ties={cfg.ties!r}; choose one of {TIES}.")
         self.model = RewardEnsemble(info.obs_dim, info.action_dim, members=int(cfg.ensemble), hidden=list(cfg.hidden),

@@ -1,0 +1,146 @@
+"""Config schemas: the type and range of every key of a section, and the checks that span keys.
+
+Torch-free, so bad input is refused in about a second. A method's yaml names its schema in
+``_registry_.schema`` (``"module:attribute"``); a section with a schema is *closed*: a key it does not
+list is a typo and is refused with the list of known keys. Values come from the yaml (the defaults
+live there, once); the schema says what a value may be.
+"""
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from omegaconf import DictConfig, OmegaConf
+
+from ssrs_torchrl.errors import ConfigError
+
+_MISSING = object()
+PROBABILITY = dict(lo=0.0, hi=1.0)
+
+
+def check(ok: bool, message: str) -> None:
+    if not ok:
+        raise ConfigError(message)
+
+
+@dataclass(frozen=True)
+class Rule:
+    """One config key, relative to its section: its type and allowed range or choices."""
+
+    key: str
+    kind: type
+    lo: float | None = None
+    hi: float | None = None
+    lo_open: bool = False
+    hi_open: bool = False
+    choices: tuple = ()
+    nullable: bool = False  # ``null`` is allowed too (the feature is off)
+
+    def allowed(self) -> str:
+        if self.choices:
+            return "one of " + ", ".join(map(str, self.choices))
+        if self.lo is None and self.hi is None:
+            return f"any {self.kind.__name__}"
+        if self.hi is None:
+            return f"an {self.kind.__name__} {'>' if self.lo_open else '>='} {self.lo:g}"
+        left, right = "(" if self.lo_open else "[", ")" if self.hi_open else "]"
+        return f"a {self.kind.__name__} in {left}{self.lo:g}, {self.hi:g}{right}"
+
+    def check(self, node: DictConfig, prefix: str = "") -> None:
+        name = prefix + self.key
+        value = OmegaConf.select(node, self.key, default=_MISSING)
+        check(value is not _MISSING, f"{name} is missing; it must be {self.allowed()}.")
+        if value is None and self.nullable:
+            return
+        fail = f"{name}={value!r} is not allowed: it must be {self.allowed()}{' or null' if self.nullable else ''}."
+        if self.kind is bool:
+            check(isinstance(value, bool), fail)
+        elif self.kind in (int, float):
+            ok_type = isinstance(value, (int, float)) and not isinstance(value, bool)
+            check(ok_type and (self.kind is float or float(value).is_integer()), fail)
+            above = self.lo is None or (value > self.lo if self.lo_open else value >= self.lo)
+            below = self.hi is None or (value < self.hi if self.hi_open else value <= self.hi)
+            check(above and below, fail)
+        elif self.kind is str:
+            check(isinstance(value, str), fail)
+        if self.choices:
+            check(value in self.choices, fail)
+
+
+@dataclass(frozen=True)
+class Schema:
+    """The rules of one section; ``extra``: keys it also allows unchecked (nested groups, free lists);
+    ``checks``: functions of the whole config for what spans keys (each raises :class:`ConfigError`)."""
+
+    rules: tuple[Rule, ...]
+    extra: frozenset = frozenset()
+    checks: tuple[Callable[[DictConfig], None], ...] = ()
+
+    def validate(self, node: DictConfig, prefix: str = "") -> None:
+        known = {r.key.split(".")[0] for r in self.rules} | set(self.extra) | ({"name", "_registry_"} if prefix else set())
+        unknown = sorted(set(node.keys()) - known)
+        check(not unknown, f"unknown config key {prefix}{unknown[0] if unknown else ''}; the keys of "
+              f"{prefix.rstrip('.') or 'the top level'} are {', '.join(sorted(known - {'_registry_'}))}.")
+        for rule in self.rules:
+            rule.check(node, prefix)
+
+
+RUN = Schema(
+    rules=(
+        Rule("seed", int), Rule("total_frames", int, lo=0, lo_open=True), Rule("init_random_frames", int, lo=0),
+        Rule("frames_per_batch", int, lo=1), Rule("utd", float, lo=0, lo_open=True), Rule("batch_size", int, lo=1),
+        Rule("buffer_size", int, lo=1), Rule("eval_every", int, lo=1), Rule("eval_episodes", int, lo=1),
+        Rule("reward_scale", str, choices=("clip", "scale", "none")),
+        Rule("reward_scale_factor", float, lo=0, lo_open=True), Rule("threads", int, lo=1), Rule("progress", bool),
+        Rule("verbose", bool), Rule("device", str),
+    ),
+    extra=frozenset({"env", "algo", "shaping", "augment", "logger", "checkpoint", "resume"}),
+)
+CHECKPOINT = Schema(rules=(Rule("every", int, lo=0), Rule("keep_last", int, lo=1), Rule("save_buffer", bool),
+                           Rule("auto_resume", bool, nullable=True)))
+ENV = Schema(
+    rules=(Rule("family", str), Rule("action_type", str, choices=("continuous", "discrete")),
+           Rule("base_reward", float), Rule("eval_max_steps", int, lo=1)),
+    extra=frozenset({"id", "n_z", "reward_scale", "normalize_obs", "norm_init_steps", "frame_skip", "sticky_actions"}),
+)
+
+
+def _target_within_p_u(cfg: DictConfig) -> None:
+    s = cfg.shaping
+    if s.target_shaped_fraction is not None and not s.adaptive_p_u:
+        check(s.target_shaped_fraction <= s.p_u,
+              f"shaping.target_shaped_fraction={s.target_shaped_fraction} exceeds shaping.p_u={s.p_u}: only a p_u "
+              f"share of the unlabelled rows is ever a candidate for shaping; set shaping.p_u={s.target_shaped_fraction} "
+              "or more.")
+
+
+def _views_exist(cfg: DictConfig) -> None:
+    from ssrs_torchrl.registry import AUGMENTATION_NAMES
+
+    for view in ("weak", "strong"):
+        Rule(f"{view}.name", str, choices=AUGMENTATION_NAMES).check(cfg.augment, "augment.")
+
+
+SSRS = Schema(
+    rules=(
+        Rule("n_z", int, lo=2), Rule("threshold", float, lo=0, hi=1, lo_open=True), Rule("p_u", float, **PROBABILITY),
+        Rule("beta", float, **PROBABILITY), Rule("c", float, **PROBABILITY), Rule("dropout", float, lo=0, hi=1, hi_open=True),
+        Rule("update_every", int, lo=1), Rule("lr", float, lo=0, lo_open=True),
+        Rule("base_supervision", str, choices=("balanced", "uniform", "none")), Rule("mode", str, choices=("sample", "buffer")),
+        Rule("relabel_every", int, lo=1), Rule("adaptive_p_u", bool), Rule("monotonicity", bool), Rule("strong_mask", bool),
+        Rule("labelled_confidence_mask", bool), Rule("base_weight", float, **PROBABILITY),
+        Rule("target_shaped_fraction", float, **PROBABILITY, nullable=True),
+        Rule("controller_rate", float, lo=0, hi=1, lo_open=True),
+        Rule("labelled_capacity", int, lo=1), Rule("labelled_batch_size", int, lo=1),
+    ),
+    extra=frozenset({"hidden"}),
+    checks=(_target_within_p_u, _views_exist),
+)
+SORS = Schema(
+    rules=(Rule("ensemble", int, lo=1), Rule("trajectories", int, lo=2), Rule("update_every", int, lo=1),
+           Rule("updates", int, lo=1), Rule("pairs", int, lo=1), Rule("lr", float, lo=0, lo_open=True),
+           Rule("ties", str, choices=("half", "skip"))),
+    extra=frozenset({"hidden"}),
+)
+HER = Schema(rules=(Rule("her_ratio", float, lo=0, hi=1), Rule("strategy", str, choices=("future", "final", "episode", "random"))))
+NONE = Schema(rules=())
