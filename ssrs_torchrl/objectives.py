@@ -4,7 +4,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import torch
-from tensordict import TensorDict, TensorDictBase
+from tensordict import NestedKey, TensorDict, TensorDictBase
 from torchrl.objectives import LossModule
 
 from ssrs_torchrl.estimator import RewardEstimator
@@ -28,7 +28,7 @@ class SSRSLoss(LossModule):
       ``mean(min(δ, 0)²)``. Dividing by the spread of Z (max |z − r0|) makes the term unit-free: in raw
       Atari reward units it would dominate L. ``monotonicity=False`` is the paper's SSRS-NST ablation.
 
-    The env reward is read from ``reward_env_key`` when present (the relabel transform writes the
+    The env reward is read from ``("next", reward_env)`` when present (the relabel transform writes the
     shaped reward under ``("next", "reward")``), so the estimator never learns from its own labels.
 
     Args:
@@ -45,9 +45,17 @@ class SSRSLoss(LossModule):
             [0, 1]: 1 keeps it, 0 drops them (the literal paper), values between dial how many
             unlabelled transitions look rewarded to the estimator, so how many get shaped. Defaults to ``1``.
 
-    Returns a TensorDict with ``loss`` (the total), ``loss_r``, ``loss_s``, ``loss_qv`` and the
-    diagnostics ``mask_rate``, ``accuracy`` (labelled rows), ``decoded_sq_error`` (the paper's
+    Returns a TensorDict, following torchrl's convention that the loss to minimise is the sum of every
+    ``loss_*`` entry: ``loss_r`` = (1 − β)·L_r, ``loss_s`` = β·L_s, ``loss_qv`` = L_QV (weighted, so
+    ``sum(loss_*)`` = L); and, not to be summed, the unweighted ``term_r`` = L_r and ``term_s`` = L_s
+    and the diagnostics ``mask_rate``, ``accuracy`` (labelled rows), ``decoded_sq_error`` (the paper's
     ``(r − α(q, λ))²`` on labelled rows) and ``n_labelled``.
+
+    Attributes:
+        tensor_keys: ``weak_state``, ``strong_state`` (the views of s), ``next_weak_state``,
+            ``next_strong_state`` (of s', read under ``"next"`` when given as leaves), ``action``, and
+            the leaf names ``reward`` (default ``"reward"``) and ``reward_env`` (``"reward_env"``), both
+            read under ``"next"``. Change them with :meth:`set_keys`.
 
     Examples:
         >>> from ssrs_torchrl.estimator import RewardSet
@@ -59,21 +67,25 @@ class SSRSLoss(LossModule):
         >>> td = TensorDict({"state_weak": s, "state_strong": 2 * s, "action": torch.randn(4, 2),
         ...     ("next", "state_weak"): s2, ("next", "state_strong"): 2 * s2,
         ...     ("next", "reward"): torch.tensor([[1.0], [0.0], [0.0], [0.0]])}, [4])
-        >>> loss_fn(td)["loss"].backward()
+        >>> out = loss_fn(td)
+        >>> sum(v for k, v in out.items() if k.startswith("loss_")).backward()
     """
 
     @dataclass
     class _AcceptedKeys:
-        weak_state: object = "state_weak"
-        strong_state: object = "state_strong"
-        next_weak_state: object = ("next", "state_weak")
-        next_strong_state: object = ("next", "state_strong")
-        action: object = "action"
-        reward: object = ("next", "reward")
-        reward_env: object = ("next", "reward_env")
+        """The entries the loss reads (see the class docstring)."""
+
+        weak_state: NestedKey = "state_weak"
+        strong_state: NestedKey = "state_strong"
+        next_weak_state: NestedKey = ("next", "state_weak")
+        next_strong_state: NestedKey = ("next", "state_strong")
+        action: NestedKey = "action"
+        reward: NestedKey = "reward"
+        reward_env: NestedKey = "reward_env"
 
     default_keys = _AcceptedKeys
-    out_keys = ["loss", "loss_r", "loss_s", "loss_qv", "mask_rate", "accuracy", "decoded_sq_error", "n_labelled"]
+    out_keys = ["loss_r", "loss_s", "loss_qv", "term_r", "term_s", "mask_rate", "accuracy", "decoded_sq_error",
+                "n_labelled"]
 
     def __init__(
         self,
@@ -107,8 +119,8 @@ class SSRSLoss(LossModule):
         pass
 
     def _env_reward(self, td: TensorDictBase) -> torch.Tensor:
-        key = self.tensor_keys.reward_env if self.tensor_keys.reward_env in td.keys(True) else self.tensor_keys.reward
-        return td.get(key).reshape(-1)
+        env_key = ("next", self.tensor_keys.reward_env)
+        return td.get(env_key if env_key in td.keys(True) else ("next", self.tensor_keys.reward)).reshape(-1)
 
     def _supervised(self, log_q: torch.Tensor, target: torch.Tensor, labelled: torch.Tensor,
                     known: torch.Tensor) -> torch.Tensor:
@@ -166,7 +178,6 @@ class SSRSLoss(LossModule):
         else:
             loss_qv = torch.zeros((), device=reward.device)
 
-        loss = loss_qv + self.beta * loss_s + (1 - self.beta) * loss_r
         with torch.no_grad():
             probs = log_q_w.exp()
             n_lab = labelled.sum()
@@ -176,7 +187,8 @@ class SSRSLoss(LossModule):
             mask_rate = mask.sum() / n_unl
         return TensorDict(
             {
-                "loss": loss, "loss_r": loss_r, "loss_s": loss_s, "loss_qv": loss_qv,
+                "loss_r": (1 - self.beta) * loss_r, "loss_s": self.beta * loss_s, "loss_qv": loss_qv,
+                "term_r": loss_r.detach(), "term_s": loss_s.detach(),
                 "mask_rate": mask_rate.float(), "accuracy": accuracy.float(),
                 "decoded_sq_error": sq_err.float(), "n_labelled": n_lab.float(),
             },

@@ -63,7 +63,7 @@ def test_rows_outside_the_reward_set_take_no_part_in_the_loss(estimator):
     torch.manual_seed(0)
     td = with_views(make_batch(rewards=[0.0] * 6 + [1.0, 5.0, 7.0, 9.0]))  # Z = {0, 1, 5}: 7 and 9 are outside
     full, known = loss(td), loss(td[:8])
-    for term in ("loss", "loss_r", "loss_s", "loss_qv", "accuracy"):
+    for term in ("loss_r", "loss_s", "loss_qv", "term_r", "term_s", "accuracy"):
         torch.testing.assert_close(full[term], known[term])
 
 
@@ -180,5 +180,5 @@ def test_ssrs_loss_accepts_a_batch_of_any_shape(estimator):
     estimator.eval()
     td = with_views(make_batch(n=24, rewards=[0.0] * 20 + [1.0, 5.0, 1.0, 5.0]))
     flat, shaped = loss(td), loss(td.reshape(4, 6))
-    for term in ("loss", "loss_r", "loss_s", "loss_qv"):
+    for term in ("loss_r", "loss_s", "loss_qv", "term_r", "term_s"):
         torch.testing.assert_close(flat[term], shaped[term])

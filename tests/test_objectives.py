@@ -16,6 +16,11 @@ NEXT_STRONG = EYE[[3, 0, 1, 2]]
 REWARD = torch.tensor([[1.0], [0.0], [0.0], [0.0]])  # r0 = 0, row 0 labelled
 
 
+def total(out):
+    """What an optimiser minimises, by torchrl's rule: the sum of the ``loss_*`` entries."""
+    return sum(v for k, v in out.items() if k.startswith("loss_"))
+
+
 def linear_estimator(seed=0, scale=3.0):
     """An estimator whose heads are bias-free linear maps, so every logit is a column of a weight."""
     z = RewardSet(2, base_reward=0.0)
@@ -89,8 +94,10 @@ def test_terms_match_hand_computation(base):
     ref, mask, deltas = hand_loss(est.net.q_head.weight, est.net.v_head.weight, lam, 0.3, base)
     assert 0 < sum(mask) < 3, "the example should exercise both sides of the mask"
     assert any(d < 0 for d in deltas) and any(d > 0 for d in deltas), "and both signs of δ"
-    for key in ("loss_r", "loss_s", "loss_qv", "loss"):
-        assert torch.allclose(out[key], ref[key], atol=1e-6), key
+    for key, weight in (("loss_r", 0.7), ("loss_s", 0.3), ("loss_qv", 1.0)):  # torchrl's rule: L = sum of loss_*
+        assert torch.allclose(out[key], weight * ref[key], atol=1e-6), key
+    assert torch.allclose(out["term_r"], ref["loss_r"], atol=1e-6) and torch.allclose(out["term_s"], ref["loss_s"], atol=1e-6)
+    assert torch.allclose(total(out), ref["loss"], atol=1e-6)
     assert math.isclose(out["mask_rate"].item(), sum(mask) / 3, abs_tol=1e-6)
     assert out["n_labelled"].item() == 1
 
@@ -98,7 +105,7 @@ def test_terms_match_hand_computation(base):
 def test_gradients_match_hand_computation_and_reach_both_heads():
     est = linear_estimator(seed=1)
     lam = pick_threshold(est)
-    SSRSLoss(est, threshold=lam, beta=0.5)(four_row_batch())["loss"].backward()
+    total(SSRSLoss(est, threshold=lam, beta=0.5)(four_row_batch())).backward()
     wq = est.net.q_head.weight.detach().clone().requires_grad_()
     wv = est.net.v_head.weight.detach().clone().requires_grad_()
     hand_loss(wq, wv, lam, 0.5)[0]["loss"].backward()
@@ -165,7 +172,7 @@ def test_env_reward_key_wins_over_shaped_reward():
     base = SSRSLoss(est)(td.clone())
     td.set(("next", "reward_env"), td["next", "reward"].clone())
     td.set(("next", "reward"), torch.ones(4, 1))  # as if every row had been shaped
-    assert torch.allclose(SSRSLoss(est)(td)["loss"], base["loss"])
+    assert torch.allclose(total(SSRSLoss(est)(td)), total(base))
 
 
 def test_bad_arguments_are_refused():  # (a reward outside Z is left out: tests/test_long_runs.py)
@@ -200,7 +207,7 @@ def _train(base_supervision, steps=300, seed=0):
         for v in views:
             batch = v(batch)
         opt.zero_grad()
-        loss_fn(batch)["loss"].backward()
+        total(loss_fn(batch)).backward()
         opt.step()
     test = _synthetic(4000, g)
     decoded = est.infer(test["state"], test["action"], test["next", "state"], 0.8)

@@ -49,7 +49,7 @@ def check_estimator_trained(run_dir):
     assert (scalars / "estimator_updates.csv").exists(), "the estimator never took a step"
     counts = [v for _, v in read_scalar(scalars / "estimator_updates.csv")]
     assert counts[-1] > 0 and counts == sorted(counts)
-    for term in ("loss", "loss_r", "loss_s", "loss_qv"):
+    for term in ("loss_r", "loss_s", "loss_qv", "term_r", "term_s"):
         assert all(math.isfinite(v) for _, v in read_scalar(scalars / f"{term}.csv")), term
 
 

@@ -87,7 +87,8 @@ def train_estimator(variant: Variant, *, steps: int = 600, seed: int = 0, hidden
         for view in views:
             batch = view(batch)
         opt.zero_grad()
-        loss_fn(batch)["loss"].backward()
+        out = loss_fn(batch)
+        sum(v for k, v in out.items() if k.startswith("loss_")).backward()
         opt.step()
     return est, controller, shares
 
