@@ -1,0 +1,8 @@
+- time: '2026-12-14T21:31:54'
+  session: start
+  overrides:
+  - +variant=balanced
+  - seed=1
+  - +experiment=dial_fetch_push
+  - progress=False
+  env_steps: 0

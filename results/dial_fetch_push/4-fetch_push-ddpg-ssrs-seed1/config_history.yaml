@@ -1,0 +1,8 @@
+- time: '2026-12-14T21:47:59'
+  session: start
+  overrides:
+  - +variant=weight_0.1
+  - seed=1
+  - +experiment=dial_fetch_push
+  - progress=False
+  env_steps: 0

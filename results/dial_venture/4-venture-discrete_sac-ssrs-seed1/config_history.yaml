@@ -1,0 +1,12 @@
+- time: '2026-12-14T22:17:02'
+  session: start
+  overrides:
+  - +variant=weight_0.1
+  - seed=1
+  - +experiment=dial_venture
+  - total_frames=10000
+  - eval_every=5000
+  - eval_episodes=2
+  - env.eval_max_steps=2000
+  - progress=False
+  env_steps: 0

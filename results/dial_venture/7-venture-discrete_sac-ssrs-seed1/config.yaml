@@ -1,0 +1,81 @@
+env:
+  name: venture
+  family: atari
+  id: ALE/Venture-v5
+  action_type: discrete
+  frame_skip: 4
+  sticky_actions: 0.25
+  base_reward: 0.0
+  n_z: 12
+  reward_scale: clip
+  eval_max_steps: 2000
+algo:
+  name: discrete_sac
+  hidden_sizes:
+  - 256
+  - 256
+  gamma: 0.99
+  tau: 0.005
+  lr_actor: 0.0003
+  lr_critic: 0.0003
+  lr_alpha: 0.0003
+  alpha_init: 1.0
+  target_entropy_weight: 0.5
+  loss_function: l2
+  max_grad_norm: 10.0
+shaping:
+  name: ssrs
+  n_z: 12
+  threshold: 0.8
+  beta: 0.5
+  p_u: 0.1
+  c: 0.5
+  base_supervision: balanced
+  monotonicity: true
+  strong_mask: false
+  labelled_confidence_mask: false
+  base_weight: 1.0
+  target_shaped_fraction: 0.02
+  controller_rate: 0.05
+  mode: sample
+  relabel_every: 1000
+  adaptive_p_u: false
+  update_every: 2
+  lr: 0.001
+  hidden:
+  - 128
+  - 64
+  - 32
+  dropout: 0.2
+  labelled_capacity: 100000
+  labelled_batch_size: 64
+augment:
+  weak:
+    name: gaussian
+    sigma: 0.1
+  strong:
+    name: entropy
+    n_chunks: 16
+logger:
+  backend: csv
+seed: 1
+total_frames: 10000
+init_random_frames: 1000
+frames_per_batch: 50
+utd: 0.5
+batch_size: 256
+buffer_size: 100000
+eval_every: 5000
+eval_episodes: 2
+reward_scale: clip
+reward_scale_factor: 0.01
+threads: 1
+device: cpu
+progress: false
+verbose: false
+resume: null
+checkpoint:
+  every: 5000
+  keep_last: 2
+  save_buffer: true
+  auto_resume: null
