@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import torch
 from tensordict import TensorDictBase
+from torchrl._utils import timeit
 from torchrl.envs import EnvBase
 from torchrl.envs.transforms import Transform
 
@@ -87,20 +88,29 @@ class SSRSRelabel(Transform):
     def controller(self) -> ShapedFractionController:
         return self.__dict__["_controller"]
 
+    @timeit("relabel")
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
         reward = tensordict.get(self.reward_key)
         z = self.estimator.reward_set
         unlabelled = z.is_base(reward)
         pick = torch.rand(reward.shape, generator=self.generator).to(reward.device) < self.p_u
-        candidates = (unlabelled & pick).reshape(-1)
+        rows = (unlabelled & pick).reshape(-1).nonzero().squeeze(-1)
         shaped_reward = reward.clone()
-        if candidates.any():
-            # infer on the picked rows only: with p_u = 0.1 that is a tenth of the work
-            rows = tensordict.reshape(-1)[candidates]
+        # while Z holds only r0, α(q, λ) is r0 for every row: nothing to infer (unless a φ* controller learns from it)
+        if rows.numel() and (len(z) > 1 or self.controller.target is not None):
+            # infer on the picked rows only (with p_u = 0.1 a tenth of the work), gathering just the three
+            # entries the estimator reads, not the whole batch
             est = self.estimator
-            log_q = est.infer_log_q(rows.get(est.obs_key), rows.get(est.action_key), rows.get(est.next_obs_key))
-            decoded = self.controller.decode(log_q, z, self.threshold, p_u=self.p_u)
-            shaped_reward.view(-1)[candidates] = decoded.to(reward.dtype)
+            n = reward.shape[: tensordict.batch_dims].numel()
+            obs, action, next_obs = (tensordict.get(k).reshape(n, -1)[rows] if tensordict.get(k).ndim > tensordict.batch_dims
+                                     else tensordict.get(k).reshape(n)[rows]
+                                     for k in (est.obs_key, est.action_key, est.next_obs_key))
+            with torch.inference_mode():
+                # an estimator already in eval mode (the SSRS plug-in keeps it so between its steps) needs
+                # no train/eval round trip over its modules
+                log_q = est.net(obs, action, next_obs).log_q if not est.training else est.infer_log_q(obs, action, next_obs)
+                decoded = self.controller.decode(log_q, z, self.threshold, p_u=self.p_u)
+            shaped_reward.view(-1)[rows] = decoded.to(reward.dtype)
         tensordict.set(self.reward_env_key, reward)
         tensordict.set(self.reward_key, shaped_reward)
         tensordict.set(self.shaped_key, shaped_reward != reward)

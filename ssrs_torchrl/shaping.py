@@ -8,10 +8,12 @@ the same loop.
 from __future__ import annotations
 
 import logging
+from dataclasses import dataclass
 
 import torch
 from tensordict import TensorDictBase
 from torch import nn
+from torchrl._utils import timeit
 from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
 from torchrl.envs.transforms import Compose, Transform
 
@@ -22,15 +24,41 @@ from ssrs_torchrl.envs import STATE_KEY, EnvInfo
 from ssrs_torchrl.errors import check_finite
 from ssrs_torchrl.estimator import RewardEstimator, RewardSet
 from ssrs_torchrl.objectives import SSRSLoss
-from ssrs_torchrl.registry import SHAPINGS
+from ssrs_torchrl.registry import build
 from ssrs_torchrl.relabel import BufferRelabel, SSRSRelabel, adaptive_p_u
 from ssrs_torchrl.seeding import stream_seed
 
 log = logging.getLogger(__name__)
 
 ESTIMATOR_KEYS = ["state_weak", "state_strong", "action", ("next", "state_weak"), ("next", "state_strong"), ("next", "reward")]
+#: what the estimator reads of a transition (its views are made from these): all the labelled store keeps
+SOURCE_KEYS = [STATE_KEY, "action", ("next", STATE_KEY), ("next", "reward")]
 
 
+
+
+def dump_filled_rows_only(rb):
+    """Make ``rb.dumps`` write only the filled rows of a lazy storage (not all ``capacity`` rows it allocated
+    at its first write), and ``rb.loads`` put them back at the head of the storage; a full (wrapped) buffer
+    is written as it is. A 30k buffer holding 2k transitions then costs 2k rows on disk, not 30k."""
+    storage = rb.storage
+
+    def save(td, path=None):
+        n = len(storage)
+        return td if n >= td.shape[0] else td[:n]
+
+    def load(td, out=None):
+        capacity = storage.max_size
+        if td.shape[0] >= capacity:
+            return td
+        if out is None:  # a fresh buffer: allocate the full storage here, as its first write would
+            out = td[:1].expand(capacity).clone().zero_()  # noqa: the shape of one row, capacity times
+        out[: td.shape[0]] = td
+        return out
+
+    rb.register_save_hook(save)
+    rb.register_load_hook(load)
+    return rb
 
 
 class Shaping(nn.Module):
@@ -48,15 +76,21 @@ class Shaping(nn.Module):
 
     def make_replay_buffer(self, cfg, transforms: list[Transform]):
         """The replay buffer (HER needs its own class)."""
-        return TensorDictReplayBuffer(
+        return dump_filled_rows_only(TensorDictReplayBuffer(
             storage=LazyTensorStorage(int(cfg.buffer_size)),
             batch_size=int(cfg.batch_size),
             transform=Compose(*transforms) if transforms else None,
-        )
+        ))
 
     def post_sample(self, batch: TensorDictBase) -> TensorDictBase:
         """Called on each sampled batch after the buffer is done with it (after HER's relabelling)."""
         return batch
+
+    def sample_chunk(self, step: int, remaining: int) -> int:
+        """How many of the next ``remaining`` backbone batches (the first for update ``step``) the loop may
+        draw in one ``rb.sample`` and split: 1 (one call per batch) unless the plug-in's transforms give a
+        big sample the same rows as that many small ones."""
+        return 1
 
     def observe(self, data: TensorDictBase) -> None:
         """Sees each collected batch before it is written to the buffer."""
@@ -80,17 +114,25 @@ class Shaping(nn.Module):
 class NoShaping(Shaping):
     """The plain backbone: no transform, no extra work."""
 
+    def sample_chunk(self, step: int, remaining: int) -> int:
+        return remaining  # no transform: one big iid sample is the small ones
+
+    def __init__(self, cfg=None, ctx=None):
+        super().__init__()
+
 
 class SSRSShaping(Shaping):
     """SSRS: reward set, estimator, its loss and optimiser, the labelled store and the buffer transforms.
 
-    * ``transforms()`` — weak view, strong view, relabel: appended to the replay buffer, they run at
-      every ``sample()``, so each sampled batch carries the views and the shaped reward.
+    * ``transforms()`` — the relabel (sample mode): appended to the replay buffer, it runs at every
+      ``sample()``, so each sampled batch carries the shaped reward.
     * ``observe(data)`` — Z grows from the collected rewards; labelled transitions also go to a small
-      labelled store, because a sampled batch often holds none.
+      labelled store (the estimator's keys only, at most the replay buffer's capacity), because a
+      sampled batch often holds none.
     * ``update(batch, step)`` — every ``update_every`` backbone steps, one estimator step on the
-      sampled batch plus a draw from the labelled store (views for those rows come from the store's
-      own view transforms). The estimator reads the env reward, never the shaped one.
+      sampled batch plus a draw from the labelled store. The weak and strong views are made here, on
+      exactly those rows and only at those steps (each part with its own view transforms, as if they
+      had run in its buffer). The estimator reads the env reward, never the shaped one.
     * ``after_extend(rb, env_steps, progress)`` — in ``mode=buffer`` (Algorithm 1 literally), every
       ``relabel_every`` env steps a p_u fraction of the stored unlabelled transitions gets a persisted
       shaped reward (:class:`BufferRelabel`) and the backbone reads that key; with ``adaptive_p_u`` the
@@ -100,8 +142,9 @@ class SSRSShaping(Shaping):
 
     name = "ssrs"
 
-    def __init__(self, cfg, augment_cfg, info: EnvInfo, base_reward: float, *, seed: int = 0):
+    def __init__(self, cfg, ctx: ShapingContext):
         super().__init__()
+        augment_cfg, info, base_reward, seed, buffer_size = ctx.augment, ctx.info, ctx.base_reward, ctx.seed, ctx.buffer_size
         self.reward_set = RewardSet(int(cfg.n_z), base_reward)
         self.estimator = RewardEstimator(
             info.obs_dim, info.action_dim, self.reward_set, obs_key=STATE_KEY,
@@ -133,11 +176,10 @@ class SSRSShaping(Shaping):
         self.relabel = relabel_cls(self.estimator, threshold=self.threshold, p_u=float(cfg.p_u),
                                    controller=self.controller, seed=stream_seed(seed, "relabel"))
         self.backbone_reward_key = ("next", "reward") if self.mode == "sample" else self.relabel.shaped_key
-        self.labelled = TensorDictReplayBuffer(
-            storage=LazyTensorStorage(int(cfg.labelled_capacity)),
-            batch_size=int(cfg.labelled_batch_size),
-            transform=Compose(*self._views[1]),
-        )
+        # never larger than the replay buffer it draws from (it only ever holds rewarded transitions)
+        capacity = int(cfg.labelled_capacity) if buffer_size is None else min(int(cfg.labelled_capacity), int(buffer_size))
+        self.labelled = dump_filled_rows_only(
+            TensorDictReplayBuffer(storage=LazyTensorStorage(capacity), batch_size=int(cfg.labelled_batch_size)))
 
     @staticmethod
     def _make_views(augment_cfg, seed: int, buffer: str) -> list[Transform]:
@@ -148,7 +190,24 @@ class SSRSShaping(Shaping):
         return [view(augment_cfg.weak, "weak"), view(augment_cfg.strong, "strong")]
 
     def transforms(self) -> list[Transform]:
-        return [*self._views[0], self.relabel] if self.mode == "sample" else list(self._views[0])
+        return [self.relabel] if self.mode == "sample" else []
+
+    def sample_chunk(self, step: int, remaining: int) -> int:
+        """The batches up to and including the next estimator step's (at ``step % update_every == 0``):
+        the relabel of one big sample then uses the estimator that each of them would have met. With a φ*
+        target the controller moves at every decode, so one batch at a time."""
+        if self.mode != "sample":
+            return remaining  # buffer mode: nothing runs at sample time
+        if self.controller.target is not None:
+            return 1
+        return min(remaining, (-step) % self.update_every + 1)
+
+    def _with_views(self, td: TensorDictBase, which: int) -> TensorDictBase:
+        """The weak and strong views of ``td``'s states, by the view transforms of buffer ``which``
+        (0: the replay buffer, 1: the labelled store)."""
+        for view in self._views[which]:
+            td = view.forward(td)
+        return td
 
     def checkpoint_components(self) -> dict:
         """State beside the module's own (Z, estimator): its optimiser and the labelled store."""
@@ -170,7 +229,7 @@ class SSRSShaping(Shaping):
             self._count_outside(reward[outside])
         labelled = ~self.reward_set.is_base(reward) & ~outside
         if labelled.any():
-            self.labelled.extend(data.reshape(-1)[labelled])
+            self.labelled.extend(data.select(*SOURCE_KEYS).reshape(-1)[labelled])
 
     def _count_outside(self, rewards: torch.Tensor) -> None:
         """Rewards that a full Z cannot hold: kept out of the labelled store, the loss and relabelling
@@ -220,16 +279,22 @@ class SSRSShaping(Shaping):
         metrics = self._shaped_metrics(batch)
         if step % self.update_every or len(self.labelled) == 0:
             return metrics
-        keys = ESTIMATOR_KEYS + [("next", "reward_env")]  # reward_env exists in sample mode only
-        est_batch = torch.cat([batch.select(*keys, strict=False), self._labelled_sample().select(*keys, strict=False)])
-        self.estimator.train()
-        out = self.loss(est_batch)
-        check_finite({k: out[k] for k in ("loss_r", "loss_s", "loss_qv")}, "SSRS estimator", step)
-        self.optimizer.zero_grad(set_to_none=True)
-        out["loss"].backward()
-        self.optimizer.step()
+        keys = SOURCE_KEYS + [("next", "reward_env")]  # reward_env exists in sample mode only
+        with timeit("estimator_update"):
+            est_batch = torch.cat([self._with_views(batch.select(*keys, strict=False), 0),
+                                   self._with_views(self._labelled_sample().select(*keys, strict=False), 1)])
+            self.estimator.train()
+            out = self.loss(est_batch)
+            terms = {k: v for k, v in out.items() if k.startswith("loss_")}  # torchrl's rule: L is their sum
+            check_finite(terms, "SSRS estimator", step)
+            self.optimizer.zero_grad(set_to_none=True)
+            loss = sum(terms.values())
+            loss.backward()
+            self.optimizer.step()
+            self.estimator.eval()  # inference mode between steps: relabelling skips the mode round trip
         self.estimator_updates += 1
         metrics.update({f"ssrs/{k}": v.detach() for k, v in out.items()})
+        metrics["ssrs/loss"] = loss.detach()
         metrics["ssrs/estimator_updates"] = self.estimator_updates.float()
         metrics["ssrs/reward_set_size"] = torch.tensor(float(len(self.reward_set)))
         metrics["ssrs/rewards_outside_z"] = self.rewards_outside_z.float()
@@ -264,18 +329,22 @@ class SSRSShaping(Shaping):
         return metrics
 
 
-def make_shaping(cfg, augment_cfg, info: EnvInfo, base_reward: float, *, seed: int = 0, env=None) -> Shaping:
-    """Build the shaping plug-in named by ``cfg.name`` (HER reads the goal rule and normaliser off ``env``)."""
-    if cfg.name == "none":
-        return NoShaping()
-    if cfg.name == "ssrs":
-        return SSRSShaping(cfg, augment_cfg, info, base_reward, seed=seed)
-    if cfg.name == "her":
-        from ssrs_torchrl.baselines.her import HERShaping
+@dataclass(frozen=True)
+class ShapingContext:
+    """What a shaping plug-in may need of the run, one object for all of them (a plug-in takes
+    ``(cfg, ctx)``: its own ``shaping/`` config section and this)."""
 
-        return HERShaping(cfg, env)
-    if cfg.name == "sors":
-        from ssrs_torchrl.baselines.sors import SORSShaping
+    info: EnvInfo  # dimensions and action type of the env
+    base_reward: float  # r0
+    seed: int = 0  # the run's seed: derive streams with ``seeding.stream_seed(seed, name)``
+    augment: object = None  # the ``augment/`` config (SSRS's views)
+    buffer_size: int | None = None  # the replay buffer's capacity
+    env: object = None  # the training env, where a plug-in needs more than ``info`` (HER's goal rule)
 
-        return SORSShaping(cfg, info, seed=seed)
-    raise ValueError(f"Unknown shaping {cfg.name!r}; choose one of {SHAPINGS} (shaping=<name>).")
+
+def make_shaping(cfg, augment_cfg, info: EnvInfo, base_reward: float, *, seed: int = 0, env=None,
+                 buffer_size: int | None = None) -> Shaping:
+    """Build the shaping plug-in a ``shaping/`` config describes (its yaml names the class)."""
+    ctx = ShapingContext(info=info, base_reward=float(base_reward), seed=seed, augment=augment_cfg,
+                         buffer_size=buffer_size, env=env)
+    return build(cfg, "shaping", cfg, ctx)

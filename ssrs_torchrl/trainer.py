@@ -5,6 +5,7 @@ import hashlib
 import json
 import logging
 import time
+import warnings
 from collections import defaultdict
 from dataclasses import dataclass
 from pathlib import Path
@@ -39,6 +40,8 @@ from ssrs_torchrl.seeding import seed_everything, stream_seed
 from ssrs_torchrl.shaping import Shaping, make_shaping
 
 log = logging.getLogger(__name__)
+# the loop draws several batches in one rb.sample(k * batch_size) (see _batches): the size it asks for is meant
+warnings.filterwarnings("ignore", message="Got conflicting batch_sizes", category=UserWarning)
 
 
 def make_reward_scale(cfg: DictConfig, reward_key) -> list:
@@ -220,7 +223,9 @@ def train(cfg: DictConfig, run_dir: str | Path, *, history: dict | None = None) 
         save_checkpoint(rotation, checkpoint, step=state.env_steps, metadata={"best_eval_return": state.best["eval/return"]})
         last_saved = state.env_steps
 
-    derived = tuple(backbone.derived_keys)
+    # not stored: what the loss recomputes (policy outputs) and, on Atari, the uint8 RAM the stored state is / 255 of
+    derived = (*backbone.derived_keys, *(("observation", ("next", "observation")) if cfg.env.family == "atari" else ()))
+    batch_size = int(cfg.batch_size)
     timeit.erase()  # phase timers (time/*): per-call means since this session's start
     with StopRequested() as stop:
         timeit.mark_start("collect")
@@ -239,10 +244,8 @@ def train(cfg: DictConfig, run_dir: str | Path, *, history: dict | None = None) 
             backbone.step_exploration(data.numel())
             sums, counts = defaultdict(float), defaultdict(int)
             if state.env_steps >= init_random and len(rb) >= int(cfg.batch_size):
-                for _ in range(updates_per_batch):
-                    with timeit("sample"):
-                        batch = shaping.post_sample(rb.sample())
-                    with timeit("backbone update"):
+                for batch in _batches(rb, shaping, updates_per_batch, batch_size, state):
+                    with timeit("backbone_update"):
                         metrics = backbone.update(batch)
                     metrics.update(shaping.update(batch, state.updates))  # times its own estimator step
                     state.updates += 1
@@ -283,6 +286,23 @@ def train(cfg: DictConfig, run_dir: str | Path, *, history: dict | None = None) 
     summary = _summary(cfg, state, frame_skip)
     (run_dir / "summary.json").write_text(json.dumps(summary, indent=2))
     return summary
+
+
+def _batches(rb, shaping: Shaping, n: int, batch_size: int, state: RunState):
+    """The ``n`` sampled batches of one collected batch's updates, drawn as few big samples as the plug-in
+    allows (``Shaping.sample_chunk``: e.g. all those until its next estimator step, so its relabel runs once
+    over them with the estimator each batch would have met); iid draws either way, one buffer call each."""
+    done = 0
+    while done < n:
+        k = max(1, min(n - done, shaping.sample_chunk(state.updates, n - done)))
+        with timeit("sample"):
+            big = rb.sample(k * batch_size) if k > 1 else rb.sample()
+            parts = big.split(batch_size) if k > 1 else (big,)
+        for batch in parts:
+            with timeit("sample"):
+                batch = shaping.post_sample(batch)
+            yield batch  # the caller updates (and counts state.updates) before the next one
+        done += k
 
 
 def _evaluate(eval_env, backbone, shaping, episodes, max_steps, state: RunState) -> dict:

@@ -16,7 +16,7 @@ README = (ROOT / "README.md").read_text()
 BUDGET = ["total_frames=200", "init_random_frames=100", "eval_every=100", "eval_episodes=1", "batch_size=32",
           "env.eval_max_steps=200", "checkpoint.every=100", "progress=false"]
 RUN_DIR = re.compile(r"runs/[\w/.-]+/seed\d+_\d{8}-\d{6}")
-SCRIPT_BUDGET = {"benchmarks/fps.py": ["--frames", "300", "--repeats", "1"],
+SCRIPT_BUDGET = {"benchmarks/perf.py": ["--smoke"], "benchmarks/fps.py": ["--frames", "300", "--repeats", "1"],
                  "ssrs_torchrl.analysis.inference": ["--steps", "30", "--seeds", "1"]}
 
 

@@ -22,5 +22,5 @@ update_every: 25        # K: one estimator step every K backbone updates (25: on
 lr: 1e-3                # Adam learning rate of the estimator
 hidden: [128, 64, 32]   # MLP widths of both heads
 dropout: 0.2            # dropout of both heads while training (off at inference)
-labelled_capacity: 100000    # size of the labelled store (rewarded transitions only)
+labelled_capacity: 100000    # size of the labelled store (rewarded transitions only); never above buffer_size
 labelled_batch_size: 64      # labelled rows added to each estimator batch

@@ -35,6 +35,9 @@ class Backbone:
     updates: int = 0
     #: turns each collected batch into what is stored (``None``: store nothing yet); RCP assembles episodes
     prepare: object | None = None
+    #: what the exploration policy writes besides the action and the loss recomputes from the state (Q values,
+    #: distribution parameters): left out of the replay buffer, where it would only cost memory and copies
+    derived_keys: tuple = ()
 
     def update(self, batch: TensorDictBase) -> dict[str, torch.Tensor]:
         if self.reward_bounds is not None:

@@ -26,4 +26,5 @@ def make_c51(env, cfg) -> Backbone:
     )
     actor = pick_first_max(DistributionalQValueActor(net, support=support, in_keys=[STATE_KEY], spec=action_spec))
     loss = DistributionalDQNLoss(actor, gamma=float(cfg.gamma), delay_value=True)
-    return make_value_backbone(loss, actor, cfg, reward_bounds=(float(cfg.v_min), float(cfg.v_max)))
+    return make_value_backbone(loss, actor, cfg, reward_bounds=(float(cfg.v_min), float(cfg.v_max)),
+                               derived_keys=("action_value", "chosen_action_value"))

@@ -45,4 +45,5 @@ def make_ddpg(env, cfg) -> Backbone:
         optimizer=optimizer,
         target_updater=SoftUpdate(loss, tau=float(cfg.tau)),
         exploration_module=noise,
+        derived_keys=("param",),  # the pre-tanh actor output
     )

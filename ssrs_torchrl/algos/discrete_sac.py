@@ -42,4 +42,5 @@ def make_discrete_sac(env, cfg) -> Backbone:
         optimizer=make_sac_optimizer(loss, cfg),
         target_updater=SoftUpdate(loss, tau=float(cfg.tau)),
         max_grad_norm=float(cfg.max_grad_norm),
+        derived_keys=("logits",),
     )

@@ -19,4 +19,4 @@ def make_dqn(env, cfg) -> Backbone:
     loss = DQNLoss(actor, loss_function=cfg.loss_function, delay_value=True, double_dqn=bool(cfg.double_dqn),
                    action_space=action_spec)
     loss.make_value_estimator(ValueEstimators.TD0, gamma=float(cfg.gamma))
-    return make_value_backbone(loss, actor, cfg)
+    return make_value_backbone(loss, actor, cfg, derived_keys=("action_value", "chosen_action_value"))

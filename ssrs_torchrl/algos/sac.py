@@ -43,4 +43,5 @@ def make_sac(env, cfg) -> Backbone:
         eval_policy=actor,  # evaluated under ExplorationType.DETERMINISTIC: the tanh of the mean
         optimizer=make_sac_optimizer(loss, cfg),
         target_updater=SoftUpdate(loss, tau=float(cfg.tau)),
+        derived_keys=("loc", "scale"),
     )
