@@ -101,6 +101,11 @@ class Shaping(nn.Module):
     def generators(self) -> list[torch.Generator]:
         return []
 
+    def counters(self) -> dict:
+        """Running counts (estimator steps, relabel passes, ...), logged as they stand whenever they change:
+        a count averaged over a batch's updates would not be the count."""
+        return {}
+
     def checkpoint_components(self) -> dict:
         return {}
 
@@ -219,6 +224,11 @@ class SSRSShaping(Shaping):
         """Every random generator of the plug-in (views of both buffers, relabelling), for checkpoints."""
         return [v.generator for views in self._views for v in views] + [self.relabel.generator]
 
+    def counters(self) -> dict:
+        counts = {"ssrs/estimator_updates": self.estimator_updates, "ssrs/relabel_passes": self.relabel_passes,
+                  "ssrs/rewards_outside_z": self.rewards_outside_z}
+        return {k: float(v) for k, v in counts.items() if v > 0}
+
     def observe(self, data: TensorDictBase) -> None:
         if self.mode == "buffer":
             self.relabel.init_keys(data)
@@ -261,7 +271,6 @@ class SSRSShaping(Shaping):
             flags = rb.storage.get(slice(0, len(rb))).get(self.relabel.flag_key)
             metrics["ssrs/buffer_relabelled"] = float(chosen.numel())
             metrics["ssrs/buffer_shaped_fraction"] = flags.float().mean().item()
-            metrics["ssrs/relabel_passes"] = float(self.relabel_passes)
         return metrics
 
     def _shaped_metrics(self, batch: TensorDictBase) -> dict:
@@ -295,9 +304,7 @@ class SSRSShaping(Shaping):
         self.estimator_updates += 1
         metrics.update({f"ssrs/{k}": v.detach() for k, v in out.items()})
         metrics["ssrs/loss"] = loss.detach()
-        metrics["ssrs/estimator_updates"] = self.estimator_updates.float()
         metrics["ssrs/reward_set_size"] = torch.tensor(float(len(self.reward_set)))
-        metrics["ssrs/rewards_outside_z"] = self.rewards_outside_z.float()
         return metrics
 
     def _labelled_sample(self) -> TensorDictBase:

@@ -227,6 +227,7 @@ def train(cfg: DictConfig, run_dir: str | Path, *, history: dict | None = None) 
     derived = (*backbone.derived_keys, *(("observation", ("next", "observation")) if cfg.env.family == "atari" else ()))
     batch_size = int(cfg.batch_size)
     timeit.erase()  # phase timers (time/*): per-call means since this session's start
+    logged_counts: dict = {}  # the plug-in's counters as last logged
     with StopRequested() as stop:
         timeit.mark_start("collect")
         for data in (collector if state.env_steps < total else []):
@@ -254,6 +255,9 @@ def train(cfg: DictConfig, run_dir: str | Path, *, history: dict | None = None) 
                         counts[k] += 1
             metrics = {k: sums[k] / counts[k] for k in sums}
             metrics.update(shaping_metrics)
+            changed = {k: v for k, v in shaping.counters().items() if logged_counts.get(k) != v}
+            logged_counts.update(changed)
+            metrics.update(changed)
             metrics.update({k: float(v) for k, v in _episode_metrics(data).items()})
             metrics["time/fps"] = (state.env_steps - steps_at_start) / (time.perf_counter() - start)
             metrics["train/updates"] = state.updates

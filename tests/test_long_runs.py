@@ -49,7 +49,7 @@ def test_rewards_outside_a_full_reward_set_are_kept_out_counted_and_reported_onc
     assert len(warnings) == 1 and "shaping.n_z to 5 or more" in warnings[0]  # 60 and 80 were the values seen by then
 
     metrics = shaping.update(rb.sample(), step=0)  # the loss no longer raises on them
-    assert torch.isfinite(metrics["ssrs/loss"]) and metrics["ssrs/rewards_outside_z"] == 4
+    assert torch.isfinite(metrics["ssrs/loss"]) and shaping.counters()["ssrs/rewards_outside_z"] == 4
     batch = rb.sample()
     env_reward = batch["next", "reward_env"]
     outside = z.index_of(env_reward) < 0
@@ -137,12 +137,16 @@ def test_a_schedule_that_had_to_wait_does_not_catch_up_in_a_burst():
     shaping.observe(unlabelled)
     rb.extend(unlabelled)
     for steps in (100, 200, 300, 400):  # nothing labelled yet: no pass
-        assert "ssrs/relabel_passes" not in shaping.after_extend(rb, steps, 0.1)
+        shaping.after_extend(rb, steps, 0.1)
+        assert "ssrs/relabel_passes" not in shaping.counters()
     labelled = make_batch(rewards=[1.0] * 4, seed=1)
     shaping.observe(labelled)
     rb.extend(labelled)
-    passes = [shaping.after_extend(rb, steps, 0.2).get("ssrs/relabel_passes") for steps in (450, 500, 550, 600)]
-    assert passes == [1.0, 2.0, None, 3.0]  # once now, then on schedule: not one pass per batch until 400 is made up
+    passes = []
+    for steps in (450, 500, 550, 600):
+        shaping.after_extend(rb, steps, 0.2)
+        passes.append(shaping.counters()["ssrs/relabel_passes"])
+    assert passes == [1.0, 2.0, 2.0, 3.0]  # once now, then on schedule: not one pass per batch until 400 is made up
 
 
 # 4. adaptive p_u counts the labelled rows in the buffer now

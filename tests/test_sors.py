@@ -99,10 +99,13 @@ def test_training_ranks_the_rewarded_trajectory_higher():
     r_good_before, r_bad_before = learned(good_rows), learned(bad_rows)
     sors.observe(torch.cat(good + bad))
     assert sors.after_extend(None, 9, 0.0) == {}  # before P_r = 10 env steps: no round
-    rounds = [sors.after_extend(None, steps, 0.0) for steps in (10, 20, 25, 30, 40, 50)]
+    rounds, counts = [], []
+    for steps in (10, 20, 25, 30, 40, 50):
+        rounds.append(sors.after_extend(None, steps, 0.0))
+        counts.append(sors.counters()["sors/rounds"])
     assert rounds[2] == {}  # 25 < 30: not due
     logged = [m for m in rounds if m]
-    assert [m["sors/rounds"] for m in logged] == [1.0, 2.0, 3.0, 4.0, 5.0] and int(sors.rounds) == 5
+    assert counts == [1.0, 2.0, 2.0, 3.0, 4.0, 5.0] and int(sors.rounds) == 5
     assert all(m["sors/trajectories"] == 10.0 for m in logged)
     # the ranking loss falls (ties keep a floor of ln 2 per member on their pairs) ...
     assert logged[-1]["sors/loss"] < 0.7 * logged[0]["sors/loss"]

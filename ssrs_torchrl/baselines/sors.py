@@ -208,6 +208,8 @@ class SORSShaping(Shaping):
         self.next_update.fill_((env_steps // self.update_every + 1) * self.update_every)  # on schedule, no catch-up burst
         self.rounds += 1
         losses = torch.stack([self.train_step() for _ in range(self.updates)])
-        return {"sors/loss": losses.mean().item(), "sors/trajectories": float(len(self.store)),
-                "sors/rounds": float(self.rounds)}
+        return {"sors/loss": losses.mean().item(), "sors/trajectories": float(len(self.store))}
+
+    def counters(self) -> dict:
+        return {"sors/rounds": float(self.rounds)} if self.rounds > 0 else {}
 
