@@ -103,6 +103,7 @@ class _TimedCollector:
 
 def job_train(tree: str, overrides: list[str], init: int, learn: int) -> dict:
     import torch
+
     from ssrs_torchrl import trainer
 
     try:
@@ -155,6 +156,7 @@ def _ms(fn, n: int) -> float:
 def job_components(tree: str, overrides: list[str], n: int) -> dict:
     """One buffer sample with and without the SSRS transforms, one backbone update, one estimator step."""
     import torch
+
     from ssrs_torchrl.algos import make_backbone
     from ssrs_torchrl.envs import describe_env, make_env
     from ssrs_torchrl.shaping import make_shaping
@@ -343,6 +345,7 @@ def job_checkpoint(tree: str, steps: int) -> dict:
     """Seaquest C51 + SSRS for ``steps`` env steps, then its checkpoint: bytes, write, verify + restore."""
     import torch
     from torchrl.checkpoint import CheckpointRotation
+
     from ssrs_torchrl import trainer
     from ssrs_torchrl.checkpointing import load_latest_good, save_checkpoint
 

@@ -38,7 +38,7 @@ def load(path: str):
     try:
         return getattr(import_module(module), attribute)
     except (ImportError, AttributeError) as err:
-        raise ConfigError(f"cannot load {path!r} ({err}); a _registry_ builder or schema is 'package.module:attribute'.")
+        raise ConfigError(f"cannot load {path!r} ({err}); a _registry_ builder or schema is 'package.module:attribute'.") from err
 
 
 def entry(node: DictConfig, section: str) -> DictConfig:

@@ -142,5 +142,6 @@ SORS = Schema(
            Rule("ties", str, choices=("half", "skip"))),
     extra=frozenset({"hidden"}),
 )
-HER = Schema(rules=(Rule("her_ratio", float, lo=0, hi=1), Rule("strategy", str, choices=("future", "final", "episode", "random"))))
+HER = Schema(rules=(Rule("her_ratio", float, lo=0, hi=1),
+                    Rule("strategy", str, choices=("future", "final", "episode", "random"))))
 NONE = Schema(rules=())

@@ -37,7 +37,7 @@ from ssrs_torchrl.checkpointing import (
 from ssrs_torchrl.config import append_config_history, validate_config
 from ssrs_torchrl.envs import EnvInfo, check_base_reward, describe_env, make_env, obs_norm_stats
 from ssrs_torchrl.seeding import seed_everything, stream_seed
-from ssrs_torchrl.shaping import Shaping, make_shaping
+from ssrs_torchrl.shaping import Shaping, make_replay_buffer, make_shaping  # noqa: F401 (re-exported)
 
 log = logging.getLogger(__name__)
 # the loop draws several batches in one rb.sample(k * batch_size) (see _batches): the size it asks for is meant
@@ -55,11 +55,6 @@ def make_reward_scale(cfg: DictConfig, reward_key) -> list:
     if mode == "scale":
         return [RewardScaling(loc=0.0, scale=float(cfg.reward_scale_factor), in_keys=[reward_key])]
     return []
-
-
-def make_replay_buffer(cfg: DictConfig, transforms) -> TensorDictReplayBuffer:
-    """The default replay buffer (a plug-in may bring its own, see ``Shaping.make_replay_buffer``)."""
-    return Shaping().make_replay_buffer(cfg, transforms)
 
 
 def make_collector(cfg: DictConfig, env: EnvBase, policy, total_frames: int, init_random_frames: int) -> Collector:

@@ -2,10 +2,9 @@
 import numpy as np
 import pytest
 import torch
+from conftest import make_batch, set_constant_logits
 
 from ssrs_torchrl.analysis.consensus import consensus_matrix, embed, order_by, prepare, reorder
-
-from conftest import make_batch, set_constant_logits
 
 
 def two_blobs(n_a=25, n_b=35, seed=0):

@@ -29,7 +29,8 @@ def section(text: str, heading: str) -> str:
 
 
 def commands(block: str) -> list[list[str]]:
-    return [shlex.split(line, comments=True) for line in block.splitlines() if line.strip()]
+    # "<run dir>" stands for a run directory: one token, filled in with a real one when run
+    return [shlex.split(line.replace("<run dir>", "<run_dir>"), comments=True) for line in block.splitlines() if line.strip()]
 
 
 def test_the_readme_opens_with_the_install_and_run_and_the_test_commands():
@@ -73,7 +74,7 @@ def test_every_command_of_the_running_section_works_as_written(workdir):
             full += BUDGET
         full += SCRIPT_BUDGET.get(argv[2] if argv[1] == "-m" else argv[1], [])
         if first_run is not None:  # the README's example run directories stand for a real one
-            full = [RUN_DIR.sub(str(first_run), a.replace("<run dir>", str(first_run))) for a in full]
+            full = [RUN_DIR.sub(str(first_run), a).replace("<run_dir>", str(first_run)) for a in full]
         proc = run(full, workdir)
         assert proc.returncode == 0, f"{shlex.join(argv)}\n{proc.stderr[-3000:]}"
         if is_train:

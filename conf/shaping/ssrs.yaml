@@ -1,7 +1,7 @@
 # Semi-Supervised Reward Shaping. Symbols follow the paper (Methodology, Algorithm 1).
 name: ssrs
 _registry_:  # builder, schema and requirements of this method (ssrs_torchrl/registry.py)
-  builder: ssrs_torchrl.shaping:SSRSShaping
+  builder: ssrs_torchrl.shaping.ssrs:SSRSShaping
   schema: ssrs_torchrl.schema:SSRS
 n_z: ${env.n_z}         # N_z, capacity of the reward set Z (>= 2)
 threshold: 0.8          # λ in (0, 1]: confidence needed to shape a reward / to pseudo-label

@@ -194,8 +194,8 @@ def env_figure(env: str, scores: dict, k: int, reps: int, path: Path) -> bool:
             ax_c.fill_between(steps, lo, hi, color=color, alpha=0.2)
             best = np.mean([np.maximum.accumulate([dict(zip(*r.history(g.metric)))[s] for s in steps]) for r in g.runs], 0)
             ax_c.plot(steps, best, color=color, ls="--", lw=1)
-        p, l, h = stats.interval_estimate(g.final, reps=reps)
-        ax_i.errorbar([p], [i], xerr=[[p - l], [h - p]], fmt="o", color=color, capsize=4)
+        p, lo, hi = stats.interval_estimate(g.final, reps=reps)
+        ax_i.errorbar([p], [i], xerr=[[p - lo], [hi - p]], fmt="o", color=color, capsize=4)
         prof, plo, phi = stats.performance_profile(g.final, taus, reps=min(reps, 500))
         ax_p.plot(taus, prof, color=color)
         ax_p.fill_between(taus, plo, phi, color=color, alpha=0.15)
@@ -220,9 +220,9 @@ def atari_figure(matrices: dict, reps: int, path: Path) -> None:
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     taus = np.linspace(min(0.0, min(x.min() for x in matrices.values())), max(1.0, max(x.max() for x in matrices.values())), 60)
     for i, (method, x) in enumerate(matrices.items()):
-        p, l, h = stats.interval_estimate(x, reps=reps)
+        p, lo, hi = stats.interval_estimate(x, reps=reps)
         color = colors[i % len(colors)]
-        ax_i.errorbar([p], [i], xerr=[[p - l], [h - p]], fmt="o", color=color, capsize=4)
+        ax_i.errorbar([p], [i], xerr=[[p - lo], [hi - p]], fmt="o", color=color, capsize=4)
         prof, plo, phi = stats.performance_profile(x, taus, reps=min(reps, 500))
         ax_p.plot(taus, prof, color=color, label=f"{method} (n={x.shape[0]} × {x.shape[1]} games)")
         ax_p.fill_between(taus, plo, phi, color=color, alpha=0.15)

@@ -387,7 +387,7 @@ def atari_matrices(scores: dict[tuple, GroupScores]) -> tuple[dict[str, np.ndarr
     """
     atari = {k: g for k, g in scores.items() if k[0] in ATARI_REFERENCE_SCORES}
     runs_per_algo = defaultdict(Counter)
-    for (env, algo, shaping, _), g in atari.items():
+    for (env, algo, _shaping, _), g in atari.items():
         if algo != "rcp":
             runs_per_algo[env][algo] += len(g.runs)
     backbone = {env: c.most_common(1)[0][0] for env, c in runs_per_algo.items()}

@@ -16,7 +16,7 @@ from torchrl.data import HERReplayBuffer, LazyTensorStorage
 from torchrl.envs.transforms import Compose
 
 from ssrs_torchrl.envs import FETCH_KEYS, STATE_KEY, obs_norm_stats
-from ssrs_torchrl.shaping import Shaping
+from ssrs_torchrl.shaping.base import Shaping
 
 STRATEGIES = ("future", "final", "episode", "random")
 

@@ -21,7 +21,7 @@ from torchrl.modules import MLP
 from ssrs_torchrl.envs import STATE_KEY
 from ssrs_torchrl.estimator import encode_action
 from ssrs_torchrl.seeding import stream_seed
-from ssrs_torchrl.shaping import Shaping
+from ssrs_torchrl.shaping.base import Shaping
 
 TIES = ("half", "skip")
 

@@ -1,129 +1,31 @@
-"""Reward-shaping plug-ins for the training loop: ``none``, ``ssrs`` and (in ``baselines/``) ``sors``.
-
-A shaping plug-in gives the replay buffer its transforms, sees every collected batch (``observe``),
-takes its own gradient steps beside the backbone's (``update``) and reports held-out diagnostics on
-evaluation rollouts (``evaluate``). ``none`` does nothing, so the plain backbone runs through exactly
-the same loop.
-"""
+"""The SSRS plug-in: reward set, estimator, its loss and optimiser, the labelled store, the relabel
+transform and the φ* controller, driven by the training loop through the :class:`Shaping` interface."""
 from __future__ import annotations
 
 import logging
-from dataclasses import dataclass
 
 import torch
 from tensordict import TensorDictBase
-from torch import nn
 from torchrl._utils import timeit
 from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
-from torchrl.envs.transforms import Compose, Transform
+from torchrl.envs.transforms import Transform
 
 from ssrs_torchrl.augment import make_view
 from ssrs_torchrl.control import ShapedFractionController
 from ssrs_torchrl.diagnostics import landing_metrics, steps_to_next_reward
-from ssrs_torchrl.envs import STATE_KEY, EnvInfo
+from ssrs_torchrl.envs import STATE_KEY
 from ssrs_torchrl.errors import check_finite
 from ssrs_torchrl.estimator import RewardEstimator, RewardSet
 from ssrs_torchrl.objectives import SSRSLoss
-from ssrs_torchrl.registry import build
 from ssrs_torchrl.relabel import BufferRelabel, SSRSRelabel, adaptive_p_u
 from ssrs_torchrl.seeding import stream_seed
+from ssrs_torchrl.shaping.base import Shaping, ShapingContext, dump_filled_rows_only
 
 log = logging.getLogger(__name__)
 
 ESTIMATOR_KEYS = ["state_weak", "state_strong", "action", ("next", "state_weak"), ("next", "state_strong"), ("next", "reward")]
 #: what the estimator reads of a transition (its views are made from these): all the labelled store keeps
 SOURCE_KEYS = [STATE_KEY, "action", ("next", STATE_KEY), ("next", "reward")]
-
-
-
-
-def dump_filled_rows_only(rb):
-    """Make ``rb.dumps`` write only the filled rows of a lazy storage (not all ``capacity`` rows it allocated
-    at its first write), and ``rb.loads`` put them back at the head of the storage; a full (wrapped) buffer
-    is written as it is. A 30k buffer holding 2k transitions then costs 2k rows on disk, not 30k."""
-    storage = rb.storage
-
-    def save(td, path=None):
-        n = len(storage)
-        return td if n >= td.shape[0] else td[:n]
-
-    def load(td, out=None):
-        capacity = storage.max_size
-        if td.shape[0] >= capacity:
-            return td
-        if out is None:  # a fresh buffer: allocate the full storage here, as its first write would
-            out = td[:1].expand(capacity).clone().zero_()  # noqa: the shape of one row, capacity times
-        out[: td.shape[0]] = td
-        return out
-
-    rb.register_save_hook(save)
-    rb.register_load_hook(load)
-    return rb
-
-
-class Shaping(nn.Module):
-    """The plug-in interface, with do-nothing defaults; ``none`` is exactly this."""
-
-    name = "none"
-    backbone_reward_key = ("next", "reward")
-    #: whether ``reward_scale`` (clip / scale) applies to what this plug-in hands the backbone; a learned
-    #: reward that is already bounded (SORS) must not be sign-clipped
-    rescale_reward = True
-
-    def transforms(self) -> list[Transform]:
-        """Replay-buffer transforms, run at every ``sample()`` in this order."""
-        return []
-
-    def make_replay_buffer(self, cfg, transforms: list[Transform]):
-        """The replay buffer (HER needs its own class)."""
-        return dump_filled_rows_only(TensorDictReplayBuffer(
-            storage=LazyTensorStorage(int(cfg.buffer_size)),
-            batch_size=int(cfg.batch_size),
-            transform=Compose(*transforms) if transforms else None,
-        ))
-
-    def post_sample(self, batch: TensorDictBase) -> TensorDictBase:
-        """Called on each sampled batch after the buffer is done with it (after HER's relabelling)."""
-        return batch
-
-    def sample_chunk(self, step: int, remaining: int) -> int:
-        """How many of the next ``remaining`` backbone batches (the first for update ``step``) the loop may
-        draw in one ``rb.sample`` and split: 1 (one call per batch) unless the plug-in's transforms give a
-        big sample the same rows as that many small ones."""
-        return 1
-
-    def observe(self, data: TensorDictBase) -> None:
-        """Sees each collected batch before it is written to the buffer."""
-
-    def after_extend(self, rb, env_steps: int, progress: float) -> dict:
-        return {}
-
-    def generators(self) -> list[torch.Generator]:
-        return []
-
-    def counters(self) -> dict:
-        """Running counts (estimator steps, relabel passes, ...), logged as they stand whenever they change:
-        a count averaged over a batch's updates would not be the count."""
-        return {}
-
-    def checkpoint_components(self) -> dict:
-        return {}
-
-    def update(self, batch: TensorDictBase, step: int) -> dict:
-        return {}
-
-    def evaluate(self, rollout: TensorDictBase) -> dict:
-        return {}
-
-
-class NoShaping(Shaping):
-    """The plain backbone: no transform, no extra work."""
-
-    def sample_chunk(self, step: int, remaining: int) -> int:
-        return remaining  # no transform: one big iid sample is the small ones
-
-    def __init__(self, cfg=None, ctx=None):
-        super().__init__()
 
 
 class SSRSShaping(Shaping):
@@ -334,24 +236,3 @@ class SSRSShaping(Shaping):
             metrics["ssrs/heldout_recall"] = correct[labelled].float().mean()
             metrics["ssrs/heldout_balanced_accuracy"] = (metrics["ssrs/heldout_recall"] + metrics["ssrs/heldout_specificity"]) / 2
         return metrics
-
-
-@dataclass(frozen=True)
-class ShapingContext:
-    """What a shaping plug-in may need of the run, one object for all of them (a plug-in takes
-    ``(cfg, ctx)``: its own ``shaping/`` config section and this)."""
-
-    info: EnvInfo  # dimensions and action type of the env
-    base_reward: float  # r0
-    seed: int = 0  # the run's seed: derive streams with ``seeding.stream_seed(seed, name)``
-    augment: object = None  # the ``augment/`` config (SSRS's views)
-    buffer_size: int | None = None  # the replay buffer's capacity
-    env: object = None  # the training env, where a plug-in needs more than ``info`` (HER's goal rule)
-
-
-def make_shaping(cfg, augment_cfg, info: EnvInfo, base_reward: float, *, seed: int = 0, env=None,
-                 buffer_size: int | None = None) -> Shaping:
-    """Build the shaping plug-in a ``shaping/`` config describes (its yaml names the class)."""
-    ctx = ShapingContext(info=info, base_reward=float(base_reward), seed=seed, augment=augment_cfg,
-                         buffer_size=buffer_size, env=env)
-    return build(cfg, "shaping", cfg, ctx)
