@@ -105,8 +105,8 @@ def prepare_run(cfg: DictConfig, output_dir: str, *, overrides=(), multirun: boo
                               f"checkpoint.auto_resume=true), or choose another hydra.run.dir.")
         now = _flat(OmegaConf.to_container(cfg, resolve=True))
         before = _flat(OmegaConf.to_container(OmegaConf.load(saved), resolve=True))
-        differ = sorted(k for k in now.keys() | before.keys()
-                        if k != "resume" and now.get(k, _MISSING) != before.get(k, _MISSING))
+        differ = sorted(k for k in now.keys() | before.keys()  # where a method's code lives is not the run
+                        if k != "resume" and "_registry_" not in k.split(".") and now.get(k, _MISSING) != before.get(k, _MISSING))
         refused = [f"{k} ({before.get(k, '<absent>')} -> {now.get(k, '<absent>')})" for k in differ if not _may_change(k)]
         if refused:
             _refuse(f"{run_dir} already holds a different run (auto-resume); choose another output directory, or", refused)

@@ -188,6 +188,12 @@ def test_auto_resume_continues_only_the_same_run(tmp_path):
         prepare_run(make_cfg(*TINY, "seed=0"), str(run_dir))
     cfg, _, _ = prepare_run(make_cfg(*TINY, "checkpoint.auto_resume=true"), str(run_dir))
     assert cfg.resume == str(run_dir)
+    # a run saved when its builder lived elsewhere is the same run (the registry says where code is, not what runs)
+    saved = OmegaConf.load(run_dir / "config.yaml")
+    saved.shaping._registry_.builder = "ssrs_torchrl.shaping:SSRSShaping"
+    OmegaConf.save(saved, run_dir / "config.yaml")
+    cfg, _, entry = prepare_run(make_cfg(*TINY, "seed=0"), str(run_dir), multirun=True)
+    assert entry["session"] == "auto-resume"
     # a new directory just starts
     cfg, out, entry = prepare_run(make_cfg(*TINY), str(tmp_path / "new"), multirun=True)
     assert (cfg.resume, entry["session"]) == (None, "start")
