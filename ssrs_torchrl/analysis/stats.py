@@ -480,7 +480,10 @@ def mean_std(values) -> str:
     v = v[np.isfinite(v)]
     if not v.size:
         return "–"
-    return f"{fmt(v.mean())} ± {fmt(v.std(ddof=1)) if v.size > 1 else '–'}"
+    std = v.std(ddof=1) if v.size > 1 else None
+    if std is not None and std <= 1e-9 * max(1.0, abs(v.mean())):  # equal scores: no rounding residue
+        std = 0.0
+    return f"{fmt(v.mean())} ± {fmt(std) if std is not None else '–'}"
 
 
 def iqm_ci(values, reps: int = DEFAULT_REPS, seed: int = 0) -> str:
