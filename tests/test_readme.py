@@ -38,7 +38,7 @@ def test_the_readme_opens_with_the_install_and_run_and_the_test_commands():
     assert install_run.strip().endswith("python train.py")
     assert install_test.strip().endswith("python -m pytest -q")
     ci = (ROOT / ".ci" / "run").read_text()
-    assert 'eval "$RUN_CMD $BUDGET"' in ci and ci.rstrip().endswith('eval "$TEST_CMD"')  # CI runs both, as written
+    assert 'eval "$RUN_CMD $BUDGET"' in ci and ci.rstrip().splitlines()[-1] == install_test.strip()  # both, as written
 
 
 @pytest.fixture(scope="module")
