@@ -123,12 +123,6 @@ def prepare_run(cfg: DictConfig, output_dir: str, *, overrides=(), multirun: boo
     return resumed, run_dir, {**entry, "session": session, "changed": changed}
 
 
-def resolve_resume(cfg: DictConfig, output_dir: str):
-    """``(cfg, run_dir)`` of :func:`prepare_run` (no overrides, single run)."""
-    cfg, run_dir, _ = prepare_run(cfg, output_dir)
-    return cfg, run_dir
-
-
 def append_config_history(run_dir, entry: dict) -> None:
     """Append one session's record (start / resume / auto-resume, its overrides, what changed) to
     ``<run dir>/config_history.yaml``."""

@@ -23,7 +23,6 @@ from ssrs_torchrl.shaping.base import Shaping, ShapingContext, dump_filled_rows_
 
 log = logging.getLogger(__name__)
 
-ESTIMATOR_KEYS = ["state_weak", "state_strong", "action", ("next", "state_weak"), ("next", "state_strong"), ("next", "reward")]
 #: what the estimator reads of a transition (its views are made from these): all the labelled store keeps
 SOURCE_KEYS = [STATE_KEY, "action", ("next", STATE_KEY), ("next", "reward")]
 
