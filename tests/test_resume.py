@@ -87,7 +87,9 @@ def test_sigkill_at_random_points_then_resume(tmp_path):
     env = make_env(cfg.env, seed=0)
     shaping = make_shaping(cfg.shaping, cfg.augment, describe_env(env), float(cfg.env.base_reward))
     rb = make_replay_buffer(cfg, [])
-    latest = sorted((run_dir / "checkpoints").iterdir())[-1]
+    # a kill inside a save leaves that checkpoint without its integrity record: resume renamed it
+    # unreadable-<name>, out of the rotation, so only checkpoint-* names count here
+    latest = sorted((run_dir / "checkpoints").glob("checkpoint-*"))[-1]
     Checkpoint(replay_buffer=BufferDump(rb), shaping=shaping).load(latest, components=["replay_buffer", "shaping"])
     assert latest.name.endswith(f"{TOTAL:012d}") and len(rb) == TOTAL
     rewards = set(rb.storage.get(slice(0, len(rb)))["next", "reward"].unique().tolist())
