@@ -23,6 +23,7 @@ from torchrl.checkpoint import CheckpointRotation  # noqa: E402
 from ssrs_torchrl.algos import make_backbone  # noqa: E402
 from ssrs_torchrl.checkpointing import RunState, load_latest_good, make_checkpoint, save_checkpoint  # noqa: E402
 from ssrs_torchrl.envs import describe_env, make_env  # noqa: E402
+from ssrs_torchrl.models import make_network_factory  # noqa: E402
 from ssrs_torchrl.shaping import make_shaping  # noqa: E402
 from ssrs_torchrl.trainer import make_replay_buffer  # noqa: E402
 
@@ -32,8 +33,9 @@ CONF = Path(__file__).resolve().parents[1] / "conf"
 def build(cfg):
     env = make_env(cfg.env, seed=0)
     eval_env = make_env(cfg.env, seed=1, obs_stats=None)
-    backbone = make_backbone(env, cfg.algo)
-    shaping = make_shaping(cfg.shaping, cfg.augment, describe_env(env), float(cfg.env.base_reward))
+    network = make_network_factory(cfg.model)
+    backbone = make_backbone(env, cfg.algo, network)
+    shaping = make_shaping(cfg.shaping, cfg.augment, describe_env(env), float(cfg.env.base_reward), network=network)
     rb = make_replay_buffer(cfg, shaping.transforms())
     return env, eval_env, backbone, shaping, rb
 

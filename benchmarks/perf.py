@@ -159,6 +159,7 @@ def job_components(tree: str, overrides: list[str], n: int) -> dict:
 
     from ssrs_torchrl.algos import make_backbone
     from ssrs_torchrl.envs import describe_env, make_env
+    from ssrs_torchrl.models import make_network_factory
     from ssrs_torchrl.shaping import make_shaping
     from ssrs_torchrl.trainer import make_replay_buffer
 
@@ -166,11 +167,12 @@ def job_components(tree: str, overrides: list[str], n: int) -> dict:
     cfg = _compose(tree, [*overrides, "shaping=ssrs", *(["env.norm_init_steps=200"] if fetch else [])])
     torch.set_num_threads(int(cfg.threads))
     env = make_env(cfg.env, seed=0)
-    backbone = make_backbone(env, cfg.algo)
+    network = make_network_factory(cfg.model)
+    backbone = make_backbone(env, cfg.algo, network)
     with torch.no_grad():  # as the collector does: what is stored carries no graph
         data = env.rollout(2000, backbone.explore_policy, break_when_any_done=False).reshape(-1)
     data["next", "reward"][::25] = 0.0 if cfg.env.base_reward != 0 else 1.0  # some labelled rows
-    shaping = make_shaping(cfg.shaping, cfg.augment, describe_env(env), float(cfg.env.base_reward))
+    shaping = make_shaping(cfg.shaping, cfg.augment, describe_env(env), float(cfg.env.base_reward), network=network)
     shaping.observe(data)
     plain, ssrs = make_replay_buffer(cfg, []), make_replay_buffer(cfg, shaping.transforms())
     plain.extend(data)

@@ -5,6 +5,7 @@ defaults:
   - algo: ddpg
   - shaping: ssrs
   - augment: entropy
+  - model: mlp
   - logger: csv
   - _self_
 

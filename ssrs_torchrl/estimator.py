@@ -13,7 +13,8 @@ import torch
 from tensordict.nn import TensorDictModule
 from torch import nn
 from torch.nn import functional as F
-from torchrl.modules import MLP
+
+from ssrs_torchrl.models import DEFAULT_NETWORK, NetworkFactory
 
 #: Logit given to unused slots of Z. Finite on purpose: ``-inf`` turns gradients of ``logsumexp`` into NaN.
 MASKED_LOGIT = -1e4
@@ -158,6 +159,7 @@ class RewardNet(nn.Module):
         hidden: Sequence[int] = (128, 64, 32),
         dropout: float = 0.2,
         c: float = 0.5,
+        network: NetworkFactory = DEFAULT_NETWORK,
     ):
         super().__init__()
         if not 0.0 <= c <= 1.0:
@@ -167,9 +169,9 @@ class RewardNet(nn.Module):
         self.action_dim = action_dim
         self.c = float(c)
         n_z = reward_set.capacity
-        kwargs = dict(num_cells=list(hidden), activation_class=nn.ReLU, dropout=dropout or None)
-        self.q_head = MLP(in_features=obs_dim + action_dim, out_features=n_z, **kwargs)
-        self.v_head = MLP(in_features=obs_dim, out_features=n_z, **kwargs)
+        kwargs = dict(out_features=n_z, num_cells=list(hidden), dropout=dropout or None)
+        self.q_head = network(in_features=obs_dim + action_dim, **kwargs)
+        self.v_head = network(in_features=obs_dim, **kwargs)
 
     def _encode_action(self, action: torch.Tensor, obs: torch.Tensor) -> torch.Tensor:
         return encode_action(action, obs, self.discrete_actions, self.action_dim)
@@ -202,7 +204,8 @@ class RewardEstimator(TensorDictModule):
 
     Reads the state, the action and the next state; writes the log-probabilities of both heads and of
     the confidence q under ``("ssrs", …)``. :meth:`infer` gives the decoded reward α(q, λ) with dropout
-    off and no gradient, as relabelling needs.
+    off and no gradient, as relabelling needs. It holds λ (:attr:`threshold`): the loss's confidence
+    mask and every relabel read it here, so one value governs them all.
 
     Args:
         obs_dim (int): state features.
@@ -217,6 +220,9 @@ class RewardEstimator(TensorDictModule):
         hidden (sequence of int): MLP widths of both heads. Defaults to ``(128, 64, 32)``.
         dropout (float): dropout of both heads in training mode. Defaults to ``0.2``.
         c (float): weight of R_Q in q. Defaults to ``0.5``.
+        threshold (float): λ in (0, 1], the confidence above which a non-base value is decoded.
+            Defaults to ``0.8``.
+        network (NetworkFactory): builds both heads (:mod:`ssrs_torchrl.models`). Defaults to ReLU MLPs.
 
     Examples:
         >>> from tensordict import TensorDict
@@ -242,14 +248,28 @@ class RewardEstimator(TensorDictModule):
         hidden: Sequence[int] = (128, 64, 32),
         dropout: float = 0.2,
         c: float = 0.5,
+        threshold: float = 0.8,
+        network: NetworkFactory = DEFAULT_NETWORK,
     ):
         net = RewardNet(
             obs_dim, action_dim, reward_set, discrete_actions=discrete_actions, hidden=hidden,
-            dropout=dropout, c=c,
+            dropout=dropout, c=c, network=network,
         )
         next_obs_key = ("next", *((obs_key,) if isinstance(obs_key, str) else obs_key))
         super().__init__(net, in_keys=[obs_key, action_key, next_obs_key], out_keys=list(self.OUT_KEYS))
         self.obs_key, self.action_key, self.next_obs_key = obs_key, action_key, next_obs_key
+        self.threshold = threshold
+
+    @property
+    def threshold(self) -> float:
+        """λ in (0, 1]: α(q, λ) is the argmax value of Z where ``max q > λ``, else r0."""
+        return self._threshold
+
+    @threshold.setter
+    def threshold(self, value: float) -> None:
+        if not 0.0 < float(value) <= 1.0:
+            raise ValueError(f"RewardEstimator threshold λ={value} must lie in (0, 1]; set shaping.threshold.")
+        self.__dict__["_threshold"] = float(value)
 
     @property
     def net(self) -> RewardNet:
@@ -269,8 +289,6 @@ class RewardEstimator(TensorDictModule):
         finally:
             self.train(was_training)
 
-    def infer(
-        self, obs: torch.Tensor, action: torch.Tensor, next_obs: torch.Tensor, threshold: float
-    ) -> torch.Tensor:
+    def infer(self, obs: torch.Tensor, action: torch.Tensor, next_obs: torch.Tensor) -> torch.Tensor:
         """α(q, λ) per row, computed in eval mode (no dropout) and without gradient."""
-        return self.reward_set.decode(self.infer_log_q(obs, action, next_obs).exp(), threshold)
+        return self.reward_set.decode(self.infer_log_q(obs, action, next_obs).exp(), self.threshold)

@@ -28,6 +28,9 @@ class SSRSLoss(LossModule):
       ``mean(min(δ, 0)²)``. Dividing by the spread of Z (max |z − r0|) makes the term unit-free: in raw
       Atari reward units it would dominate L. ``monotonicity=False`` is the paper's SSRS-NST ablation.
 
+    λ (the confidence of the consistency mask) is the estimator's own :attr:`RewardEstimator.threshold`,
+    the one relabelling decodes with, so the two can never disagree.
+
     The env reward is read from ``("next", reward_env)`` when present (the relabel transform writes the
     shaped reward under ``("next", "reward")``), so the estimator never learns from its own labels.
 
@@ -35,7 +38,6 @@ class SSRSLoss(LossModule):
         estimator (RewardEstimator): the estimator to train.
 
     Keyword Args:
-        threshold (float): λ in (0, 1]. Defaults to ``0.8``.
         beta (float): β in [0, 1]. Defaults to ``0.5``.
         base_supervision (str): ``"balanced"``, ``"uniform"`` or ``"none"``. Defaults to ``"balanced"``.
         monotonicity (bool): include L_QV. Defaults to ``True``.
@@ -91,7 +93,6 @@ class SSRSLoss(LossModule):
         self,
         estimator: RewardEstimator,
         *,
-        threshold: float = 0.8,
         beta: float = 0.5,
         base_supervision: str = "balanced",
         monotonicity: bool = True,
@@ -103,17 +104,20 @@ class SSRSLoss(LossModule):
         if not 0.0 <= base_weight <= 1.0:
             raise ValueError(f"SSRSLoss base_weight={base_weight} must lie in [0, 1]; set shaping.base_weight.")
         self.base_weight = float(base_weight)
-        if not 0.0 < threshold <= 1.0:
-            raise ValueError(f"SSRSLoss threshold λ={threshold} must lie in (0, 1]; set shaping.threshold.")
         if not 0.0 <= beta <= 1.0:
             raise ValueError(f"SSRSLoss beta={beta} must lie in [0, 1]; set shaping.beta.")
         if base_supervision not in BASE_SUPERVISION:
             raise ValueError(f"base_supervision={base_supervision!r}; choose one of {BASE_SUPERVISION}.")
         self.estimator = estimator
-        self.threshold, self.beta = float(threshold), float(beta)
+        self.beta = float(beta)
         self.base_supervision = base_supervision
         self.monotonicity, self.strong_mask = monotonicity, strong_mask
         self.labelled_confidence_mask = labelled_confidence_mask
+
+    @property
+    def threshold(self) -> float:
+        """λ, read from the estimator."""
+        return self.estimator.threshold
 
     def _forward_value_estimator_keys(self, **kwargs) -> None:
         pass

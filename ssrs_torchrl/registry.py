@@ -29,7 +29,7 @@ from ssrs_torchrl.errors import ConfigError
 
 #: the view transforms ``augment.weak.name`` / ``augment.strong.name`` may name (``augment.AUGMENTATIONS``)
 AUGMENTATION_NAMES = ("cutout", "entropy", "gaussian", "smooth", "translate")
-SECTIONS = ("env", "algo", "shaping")
+SECTIONS = ("env", "algo", "shaping", "model")
 
 
 def load(path: str):

@@ -1,4 +1,10 @@
-"""The SSRS relabel transform: shapes the rewards of sampled batches with the reward estimator."""
+"""The SSRS relabelling: shapes the rewards of sampled batches (:class:`SSRSRelabel`) or of the stored
+transitions (:class:`BufferRelabel`) with the reward estimator.
+
+Both share their argument names and what they mean: ``reward_key`` is the env reward they read,
+``shaped_reward_key`` where the shaped reward goes, ``shaped_flag_key`` the flag of the rows whose
+reward changed; λ is the estimator's (:attr:`RewardEstimator.threshold`), the one its loss uses.
+"""
 from __future__ import annotations
 
 import torch
@@ -17,8 +23,9 @@ class SSRSRelabel(Transform):
     At every ``sample()`` each unlabelled transition (env reward equal to r0) is picked with
     probability ``p_u`` and its reward replaced by the estimator's decoded reward α(q, λ); labelled
     transitions keep their true reward. The sampled batch is a copy, so the stored env rewards are
-    never changed; the env reward is also kept beside the shaped one under ``reward_env_key`` and
-    the rows whose reward changed are flagged under ``shaped_key``.
+    never changed. The shaped reward goes to ``shaped_reward_key`` (by default over the env reward,
+    where the backbone's loss reads it), the env reward is kept under ``reward_env_key`` and the rows
+    whose reward changed are flagged under ``shaped_flag_key``.
 
     The estimator is held as a plain reference, not a submodule: appending this transform to a buffer
     must neither switch the live estimator to eval mode nor put its weights in the buffer's
@@ -29,11 +36,11 @@ class SSRSRelabel(Transform):
         estimator (RewardEstimator): the reward estimator (its reward set gives r0 and Z).
 
     Keyword Args:
-        threshold (float): λ in (0, 1]. Defaults to ``0.8``.
         p_u (float): shaping probability of an unlabelled transition, in [0, 1]. Defaults to ``0.1``.
-        reward_key (NestedKey): the reward the backbone reads. Defaults to ``("next", "reward")``.
+        reward_key (NestedKey): the env reward, as sampled. Defaults to ``("next", "reward")``.
+        shaped_reward_key (NestedKey): where the shaped reward goes. Defaults to ``("next", "reward")``.
         reward_env_key (NestedKey): where the env reward is kept. Defaults to ``("next", "reward_env")``.
-        shaped_key (NestedKey): boolean flag of the shaped rows. Defaults to ``("next", "shaped")``.
+        shaped_flag_key (NestedKey): boolean flag of the shaped rows. Defaults to ``("next", "shaped")``.
         controller (ShapedFractionController, optional): decodes α(q, λ), and with a target holds the
             shaped share of unlabelled rows. Defaults to the plain rule (no offset).
         seed (int, optional): seed of the transform's own generator.
@@ -41,9 +48,9 @@ class SSRSRelabel(Transform):
     Examples:
         >>> from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
         >>> from ssrs_torchrl.estimator import RewardEstimator, RewardSet
-        >>> est = RewardEstimator(3, 2, RewardSet(2, base_reward=-1.0))
+        >>> est = RewardEstimator(3, 2, RewardSet(2, base_reward=-1.0), threshold=0.8)
         >>> rb = TensorDictReplayBuffer(storage=LazyTensorStorage(100), batch_size=8)
-        >>> _ = rb.append_transform(SSRSRelabel(est, threshold=0.8, p_u=0.5, seed=0))
+        >>> _ = rb.append_transform(SSRSRelabel(est, p_u=0.5, seed=0))
         >>> # rb.sample() now returns ("next", "reward") shaped, ("next", "reward_env") and ("next", "shaped")
 
     """
@@ -57,23 +64,22 @@ class SSRSRelabel(Transform):
         self,
         estimator: RewardEstimator,
         *,
-        threshold: float = 0.8,
         p_u: float = 0.1,
         reward_key=("next", "reward"),
+        shaped_reward_key=("next", "reward"),
         reward_env_key=("next", "reward_env"),
-        shaped_key=("next", "shaped"),
+        shaped_flag_key=("next", "shaped"),
         controller: ShapedFractionController | None = None,
         seed: int | None = None,
     ):
-        if not 0.0 < threshold <= 1.0:
-            raise ValueError(f"SSRSRelabel threshold λ={threshold} must lie in (0, 1]; set shaping.threshold.")
         if not 0.0 <= p_u <= 1.0:
             raise ValueError(f"SSRSRelabel p_u={p_u} must lie in [0, 1]; set shaping.p_u.")
-        super().__init__(in_keys=[reward_key], out_keys=[reward_key, reward_env_key, shaped_key])
+        super().__init__(in_keys=[reward_key], out_keys=[shaped_reward_key, reward_env_key, shaped_flag_key])
         self.__dict__["_estimator"] = estimator  # unregistered on purpose, see the class docstring
         self.__dict__["_controller"] = controller or ShapedFractionController()  # the plug-in owns and saves it
-        self.threshold, self.p_u = float(threshold), float(p_u)
-        self.reward_key, self.reward_env_key, self.shaped_key = reward_key, reward_env_key, shaped_key
+        self.p_u = float(p_u)
+        self.reward_key, self.shaped_reward_key = reward_key, shaped_reward_key
+        self.reward_env_key, self.shaped_flag_key = reward_env_key, shaped_flag_key
         self.generator = torch.Generator()
         if seed is None:
             self.generator.seed()
@@ -87,6 +93,11 @@ class SSRSRelabel(Transform):
     @property
     def controller(self) -> ShapedFractionController:
         return self.__dict__["_controller"]
+
+    @property
+    def threshold(self) -> float:
+        """λ, the estimator's."""
+        return self.estimator.threshold
 
     @timeit("relabel")
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
@@ -109,11 +120,11 @@ class SSRSRelabel(Transform):
                 # an estimator already in eval mode (the SSRS plug-in keeps it so between its steps) needs
                 # no train/eval round trip over its modules
                 log_q = est.net(obs, action, next_obs).log_q if not est.training else est.infer_log_q(obs, action, next_obs)
-                decoded = self.controller.decode(log_q, z, self.threshold, p_u=self.p_u)
+                decoded = self.controller.decode(log_q, z, est.threshold, p_u=self.p_u)
             shaped_reward.view(-1)[rows] = decoded.to(reward.dtype)
         tensordict.set(self.reward_env_key, reward)
-        tensordict.set(self.reward_key, shaped_reward)
-        tensordict.set(self.shaped_key, shaped_reward != reward)
+        tensordict.set(self.shaped_reward_key, shaped_reward)
+        tensordict.set(self.shaped_flag_key, shaped_reward != reward)
         return tensordict
 
     def _call(self, next_tensordict: TensorDictBase) -> TensorDictBase:
@@ -132,7 +143,7 @@ class SSRSRelabel(Transform):
     def __repr__(self) -> str:
         return (
             f"{type(self).__name__}(threshold={self.threshold}, p_u={self.p_u}, "
-            f"reward_key={self.reward_key}, reward_env_key={self.reward_env_key})"
+            f"reward_key={self.reward_key}, shaped_reward_key={self.shaped_reward_key})"
         )
 
 
@@ -150,10 +161,10 @@ class BufferRelabel:
 
     Each call draws exactly ``round(p_u · N_unlabelled)`` stored unlabelled rows, decodes α(q, λ) for
     them with the current estimator (vectorised, ``chunk_size`` rows at a time) and writes the result
-    to ``shaped_key`` in storage; every other unlabelled row's shaped value is reset to r0, so a new
-    call with a newer estimator replaces the old labels. Labelled rows and the env reward are never
-    touched; ``shaped_key`` of a labelled row always equals its env reward. The backbone's loss reads
-    ``shaped_key`` (see :meth:`Backbone.use_reward_key`).
+    to ``shaped_reward_key`` in storage; every other unlabelled row's shaped value is reset to r0, so a
+    new call with a newer estimator replaces the old labels. Labelled rows and the env reward are never
+    touched; the shaped reward of a labelled row always equals its env reward. The backbone's loss reads
+    ``shaped_reward_key`` (see :meth:`Backbone.use_reward_key`).
 
     Use :meth:`init_keys` on collected data before ``rb.extend`` so the keys exist in storage.
 
@@ -161,26 +172,25 @@ class BufferRelabel:
         estimator (RewardEstimator): the reward estimator.
 
     Keyword Args:
-        threshold (float): λ in (0, 1]. Defaults to ``0.8``.
         p_u (float): fraction of stored unlabelled transitions shaped per call, in [0, 1]. Defaults to ``0.1``.
-        reward_key, shaped_key, flag_key (NestedKey): env reward, persisted shaped reward, and the flag of
-            rows whose shaped reward differs from the env's.
+        reward_key (NestedKey): the env reward, as stored. Defaults to ``("next", "reward")``.
+        shaped_reward_key (NestedKey): the persisted shaped reward. Defaults to ``("next", "reward_shaped")``.
+        shaped_flag_key (NestedKey): flag of the rows whose shaped reward differs from the env's.
+            Defaults to ``("next", "shaped")``.
         controller (ShapedFractionController, optional): decodes α(q, λ) (see :class:`SSRSRelabel`).
         chunk_size (int): rows per inference pass. Defaults to ``65536``.
         seed (int, optional): seed of the row draw.
     """
 
-    def __init__(self, estimator: RewardEstimator, *, threshold: float = 0.8, p_u: float = 0.1,
-                 reward_key=("next", "reward"), shaped_key=("next", "reward_shaped"), flag_key=("next", "shaped"),
+    def __init__(self, estimator: RewardEstimator, *, p_u: float = 0.1, reward_key=("next", "reward"),
+                 shaped_reward_key=("next", "reward_shaped"), shaped_flag_key=("next", "shaped"),
                  controller: ShapedFractionController | None = None, chunk_size: int = 65536,
                  seed: int | None = None):
-        if not 0.0 < threshold <= 1.0:
-            raise ValueError(f"BufferRelabel threshold λ={threshold} must lie in (0, 1]; set shaping.threshold.")
         if not 0.0 <= p_u <= 1.0:
             raise ValueError(f"BufferRelabel p_u={p_u} must lie in [0, 1]; set shaping.p_u.")
-        self.estimator, self.threshold, self.p_u = estimator, float(threshold), float(p_u)
+        self.estimator, self.p_u = estimator, float(p_u)
         self.controller = controller or ShapedFractionController()
-        self.reward_key, self.shaped_key, self.flag_key = reward_key, shaped_key, flag_key
+        self.reward_key, self.shaped_reward_key, self.shaped_flag_key = reward_key, shaped_reward_key, shaped_flag_key
         self.chunk_size = int(chunk_size)
         self.generator = torch.Generator()
         if seed is None:
@@ -191,8 +201,8 @@ class BufferRelabel:
     def init_keys(self, data: TensorDictBase) -> TensorDictBase:
         """Give freshly collected data its shaped reward (= env reward) and flag (False)."""
         reward = data.get(self.reward_key)
-        data.set(self.shaped_key, reward.clone())
-        data.set(self.flag_key, torch.zeros_like(reward, dtype=torch.bool))
+        data.set(self.shaped_reward_key, reward.clone())
+        data.set(self.shaped_flag_key, torch.zeros_like(reward, dtype=torch.bool))
         return data
 
     @torch.no_grad()
@@ -206,18 +216,19 @@ class BufferRelabel:
         k = round(self.p_u * unlabelled.numel())
         chosen = unlabelled[torch.randperm(unlabelled.numel(), generator=self.generator)[:k].to(unlabelled.device)]
         shaped = torch.full((unlabelled.numel(), *reward.shape[1:]), z.base_reward, dtype=reward.dtype)
-        rb.set_at_(self.shaped_key, shaped, unlabelled)  # forget the previous call's labels
-        rb.set_at_(self.flag_key, torch.zeros_like(shaped, dtype=torch.bool), unlabelled)
+        rb.set_at_(self.shaped_reward_key, shaped, unlabelled)  # forget the previous call's labels
+        rb.set_at_(self.shaped_flag_key, torch.zeros_like(shaped, dtype=torch.bool), unlabelled)
         est = self.estimator
         for start in range(0, k, self.chunk_size):
             idx = chosen[start : start + self.chunk_size]
             rows = stored[idx]
             log_q = est.infer_log_q(rows.get(est.obs_key), rows.get(est.action_key), rows.get(est.next_obs_key))
-            value = self.controller.decode(log_q, z, self.threshold, p_u=self.p_u, rate=1.0)  # a large sample: exact
+            value = self.controller.decode(log_q, z, est.threshold, p_u=self.p_u, rate=1.0)  # a large sample: exact
             value = value.reshape(-1, *reward.shape[1:]).to(reward.dtype)
-            rb.set_at_(self.shaped_key, value, idx)
-            rb.set_at_(self.flag_key, ~z.is_base(value), idx)
+            rb.set_at_(self.shaped_reward_key, value, idx)
+            rb.set_at_(self.shaped_flag_key, ~z.is_base(value), idx)
         return chosen
 
     def __repr__(self) -> str:
-        return f"{type(self).__name__}(threshold={self.threshold}, p_u={self.p_u}, shaped_key={self.shaped_key})"
+        return (f"{type(self).__name__}(threshold={self.estimator.threshold}, p_u={self.p_u}, "
+                f"shaped_reward_key={self.shaped_reward_key})")

@@ -10,7 +10,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig, ListConfig, OmegaConf
 
 from ssrs_torchrl.errors import ConfigError
 
@@ -37,6 +37,8 @@ class Rule:
     nullable: bool = False  # ``null`` is allowed too (the feature is off)
 
     def allowed(self) -> str:
+        if self.kind is list:  # a list of ints (network widths), each >= lo
+            return f"a non-empty list of int >= {self.lo:g}"
         if self.choices:
             return "one of " + ", ".join(map(str, self.choices))
         if self.lo is None and self.hi is None:
@@ -53,7 +55,11 @@ class Rule:
         if value is None and self.nullable:
             return
         fail = f"{name}={value!r} is not allowed: it must be {self.allowed()}{' or null' if self.nullable else ''}."
-        if self.kind is bool:
+        if self.kind is list:
+            ints = isinstance(value, (list, ListConfig)) and len(value) > 0 and all(
+                isinstance(v, int) and not isinstance(v, bool) for v in value)
+            check(ints and min(value) >= self.lo, fail)
+        elif self.kind is bool:
             check(isinstance(value, bool), fail)
         elif self.kind in (int, float):
             ok_type = isinstance(value, (int, float)) and not isinstance(value, bool)
@@ -94,7 +100,7 @@ RUN = Schema(
         Rule("reward_scale_factor", float, lo=0, lo_open=True), Rule("threads", int, lo=1), Rule("progress", bool),
         Rule("verbose", bool), Rule("device", str),
     ),
-    extra=frozenset({"env", "algo", "shaping", "augment", "logger", "checkpoint", "resume"}),
+    extra=frozenset({"env", "algo", "shaping", "augment", "model", "logger", "checkpoint", "resume"}),
 )
 CHECKPOINT = Schema(rules=(Rule("every", int, lo=0), Rule("keep_last", int, lo=1), Rule("save_buffer", bool),
                            Rule("auto_resume", bool, nullable=True)))
@@ -131,17 +137,50 @@ SSRS = Schema(
         Rule("labelled_confidence_mask", bool), Rule("base_weight", float, **PROBABILITY),
         Rule("target_shaped_fraction", float, **PROBABILITY, nullable=True),
         Rule("controller_rate", float, lo=0, hi=1, lo_open=True),
-        Rule("labelled_capacity", int, lo=1), Rule("labelled_batch_size", int, lo=1),
+        Rule("labelled_capacity", int, lo=1), Rule("labelled_batch_size", int, lo=1), Rule("hidden", list, lo=1),
     ),
-    extra=frozenset({"hidden"}),
+    extra=frozenset(),
     checks=(_target_within_p_u, _views_exist),
 )
 SORS = Schema(
     rules=(Rule("ensemble", int, lo=1), Rule("trajectories", int, lo=2), Rule("update_every", int, lo=1),
            Rule("updates", int, lo=1), Rule("pairs", int, lo=1), Rule("lr", float, lo=0, lo_open=True),
-           Rule("ties", str, choices=("half", "skip"))),
-    extra=frozenset({"hidden"}),
+           Rule("ties", str, choices=("half", "skip")), Rule("hidden", list, lo=1)),
 )
 HER = Schema(rules=(Rule("her_ratio", float, lo=0, hi=1),
                     Rule("strategy", str, choices=("future", "final", "episode", "random"))))
 NONE = Schema(rules=())
+MLP = Schema(rules=(Rule("activation", str, choices=("relu", "tanh", "elu", "gelu", "silu")), Rule("layer_norm", bool)))
+
+
+# --- backbones (conf/algo/): the keys each builder reads -------------------------------------------------
+_HIDDEN = Rule("hidden_sizes", list, lo=1)
+_GAMMA = Rule("gamma", float, lo=0, hi=1)
+_TAU = Rule("tau", float, lo=0, hi=1, lo_open=True)
+_LOSS = Rule("loss_function", str, choices=("l1", "l2", "smooth_l1"))
+_GRAD_NORM = Rule("max_grad_norm", float, lo=0, lo_open=True)
+
+
+def _lr(key: str = "lr") -> Rule:
+    return Rule(key, float, lo=0, lo_open=True)
+
+
+_EPSILON = (Rule("eps_init", float, **PROBABILITY), Rule("eps_end", float, **PROBABILITY), Rule("eps_steps", int, lo=1),
+            Rule("target_update_interval", int, lo=1))
+
+
+def _support_covers_something(cfg: DictConfig) -> None:
+    a = cfg.algo
+    check(a.v_min < a.v_max, f"algo.v_min={a.v_min} must be below algo.v_max={a.v_max}: they bound C51's support.")
+
+
+DDPG = Schema(rules=(_HIDDEN, _GAMMA, _TAU, _lr("lr_actor"), _lr("lr_critic"), Rule("exploration_noise", float, lo=0), _LOSS))
+SAC = Schema(rules=(_HIDDEN, _GAMMA, _TAU, _lr("lr_actor"), _lr("lr_critic"), _lr("lr_alpha"),
+                    Rule("alpha_init", float, lo=0, lo_open=True), _LOSS))
+DISCRETE_SAC = Schema(rules=SAC.rules + (Rule("target_entropy_weight", float, lo=0, hi=1), _GRAD_NORM))
+DQN = Schema(rules=(_HIDDEN, _GAMMA, _lr(), _LOSS, Rule("double_dqn", bool), *_EPSILON, _GRAD_NORM))
+C51 = Schema(rules=(_HIDDEN, Rule("num_atoms", int, lo=2), Rule("v_min", float), Rule("v_max", float), _GAMMA, _lr(),
+                    *_EPSILON, _GRAD_NORM), checks=(_support_covers_something,))
+RCP = Schema(rules=(Rule("variant", str, choices=("R", "A")), _HIDDEN, _GAMMA, _lr(), Rule("beta", float, lo=0, lo_open=True),
+                    Rule("max_weight", float, lo=0, lo_open=True), Rule("target_scale", float, lo=0, lo_open=True),
+                    _GRAD_NORM))

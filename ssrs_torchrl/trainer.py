@@ -36,6 +36,7 @@ from ssrs_torchrl.checkpointing import (
 )
 from ssrs_torchrl.config import append_config_history, validate_config
 from ssrs_torchrl.envs import EnvInfo, check_base_reward, describe_env, make_env, obs_norm_stats
+from ssrs_torchrl.models import make_network_factory
 from ssrs_torchrl.seeding import seed_everything, stream_seed
 from ssrs_torchrl.shaping import Shaping, make_replay_buffer, make_shaping  # noqa: F401 (re-exported)
 
@@ -160,9 +161,10 @@ def make_run(cfg: DictConfig, run_dir: str | Path) -> Run:
     frame_skip = int(cfg.env.get("frame_skip", 1))
     info = describe_env(env, frame_skip)
 
-    backbone = make_backbone(env, cfg.algo)
+    network = make_network_factory(cfg.model)
+    backbone = make_backbone(env, cfg.algo, network)
     shaping = make_shaping(cfg.shaping, cfg.augment, info, float(cfg.env.base_reward), seed=seed, env=env,
-                           buffer_size=int(cfg.buffer_size))
+                           buffer_size=int(cfg.buffer_size), network=network)
     if shaping.backbone_reward_key != backbone.reward_key:
         backbone.use_reward_key(shaping.backbone_reward_key)
     scale = make_reward_scale(cfg, backbone.reward_key) if shaping.rescale_reward else []

@@ -23,7 +23,7 @@ def stored(rb, key):
 
 def test_exactly_the_chosen_fraction_of_unlabelled_rows_is_shaped(estimator):
     set_constant_logits(estimator, [0.0, 10.0, 0.0])  # every chosen row decodes to z = 1
-    relabel = BufferRelabel(estimator, threshold=0.8, p_u=0.1, seed=0)
+    relabel = BufferRelabel(estimator, p_u=0.1, seed=0)
     rb, data = filled_buffer(relabel)
     chosen = relabel(rb)
     assert chosen.numel() == 30 and chosen.unique().numel() == 30 and (chosen < N_UNLABELLED).all()
@@ -38,7 +38,7 @@ def test_exactly_the_chosen_fraction_of_unlabelled_rows_is_shaped(estimator):
 
 def test_a_new_pass_with_a_new_estimator_replaces_the_labels(estimator):
     set_constant_logits(estimator, [0.0, 10.0, 0.0])
-    relabel = BufferRelabel(estimator, threshold=0.8, p_u=0.5, seed=0)
+    relabel = BufferRelabel(estimator, p_u=0.5, seed=0)
     rb, _ = filled_buffer(relabel)
     first = relabel(rb)
     set_constant_logits(estimator, [0.0, 0.0, 10.0])  # the estimator now says z = 5
@@ -52,7 +52,7 @@ def test_a_new_pass_with_a_new_estimator_replaces_the_labels(estimator):
 
 def test_below_threshold_keeps_r0_and_samples_carry_the_key(estimator):
     set_constant_logits(estimator, [0.0, 0.5, 0.0])
-    relabel = BufferRelabel(estimator, threshold=0.8, p_u=1.0, seed=0)
+    relabel = BufferRelabel(estimator, p_u=1.0, seed=0)
     rb, _ = filled_buffer(relabel)
     assert relabel(rb).numel() == N_UNLABELLED
     assert (stored(rb, ("next", "reward_shaped"))[:N_UNLABELLED] == 0).all()
@@ -66,7 +66,7 @@ def test_chunked_inference_shapes_each_row_from_its_own_transition(estimator):
     assert {0.0, 1.0, 5.0} <= set(expected[:N_UNLABELLED].tolist())  # rows really differ
     results = []
     for chunk_size in (65536, 7):  # one pass, and 22 chunks of the 150 drawn rows (the last one short)
-        relabel = BufferRelabel(estimator, threshold=0.8, p_u=0.5, seed=0, chunk_size=chunk_size)
+        relabel = BufferRelabel(estimator, p_u=0.5, seed=0, chunk_size=chunk_size)
         rb = TensorDictReplayBuffer(storage=LazyTensorStorage(1000), batch_size=32)
         rb.extend(relabel.init_keys(data.clone()))
         chosen = relabel(rb)

@@ -72,7 +72,7 @@ def test_buffer_mode_holds_the_target_share_of_stored_unlabelled_rows(estimator)
         for head in (estimator.net.q_head, estimator.net.v_head):  # two values cannot pass λ at any offset
             head[-1].weight.mul_(30)
     ctrl = ShapedFractionController(0.05)
-    relabel = BufferRelabel(estimator, threshold=0.8, p_u=0.5, controller=ctrl, seed=0)
+    relabel = BufferRelabel(estimator, p_u=0.5, controller=ctrl, seed=0)
     from omegaconf import OmegaConf
 
     rb = make_replay_buffer(OmegaConf.create({"buffer_size": 5000, "batch_size": 64}), [])

@@ -52,7 +52,7 @@ def test_infer_decodes_without_dropout_or_grad(estimator):
     set_constant_logits(estimator, [0.0, 10.0, 0.0])
     estimator.train()
     b = make_batch(4)
-    out = estimator.infer(b["state"], b["action"], b["next", "state"], 0.8)
+    out = estimator.infer(b["state"], b["action"], b["next", "state"])
     assert out.tolist() == [1.0] * 4
     assert estimator.training  # mode restored
     assert not out.requires_grad
@@ -74,8 +74,9 @@ def test_infer_has_dropout_off_on_a_random_net(estimator):
         expected = estimator.reward_set.decode(estimator.net(*args).log_q.exp(), 0.5)
     assert len(expected.unique()) == 3  # rows decode to every value of Z: a changed decision shows
     estimator.train()
+    estimator.threshold = 0.5
     for _ in range(3):  # called in training mode, infer decodes exactly what the eval-mode net decodes
-        assert torch.equal(estimator.infer(*args, 0.5), expected)
+        assert torch.equal(estimator.infer(*args), expected)
     assert estimator.training
 
 

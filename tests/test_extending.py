@@ -1,5 +1,5 @@
-"""docs/extending.md, tried: a new shaping and a new backbone are a module and a yaml each, an env of an
-existing family is one yaml; all three train through the real command line, nothing else edited."""
+"""docs/extending.md, tried: a new shaping, a new backbone and a new kind of network are a module and a yaml
+each, an env of an existing family is one yaml; all train through the real command line, nothing else edited."""
 import csv
 import json
 import os
@@ -15,9 +15,12 @@ TINY = ["total_frames=200", "init_random_frames=100", "eval_every=200", "eval_ep
         "progress=false"]
 
 MODULE = '''
-"""A toy shaping (a constant bonus on every sampled reward) and a toy backbone (DDPG under another name)."""
+"""A toy shaping (a constant bonus on every sampled reward), a toy backbone (DDPG under another name) and a
+toy kind of network (softsign MLPs that note each network they build in networks.txt)."""
 import torch
+from torch import nn
 from torchrl.envs.transforms import Transform
+from torchrl.modules import MLP
 
 from ssrs_torchrl.algos.ddpg import make_ddpg
 from ssrs_torchrl.shaping import Shaping
@@ -47,8 +50,17 @@ class BonusShaping(Shaping):
         return {"bonus/reward_seen": batch.get(("next", "reward")).mean()}
 
 
-def make_toy_ddpg(env, cfg):
-    return make_ddpg(env, cfg)
+def make_toy_ddpg(env, cfg, *, network):
+    return make_ddpg(env, cfg, network=network)
+
+
+def make_softsign(cfg):
+    def factory(*, out_features, num_cells, in_features=None, dropout=None):
+        with open(cfg.log, "a") as f:
+            f.write(f"{in_features} {out_features} {list(num_cells)}\\n")
+        return MLP(in_features=in_features, out_features=out_features, num_cells=list(num_cells),
+                   activation_class=nn.Softsign, dropout=dropout)
+    return factory
 '''
 
 SHAPING_YAML = """
@@ -69,6 +81,11 @@ normalize_obs: true
 norm_init_steps: 2000
 eval_max_steps: 50
 """
+MODEL_YAML = """
+name: softsign
+_registry_: {builder: 'toy_methods:make_softsign'}
+log: networks.txt
+"""
 
 
 @pytest.fixture(scope="module")
@@ -76,7 +93,8 @@ def extension(tmp_path_factory):
     """A user's own directory: the module and the config nodes, found through Hydra's search path."""
     root = tmp_path_factory.mktemp("extension")
     (root / "toy_methods.py").write_text(MODULE)
-    for group, name, text in (("shaping", "bonus", SHAPING_YAML), ("env", "reach_again", ENV_YAML)):
+    for group, name, text in (("shaping", "bonus", SHAPING_YAML), ("env", "reach_again", ENV_YAML),
+                              ("model", "softsign", MODEL_YAML)):
         (root / "conf" / group).mkdir(parents=True, exist_ok=True)
         (root / "conf" / group / f"{name}.yaml").write_text(textwrap.dedent(text))
     ddpg = (ROOT / "conf" / "algo" / "ddpg.yaml").read_text()
@@ -116,3 +134,15 @@ def test_a_requirement_declared_in_the_yaml_is_checked(extension, tmp_path):
     proc = train(extension, tmp_path / "run", "env=venture", "algo=toy_ddpg", "shaping=none")
     assert proc.returncode == 2
     assert "algo=toy_ddpg needs continuous actions" in proc.stderr
+
+
+@pytest.mark.slow
+def test_a_new_kind_of_network_builds_every_network_of_the_run(extension, tmp_path):
+    log = tmp_path / "networks.txt"
+    proc = train(extension, tmp_path / "run", "model=softsign", f"model.log={log}", "env.norm_init_steps=200")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    built = sorted(log.read_text().splitlines())
+    # DDPG's actor (4 actions) and critic (1 value), lazy, 256x256; the estimator's R_Q(s, a) and R_V(s) heads
+    # over N_z = 2 rewards, 128-64-32 (FetchReach's state: 10 observation + 3 achieved + 3 desired goal features)
+    assert built == sorted(["None 4 [256, 256]", "None 1 [256, 256]", "20 2 [128, 64, 32]", "16 2 [128, 64, 32]"])
+    assert json.loads((tmp_path / "run" / "summary.json").read_text())["env_steps"] == 200

@@ -89,8 +89,8 @@ def pick_threshold(est):
 @pytest.mark.parametrize("base", ["balanced", "uniform", "none"])
 def test_terms_match_hand_computation(base):
     est = linear_estimator(seed=1)
-    lam = pick_threshold(est)
-    out = SSRSLoss(est, threshold=lam, beta=0.3, base_supervision=base)(four_row_batch())
+    lam = est.threshold = pick_threshold(est)
+    out = SSRSLoss(est, beta=0.3, base_supervision=base)(four_row_batch())
     ref, mask, deltas = hand_loss(est.net.q_head.weight, est.net.v_head.weight, lam, 0.3, base)
     assert 0 < sum(mask) < 3, "the example should exercise both sides of the mask"
     assert any(d < 0 for d in deltas) and any(d > 0 for d in deltas), "and both signs of δ"
@@ -104,8 +104,8 @@ def test_terms_match_hand_computation(base):
 
 def test_gradients_match_hand_computation_and_reach_both_heads():
     est = linear_estimator(seed=1)
-    lam = pick_threshold(est)
-    total(SSRSLoss(est, threshold=lam, beta=0.5)(four_row_batch())).backward()
+    lam = est.threshold = pick_threshold(est)
+    total(SSRSLoss(est, beta=0.5)(four_row_batch())).backward()
     wq = est.net.q_head.weight.detach().clone().requires_grad_()
     wv = est.net.v_head.weight.detach().clone().requires_grad_()
     hand_loss(wq, wv, lam, 0.5)[0]["loss"].backward()
@@ -117,7 +117,8 @@ def test_gradients_match_hand_computation_and_reach_both_heads():
 def test_each_term_has_gradient_on_its_own():
     # the authors' code built L_r and L_QV from decoded floats, so only L_s had gradients
     est = linear_estimator(seed=1)
-    out = SSRSLoss(est, threshold=pick_threshold(est))(four_row_batch())
+    est.threshold = pick_threshold(est)
+    out = SSRSLoss(est)(four_row_batch())
     for key in ("loss_r", "loss_s", "loss_qv"):
         est.zero_grad()
         out[key].backward(retain_graph=True)
@@ -155,9 +156,9 @@ def test_loss_qv_is_zero_when_delta_nonnegative_and_delta_squared_otherwise():
 
 def test_strong_mask_also_requires_confident_strong_view():
     est = linear_estimator(seed=1)
-    lam = pick_threshold(est)
-    loose = SSRSLoss(est, threshold=lam)(four_row_batch())
-    strict = SSRSLoss(est, threshold=lam, strong_mask=True)(four_row_batch())
+    lam = est.threshold = pick_threshold(est)
+    loose = SSRSLoss(est)(four_row_batch())
+    strict = SSRSLoss(est, strong_mask=True)(four_row_batch())
     assert strict["mask_rate"] <= loose["mask_rate"]
     with torch.no_grad():
         q_s = est.net(STRONG, torch.zeros(4, 1), NEXT_STRONG).log_q.exp().max(-1).values[1:]
@@ -177,10 +178,14 @@ def test_env_reward_key_wins_over_shaped_reward():
 
 def test_bad_arguments_are_refused():  # (a reward outside Z is left out: tests/test_long_runs.py)
     est = linear_estimator()
-    bad = [({"threshold": 0}, "threshold"), ({"beta": 1.1}, "beta"), ({"base_supervision": "x"}, "base_supervision")]
+    bad = [({"beta": 1.1}, "beta"), ({"base_supervision": "x"}, "base_supervision"), ({"base_weight": -0.1}, "base_weight")]
     for kwargs, match in bad:
         with pytest.raises(ValueError, match=match):
             SSRSLoss(est, **kwargs)
+    for lam in (0.0, 1.5):  # λ is the estimator's: refused where it is set, for the loss and every relabel
+        with pytest.raises(ValueError, match="shaping.threshold"):
+            est.threshold = lam
+    assert SSRSLoss(est).threshold == est.threshold == 0.8
 
 
 def _synthetic(n, g):
@@ -196,7 +201,7 @@ def _train(base_supervision, steps=300, seed=0):
     z = RewardSet(2, base_reward=0.0)
     z.update(torch.tensor([1.0]))
     est = RewardEstimator(2, 1, z, hidden=(64, 64), dropout=0.0)
-    loss_fn = SSRSLoss(est, threshold=0.8, base_supervision=base_supervision)
+    loss_fn = SSRSLoss(est, base_supervision=base_supervision)
     opt = torch.optim.Adam(est.parameters(), lr=3e-3)
     views = [GaussianNoise(sigma=0.05, seed=seed), EntropyAugmentation(n_chunks=2)]
     data = _synthetic(20_000, g)
@@ -210,7 +215,7 @@ def _train(base_supervision, steps=300, seed=0):
         total(loss_fn(batch)).backward()
         opt.step()
     test = _synthetic(4000, g)
-    decoded = est.infer(test["state"], test["action"], test["next", "state"], 0.8)
+    decoded = est.infer(test["state"], test["action"], test["next", "state"])
     far = test["next", "state"].norm(dim=-1) > 0.5
     rewarded = test["next", "reward"].squeeze(-1) > 0
     return decoded[far].mean().item(), decoded[rewarded].mean().item()

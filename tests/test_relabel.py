@@ -12,7 +12,8 @@ REWARDS = [0.0] * 12 + [1.0, 5.0, 1.0, 5.0]  # r0 = 0; 4 labelled rows
 
 
 def shaped(estimator, p_u, threshold=0.8, seed=0):
-    t = SSRSRelabel(estimator, threshold=threshold, p_u=p_u, seed=seed)
+    estimator.threshold = threshold
+    t = SSRSRelabel(estimator, p_u=p_u, seed=seed)
     return t(make_batch(rewards=REWARDS))
 
 
@@ -76,7 +77,7 @@ def test_below_threshold_gives_r0(estimator):
 
 def test_fraction_shaped_follows_p_u(estimator):
     set_constant_logits(estimator, [0.0, 10.0, 0.0])
-    t = SSRSRelabel(estimator, threshold=0.8, p_u=0.3, seed=1)
+    t = SSRSRelabel(estimator, p_u=0.3, seed=1)
     td = t(make_batch(rewards=torch.zeros(20_000)))
     assert abs(td["next", "shaped"].float().mean().item() - 0.3) < 0.02
 
@@ -91,13 +92,13 @@ def test_each_row_is_shaped_from_its_own_transition(estimator):
     assert {0.0, 1.0, 5.0} <= set(expected[unlabelled].tolist())  # rows decode differently
     assert (expected[~unlabelled] != env[~unlabelled]).any()  # labelled rows whose transition decodes elsewhere
 
-    out = SSRSRelabel(estimator, threshold=0.8, p_u=1.0, seed=0)(td.clone())
+    out = SSRSRelabel(estimator, p_u=1.0, seed=0)(td.clone())
     reward = out["next", "reward"].squeeze(-1)
     assert torch.equal(reward, torch.where(unlabelled, expected, env))  # each row its own α(q, λ); labelled kept
     assert torch.equal(out["next", "shaped"].squeeze(-1), unlabelled & (expected != 0))
     assert torch.equal(out["next", "reward_env"].squeeze(-1), env)
 
-    out = SSRSRelabel(estimator, threshold=0.8, p_u=0.5, seed=0)(td.clone())
+    out = SSRSRelabel(estimator, p_u=0.5, seed=0)(td.clone())
     reward, flag = out["next", "reward"].squeeze(-1), out["next", "shaped"].squeeze(-1)
     eligible = unlabelled & (expected != 0)
     assert 0.3 < flag[eligible].float().mean() < 0.7 and not flag[~eligible].any()
@@ -124,7 +125,7 @@ def test_in_replay_buffers_stored_rewards_never_change(estimator, buffer_cls):
     set_constant_logits(estimator, [0.0, 10.0, 0.0])
     kwargs = {"alpha": 0.7, "beta": 0.5} if buffer_cls is TensorDictPrioritizedReplayBuffer else {}
     rb = buffer_cls(storage=LazyTensorStorage(100), batch_size=32, **kwargs)
-    rb.append_transform(SSRSRelabel(estimator, threshold=0.8, p_u=1.0, seed=0))
+    rb.append_transform(SSRSRelabel(estimator, p_u=1.0, seed=0))
     data = make_batch(rewards=REWARDS)
     rb.extend(data)
     assert estimator.training  # appending did not switch the live estimator to eval
@@ -144,7 +145,8 @@ def test_in_replay_buffers_stored_rewards_never_change(estimator, buffer_cls):
 
 def test_no_gradient_reaches_the_estimator(estimator):
     rb = TensorDictReplayBuffer(storage=LazyTensorStorage(100), batch_size=16)
-    rb.append_transform(SSRSRelabel(estimator, threshold=0.3, p_u=1.0, seed=0))
+    estimator.threshold = 0.3
+    rb.append_transform(SSRSRelabel(estimator, p_u=1.0, seed=0))
     rb.extend(make_batch(rewards=REWARDS))
     sample = rb.sample()
     assert not sample["next", "reward"].requires_grad
@@ -159,8 +161,21 @@ def test_refuses_to_be_attached_to_an_env(estimator):
         TransformedEnv(ContinuousActionVecMockEnv(), SSRSRelabel(estimator))
 
 
-@pytest.mark.parametrize("kwargs, match", [({"threshold": 0.0}, "threshold"), ({"threshold": 1.2}, "threshold"),
-                                           ({"p_u": -0.1}, "p_u"), ({"p_u": 1.5}, "p_u")])
+@pytest.mark.parametrize("kwargs, match", [({"p_u": -0.1}, "p_u"), ({"p_u": 1.5}, "p_u")])
 def test_bad_arguments(estimator, kwargs, match):
     with pytest.raises(ValueError, match=match):
         SSRSRelabel(estimator, **kwargs)
+
+
+def test_lambda_is_the_estimators_for_the_loss_and_both_relabels(estimator):
+    """One λ: set on the estimator, the loss's mask and both relabels' decoding follow it."""
+    from ssrs_torchrl.objectives import SSRSLoss
+    from ssrs_torchrl.relabel import BufferRelabel
+
+    set_constant_logits(estimator, [0.0, 2.0, 0.0])  # max q = e²/(e² + 2) ≈ 0.79 on every row, on value z1
+    loss, relabel, buffer_relabel = SSRSLoss(estimator), SSRSRelabel(estimator, p_u=1.0, seed=0), BufferRelabel(estimator)
+    for lam, n_shaped in ((0.7, 12), (0.9, 0)):
+        estimator.threshold = lam
+        assert loss.threshold == relabel.threshold == lam and f"threshold={lam}" in repr(buffer_relabel)
+        out = relabel(make_batch(rewards=REWARDS))
+        assert int(out["next", "shaped"].sum()) == n_shaped  # the 12 unlabelled rows, or none

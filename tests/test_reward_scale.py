@@ -11,7 +11,7 @@ REWARDS = [0.0] * 8 + [200.0, -20.0, 200.0, 5.0]
 def buffer(estimator, mode, factor=0.01):
     cfg = OmegaConf.create({"reward_scale": mode, "reward_scale_factor": factor, "buffer_size": 100, "batch_size": 64})
     estimator.reward_set.update(torch.tensor(REWARDS))
-    relabel = SSRSRelabel(estimator, threshold=0.8, p_u=1.0, seed=0)
+    relabel = SSRSRelabel(estimator, p_u=1.0, seed=0)
     rb = make_replay_buffer(cfg, [relabel] + make_reward_scale(cfg, ("next", "reward")))
     rb.extend(make_batch(rewards=REWARDS))
     return rb

@@ -2,6 +2,7 @@
 name: c51
 _registry_:  # builder, schema and requirements of this method (ssrs_torchrl/registry.py)
   builder: ssrs_torchrl.algos.c51:make_c51
+  schema: ssrs_torchrl.schema:C51
   requires: {actions: [discrete]}
 hidden_sizes: [256, 256]
 num_atoms: 51

@@ -2,6 +2,7 @@
 name: ddpg
 _registry_:  # builder, schema and requirements of this method (ssrs_torchrl/registry.py)
   builder: ssrs_torchrl.algos.ddpg:make_ddpg
+  schema: ssrs_torchrl.schema:DDPG
   requires: {actions: [continuous]}
 hidden_sizes: [256, 256]
 gamma: 0.98

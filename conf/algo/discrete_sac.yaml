@@ -2,6 +2,7 @@
 name: discrete_sac
 _registry_:  # builder, schema and requirements of this method (ssrs_torchrl/registry.py)
   builder: ssrs_torchrl.algos.discrete_sac:make_discrete_sac
+  schema: ssrs_torchrl.schema:DISCRETE_SAC
   requires: {actions: [discrete]}
 hidden_sizes: [256, 256]
 gamma: 0.99

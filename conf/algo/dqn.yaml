@@ -2,6 +2,7 @@
 name: dqn
 _registry_:  # builder, schema and requirements of this method (ssrs_torchrl/registry.py)
   builder: ssrs_torchrl.algos.dqn:make_dqn
+  schema: ssrs_torchrl.schema:DQN
   requires: {actions: [discrete]}
 hidden_sizes: [256, 256]
 gamma: 0.99

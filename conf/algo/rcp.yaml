@@ -3,6 +3,7 @@
 name: rcp
 _registry_:  # builder, schema and requirements of this method (ssrs_torchrl/registry.py)
   builder: ssrs_torchrl.baselines.rcp:make_rcp
+  schema: ssrs_torchrl.schema:RCP
   requires: {shapings: [none]}
   why: "RCP learns from env returns stored with each episode; it is a baseline to SSRS, not a backbone for it"
 variant: R              # R: conditioned on return-to-go (RCP-R) | A: on the advantage, with a learned V (RCP-A)

@@ -2,6 +2,7 @@
 name: sac
 _registry_:  # builder, schema and requirements of this method (ssrs_torchrl/registry.py)
   builder: ssrs_torchrl.algos.sac:make_sac
+  schema: ssrs_torchrl.schema:SAC
   requires: {actions: [continuous]}
 hidden_sizes: [256, 256]
 gamma: 0.98

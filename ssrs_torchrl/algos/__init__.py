@@ -2,12 +2,14 @@
 from __future__ import annotations
 
 from ssrs_torchrl.algos.base import Backbone
+from ssrs_torchrl.models import DEFAULT_NETWORK, NetworkFactory
 from ssrs_torchrl.registry import build
 
 
-def make_backbone(env, cfg) -> Backbone:
-    """Build the backbone an ``algo/`` config describes, for ``env``."""
-    return build(cfg, "algo", env, cfg)
+def make_backbone(env, cfg, network: NetworkFactory = DEFAULT_NETWORK) -> Backbone:
+    """Build the backbone an ``algo/`` config describes, for ``env``, its networks from ``network``
+    (:func:`ssrs_torchrl.models.make_network_factory` of the ``model/`` config)."""
+    return build(cfg, "algo", env, cfg, network=network)
 
 
 __all__ = ["Backbone", "make_backbone"]

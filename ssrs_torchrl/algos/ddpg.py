@@ -3,26 +3,26 @@ from __future__ import annotations
 
 import torch
 from tensordict.nn import TensorDictModule, TensorDictSequential
-from torch import nn
-from torchrl.modules import MLP, AdditiveGaussianModule, TanhModule, ValueOperator
+from torchrl.modules import AdditiveGaussianModule, TanhModule, ValueOperator
 from torchrl.objectives import DDPGLoss, SoftUpdate, ValueEstimators
 
 from ssrs_torchrl.algos.base import Backbone
 from ssrs_torchrl.envs import STATE_KEY
+from ssrs_torchrl.models import DEFAULT_NETWORK, NetworkFactory
 
 
-def make_ddpg(env, cfg) -> Backbone:
+def make_ddpg(env, cfg, *, network: NetworkFactory = DEFAULT_NETWORK) -> Backbone:
     action_spec = env.action_spec_unbatched
     hidden = list(cfg.hidden_sizes)
     actor = TensorDictSequential(
         TensorDictModule(
-            MLP(num_cells=hidden, out_features=action_spec.shape[-1], activation_class=nn.ReLU),
+            network(out_features=action_spec.shape[-1], num_cells=hidden),
             in_keys=[STATE_KEY], out_keys=["param"],
         ),
         TanhModule(in_keys=["param"], out_keys=["action"], spec=action_spec),
     )
     critic = ValueOperator(
-        MLP(num_cells=hidden, out_features=1, activation_class=nn.ReLU), in_keys=[STATE_KEY, "action"]
+        network(out_features=1, num_cells=hidden), in_keys=[STATE_KEY, "action"]
     )
     with torch.no_grad():  # materialise lazy layers
         td = env.fake_tensordict()

@@ -3,29 +3,27 @@ from __future__ import annotations
 
 import torch
 from tensordict.nn import InteractionType, TensorDictModule
-from torch import nn
-from torchrl.modules import MLP, OneHotCategorical, ProbabilisticActor
+from torchrl.modules import OneHotCategorical, ProbabilisticActor
 from torchrl.objectives import DiscreteSACLoss, SoftUpdate, ValueEstimators
 
 from ssrs_torchrl.algos.base import Backbone, make_sac_optimizer
 from ssrs_torchrl.envs import STATE_KEY
+from ssrs_torchrl.models import DEFAULT_NETWORK, NetworkFactory
 
 
-def make_discrete_sac(env, cfg) -> Backbone:
+def make_discrete_sac(env, cfg, *, network: NetworkFactory = DEFAULT_NETWORK) -> Backbone:
     action_spec = env.action_spec_unbatched
     n = action_spec.space.n
     hidden = list(cfg.hidden_sizes)
     actor = ProbabilisticActor(
-        TensorDictModule(MLP(num_cells=hidden, out_features=n, activation_class=nn.ReLU), in_keys=[STATE_KEY],
-                         out_keys=["logits"]),
+        TensorDictModule(network(out_features=n, num_cells=hidden), in_keys=[STATE_KEY], out_keys=["logits"]),
         in_keys=["logits"],
         spec=action_spec,
         distribution_class=OneHotCategorical,
         default_interaction_type=InteractionType.RANDOM,
         return_log_prob=False,
     )
-    qvalue = TensorDictModule(MLP(num_cells=hidden, out_features=n, activation_class=nn.ReLU), in_keys=[STATE_KEY],
-                              out_keys=["action_value"])
+    qvalue = TensorDictModule(network(out_features=n, num_cells=hidden), in_keys=[STATE_KEY], out_keys=["action_value"])
     with torch.no_grad():
         td = env.fake_tensordict()
         actor(td)

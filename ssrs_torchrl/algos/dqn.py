@@ -2,17 +2,17 @@
 from __future__ import annotations
 
 import torch
-from torch import nn
-from torchrl.modules import MLP, QValueActor
+from torchrl.modules import QValueActor
 from torchrl.objectives import DQNLoss, ValueEstimators
 
 from ssrs_torchrl.algos.base import Backbone, make_value_backbone, pick_first_max
 from ssrs_torchrl.envs import STATE_KEY
+from ssrs_torchrl.models import DEFAULT_NETWORK, NetworkFactory
 
 
-def make_dqn(env, cfg) -> Backbone:
+def make_dqn(env, cfg, *, network: NetworkFactory = DEFAULT_NETWORK) -> Backbone:
     action_spec = env.action_spec_unbatched
-    net = MLP(num_cells=list(cfg.hidden_sizes), out_features=action_spec.space.n, activation_class=nn.ReLU)
+    net = network(out_features=action_spec.space.n, num_cells=cfg.hidden_sizes)
     actor = pick_first_max(QValueActor(net, in_keys=[STATE_KEY], spec=action_spec))
     with torch.no_grad():
         actor(env.fake_tensordict())

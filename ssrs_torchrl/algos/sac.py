@@ -4,18 +4,19 @@ from __future__ import annotations
 import torch
 from tensordict.nn import InteractionType, NormalParamExtractor, TensorDictModule
 from torch import nn
-from torchrl.modules import MLP, ProbabilisticActor, TanhNormal, ValueOperator
+from torchrl.modules import ProbabilisticActor, TanhNormal, ValueOperator
 from torchrl.objectives import SACLoss, SoftUpdate, ValueEstimators
 
 from ssrs_torchrl.algos.base import Backbone, make_sac_optimizer
 from ssrs_torchrl.envs import STATE_KEY
+from ssrs_torchrl.models import DEFAULT_NETWORK, NetworkFactory
 
 
-def make_sac(env, cfg) -> Backbone:
+def make_sac(env, cfg, *, network: NetworkFactory = DEFAULT_NETWORK) -> Backbone:
     action_spec = env.action_spec_unbatched
     hidden = list(cfg.hidden_sizes)
     actor_net = nn.Sequential(
-        MLP(num_cells=hidden, out_features=2 * action_spec.shape[-1], activation_class=nn.ReLU),
+        network(out_features=2 * action_spec.shape[-1], num_cells=hidden),
         NormalParamExtractor(scale_mapping="biased_softplus_1.0", scale_lb=1e-4),
     )
     actor = ProbabilisticActor(
@@ -28,7 +29,7 @@ def make_sac(env, cfg) -> Backbone:
         return_log_prob=False,
     )
     critic = ValueOperator(
-        MLP(num_cells=hidden, out_features=1, activation_class=nn.ReLU), in_keys=[STATE_KEY, "action"]
+        network(out_features=1, num_cells=hidden), in_keys=[STATE_KEY, "action"]
     )
     with torch.no_grad():
         critic(actor(env.fake_tensordict()))

@@ -67,8 +67,8 @@ def train_estimator(variant: Variant, *, steps: int = 600, seed: int = 0, hidden
     g = torch.Generator().manual_seed(seed)
     z = RewardSet(2, base_reward=0.0)
     z.update(torch.tensor([1.0]))
-    est = RewardEstimator(2, 1, z, hidden=(64, 64), dropout=0.0)
-    loss_fn = SSRSLoss(est, threshold=threshold, **variant.loss)
+    est = RewardEstimator(2, 1, z, hidden=(64, 64), dropout=0.0, threshold=threshold)
+    loss_fn = SSRSLoss(est, **variant.loss)
     controller = ShapedFractionController(variant.target, rate=0.05)
     opt = torch.optim.Adam(est.parameters(), lr=3e-3)
     views = [GaussianNoise(sigma=0.05, seed=seed), EntropyAugmentation(n_chunks=2, seed=seed)]
@@ -93,9 +93,9 @@ def train_estimator(variant: Variant, *, steps: int = 600, seed: int = 0, hidden
     return est, controller, shares
 
 
-def score(est: RewardEstimator, controller: ShapedFractionController, test: TensorDict, threshold: float = 0.8) -> dict:
+def score(est: RewardEstimator, controller: ShapedFractionController, test: TensorDict) -> dict:
     log_q = est.infer_log_q(test["state"], test["action"], test["next", "state"])
-    positive = controller.decode(log_q, est.reward_set, threshold, update=False) != 0
+    positive = controller.decode(log_q, est.reward_set, est.threshold, update=False) != 0
     true = test["next", "reward_true"].reshape(-1) > 0
     reported = test["next", "reward"].reshape(-1) > 0
     hidden = true & ~reported

@@ -22,12 +22,13 @@ from tensordict.nn import (
     TensorDictSequential,
 )
 from torch import nn
-from torchrl.modules import MLP, OneHotCategorical, ProbabilisticActor, TanhNormal
+from torchrl.modules import OneHotCategorical, ProbabilisticActor, TanhNormal
 from torchrl.objectives import LossModule
 from torchrl.objectives.value.functional import reward2go
 
 from ssrs_torchrl.algos.base import Backbone
 from ssrs_torchrl.envs import STATE_KEY
+from ssrs_torchrl.models import DEFAULT_NETWORK, NetworkFactory
 
 TARGET_KEY = "rcp_target"
 RTG_KEY = "rcp_return_to_go"
@@ -151,7 +152,7 @@ class RCPLoss(LossModule):
         return TensorDict(out, [])
 
 
-def make_rcp(env, cfg) -> Backbone:
+def make_rcp(env, cfg, *, network: NetworkFactory = DEFAULT_NETWORK) -> Backbone:
     """RCP-R / RCP-A for discrete (categorical) or continuous (tanh-Gaussian) actions."""
     if cfg.variant not in VARIANTS:
         raise ValueError(f"algo.variant={cfg.variant!r}; choose R (return-conditioned) or A (advantage-conditioned).")
@@ -160,7 +161,7 @@ def make_rcp(env, cfg) -> Backbone:
     hidden = list(cfg.hidden_sizes)
     discrete = hasattr(action_spec, "space") and hasattr(action_spec.space, "n")
     if discrete:
-        net = MLP(in_features=obs_dim + 1, out_features=action_spec.space.n, num_cells=hidden, activation_class=nn.ReLU)
+        net = network(in_features=obs_dim + 1, out_features=action_spec.space.n, num_cells=hidden)
         actor = ProbabilisticActor(
             TensorDictSequential(_policy_input(), TensorDictModule(net, in_keys=["policy_in"], out_keys=["logits"])),
             in_keys=["logits"], spec=action_spec, distribution_class=OneHotCategorical,
@@ -168,7 +169,7 @@ def make_rcp(env, cfg) -> Backbone:
         )
     else:
         net = nn.Sequential(
-            MLP(in_features=obs_dim + 1, out_features=2 * action_spec.shape[-1], num_cells=hidden, activation_class=nn.ReLU),
+            network(in_features=obs_dim + 1, out_features=2 * action_spec.shape[-1], num_cells=hidden),
             NormalParamExtractor(scale_mapping="biased_softplus_1.0", scale_lb=1e-3),
         )
         actor = ProbabilisticActor(
@@ -177,7 +178,7 @@ def make_rcp(env, cfg) -> Backbone:
             distribution_kwargs={"low": action_spec.space.low, "high": action_spec.space.high},
             default_interaction_type=InteractionType.RANDOM,
         )
-    value = MLP(in_features=obs_dim, out_features=1, num_cells=hidden, activation_class=nn.ReLU) if cfg.variant == "A" else None
+    value = network(in_features=obs_dim, out_features=1, num_cells=hidden) if cfg.variant == "A" else None
     conditioner = TargetConditioner(cfg.variant, float(cfg.target_scale))
     loss = RCPLoss(actor, value, variant=cfg.variant, beta=float(cfg.beta), max_weight=float(cfg.max_weight),
                    scale=float(cfg.target_scale))

@@ -16,10 +16,10 @@ from torch import nn
 from torch.nn import functional as F
 from torchrl.envs import EnvBase
 from torchrl.envs.transforms import Transform
-from torchrl.modules import MLP
 
 from ssrs_torchrl.envs import STATE_KEY
 from ssrs_torchrl.estimator import encode_action
+from ssrs_torchrl.models import DEFAULT_NETWORK, NetworkFactory
 from ssrs_torchrl.seeding import stream_seed
 from ssrs_torchrl.shaping.base import Shaping
 
@@ -29,14 +29,14 @@ TIES = ("half", "skip")
 class RewardEnsemble(nn.Module):
     """``members`` MLPs r_k(s, a) ∈ (−1, 1); ``forward`` gives ``[members, ...]`` per-member rewards."""
 
-    def __init__(self, obs_dim: int, action_dim: int, *, members: int = 4, hidden=(64, 64), discrete_actions=False):
+    def __init__(self, obs_dim: int, action_dim: int, *, members: int = 4, hidden=(64, 64), discrete_actions=False,
+                 network: NetworkFactory = DEFAULT_NETWORK):
         super().__init__()
         if int(members) < 1:
             raise ValueError(f"RewardEnsemble members={members} must be >= 1; set shaping.ensemble.")
         self.action_dim, self.discrete_actions = action_dim, discrete_actions
         self.members = nn.ModuleList(
-            MLP(in_features=obs_dim + action_dim, out_features=1, num_cells=list(hidden), activation_class=nn.ReLU)
-            for _ in range(int(members))
+            network(in_features=obs_dim + action_dim, out_features=1, num_cells=hidden) for _ in range(int(members))
         )
 
     def forward(self, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
@@ -119,8 +119,10 @@ class TrajectoryStore:
 
 
 class SORSReward(Transform):
-    """Replay-buffer transform: the learned reward replaces ``("next", "reward")`` in sampled batches;
-    the env reward is kept at ``("next", "reward_env")``. Refuses to be attached to an env.
+    """Replay-buffer transform: the learned reward replaces the env reward in sampled batches. Its keys
+    mean what :class:`~ssrs_torchrl.relabel.SSRSRelabel`'s do: the env reward is read at ``reward_key``,
+    the learned one written to ``shaped_reward_key`` (both ``("next", "reward")`` by default) and the
+    env reward kept at ``reward_env_key``. Refuses to be attached to an env.
 
     Examples:
         >>> model = RewardEnsemble(3, 2)
@@ -133,17 +135,18 @@ class SORSReward(Transform):
 
     ENV_ERR = "SORSReward rewrites sampled replay-buffer rewards and cannot be attached to an env."
 
-    def __init__(self, model: RewardEnsemble, *, reward_key=("next", "reward"), reward_env_key=("next", "reward_env")):
-        super().__init__(in_keys=[STATE_KEY, "action"], out_keys=[reward_key, reward_env_key])
+    def __init__(self, model: RewardEnsemble, *, reward_key=("next", "reward"), shaped_reward_key=("next", "reward"),
+                 reward_env_key=("next", "reward_env")):
+        super().__init__(in_keys=[STATE_KEY, "action"], out_keys=[shaped_reward_key, reward_env_key])
         self.__dict__["_model"] = model  # a reference: the buffer must not own (or eval()) the live model
-        self.reward_key, self.reward_env_key = reward_key, reward_env_key
+        self.reward_key, self.shaped_reward_key, self.reward_env_key = reward_key, shaped_reward_key, reward_env_key
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
         model = self.__dict__["_model"]
         reward = tensordict.get(self.reward_key)
         learned = model.reward(tensordict.get(STATE_KEY), tensordict.get("action")).to(reward.dtype)
         tensordict.set(self.reward_env_key, reward)
-        tensordict.set(self.reward_key, learned.reshape(reward.shape))
+        tensordict.set(self.shaped_reward_key, learned.reshape(reward.shape))
         return tensordict
 
     def _call(self, next_tensordict: TensorDictBase) -> TensorDictBase:
@@ -170,7 +173,7 @@ class SORSShaping(Shaping):
         if cfg.ties not in TIES:
             raise ValueError(f"shaping.ties={cfg.ties!r}; choose one of {TIES}.")
         self.model = RewardEnsemble(info.obs_dim, info.action_dim, members=int(cfg.ensemble), hidden=list(cfg.hidden),
-                                    discrete_actions=info.discrete_actions)
+                                    discrete_actions=info.discrete_actions, network=ctx.network)
         self.store = TrajectoryStore(int(cfg.trajectories))
         self.optimizer = torch.optim.Adam(self.model.parameters(), lr=float(cfg.lr))
         self.transform = SORSReward(self.model)

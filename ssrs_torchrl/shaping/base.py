@@ -17,6 +17,7 @@ from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
 from torchrl.envs.transforms import Compose, Transform
 
 from ssrs_torchrl.envs import EnvInfo
+from ssrs_torchrl.models import DEFAULT_NETWORK, NetworkFactory
 from ssrs_torchrl.registry import build
 
 
@@ -126,11 +127,12 @@ class ShapingContext:
     augment: object = None  # the ``augment/`` config (SSRS's views)
     buffer_size: int | None = None  # the replay buffer's capacity
     env: object = None  # the training env, where a plug-in needs more than ``info`` (HER's goal rule)
+    network: NetworkFactory = DEFAULT_NETWORK  # builds its networks: the ``model/`` config (ssrs_torchrl.models)
 
 
 def make_shaping(cfg, augment_cfg, info: EnvInfo, base_reward: float, *, seed: int = 0, env=None,
-                 buffer_size: int | None = None) -> Shaping:
+                 buffer_size: int | None = None, network: NetworkFactory = DEFAULT_NETWORK) -> Shaping:
     """Build the shaping plug-in a ``shaping/`` config describes (its yaml names the class)."""
     ctx = ShapingContext(info=info, base_reward=float(base_reward), seed=seed, augment=augment_cfg,
-                         buffer_size=buffer_size, env=env)
+                         buffer_size=buffer_size, env=env, network=network)
     return build(cfg, "shaping", cfg, ctx)

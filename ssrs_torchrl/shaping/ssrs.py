@@ -55,9 +55,10 @@ class SSRSShaping(Shaping):
         self.estimator = RewardEstimator(
             info.obs_dim, info.action_dim, self.reward_set, obs_key=STATE_KEY,
             discrete_actions=info.discrete_actions, hidden=list(cfg.hidden), dropout=float(cfg.dropout), c=float(cfg.c),
+            threshold=float(cfg.threshold), network=ctx.network,  # λ is held here, read by the loss and the relabel
         )
         self.loss = SSRSLoss(
-            self.estimator, threshold=float(cfg.threshold), beta=float(cfg.beta),
+            self.estimator, beta=float(cfg.beta),
             base_supervision=cfg.base_supervision, monotonicity=bool(cfg.monotonicity),
             strong_mask=bool(cfg.strong_mask), labelled_confidence_mask=bool(cfg.labelled_confidence_mask),
             base_weight=float(cfg.base_weight),
@@ -66,7 +67,6 @@ class SSRSShaping(Shaping):
         self.controller = ShapedFractionController(None if target is None else float(target), rate=float(cfg.controller_rate))
         self.optimizer = torch.optim.Adam(self.estimator.parameters(), lr=float(cfg.lr))
         self.update_every = int(cfg.update_every)
-        self.threshold = float(cfg.threshold)
         self._views = [self._make_views(augment_cfg, seed, "main"), self._make_views(augment_cfg, seed, "labelled")]
         self.mode = cfg.mode
         self.adaptive = bool(cfg.adaptive_p_u)
@@ -79,9 +79,9 @@ class SSRSShaping(Shaping):
         self._outside_values: set[float] = set()
         self._warned_outside = False
         relabel_cls = SSRSRelabel if self.mode == "sample" else BufferRelabel
-        self.relabel = relabel_cls(self.estimator, threshold=self.threshold, p_u=float(cfg.p_u),
-                                   controller=self.controller, seed=stream_seed(seed, "relabel"))
-        self.backbone_reward_key = ("next", "reward") if self.mode == "sample" else self.relabel.shaped_key
+        self.relabel = relabel_cls(self.estimator, p_u=float(cfg.p_u), controller=self.controller,
+                                   seed=stream_seed(seed, "relabel"))
+        self.backbone_reward_key = self.relabel.shaped_reward_key
         # never larger than the replay buffer it draws from (it only ever holds rewarded transitions)
         capacity = int(cfg.labelled_capacity) if buffer_size is None else min(int(cfg.labelled_capacity), int(buffer_size))
         self.labelled = dump_filled_rows_only(
@@ -169,7 +169,7 @@ class SSRSShaping(Shaping):
             self.next_relabel.fill_((env_steps // self.relabel_every + 1) * self.relabel_every)  # on schedule, no catch-up burst
             self.relabel_passes += 1
             chosen = self.relabel(rb)
-            flags = rb.storage.get(slice(0, len(rb))).get(self.relabel.flag_key)
+            flags = rb.storage.get(slice(0, len(rb))).get(self.relabel.shaped_flag_key)
             metrics["ssrs/buffer_relabelled"] = float(chosen.numel())
             metrics["ssrs/buffer_shaped_fraction"] = flags.float().mean().item()
         return metrics
@@ -223,7 +223,7 @@ class SSRSShaping(Shaping):
         reward = rollout.get(("next", "reward")).reshape(-1)
         est = self.estimator
         log_q = est.infer_log_q(rollout.get(est.obs_key), rollout.get(est.action_key), rollout.get(est.next_obs_key))
-        decoded = self.controller.decode(log_q, self.reward_set, self.threshold, update=False).reshape(-1)
+        decoded = self.controller.decode(log_q, self.reward_set, est.threshold, update=False).reshape(-1)
         correct = (decoded - reward).abs() <= self.reward_set.atol
         unlabelled = self.reward_set.is_base(reward)
         labelled = ~unlabelled & (self.reward_set.index_of(reward) >= 0)
