@@ -24,6 +24,7 @@ from torchrl.envs.libs.gym import default_info_dict_reader
 from torchrl.envs.transforms import Transform
 
 from ssrs_torchrl.errors import ConfigError
+from ssrs_torchrl.quiet import quiet_ale
 from ssrs_torchrl.registry import build
 
 STATE_KEY = "state"
@@ -81,6 +82,7 @@ def make_fetch_env(cfg, *, device: str = "cpu") -> TransformedEnv:
 def make_atari_env(cfg, *, device: str = "cpu") -> TransformedEnv:
     """``ALE/<Game>-v5`` RAM with ``frame_skip`` passed explicitly (torchrl's default of 1 would silently
     replace v5's 4), sticky actions, RAM scaled to [0, 1] under ``state``."""
+    quiet_ale()
     base = GymEnv(cfg.id, obs_type="ram", frame_skip=int(cfg.frame_skip),
                   repeat_action_probability=float(cfg.sticky_actions), device=device)
     return TransformedEnv(base, ScaleRAM(in_keys=["observation"], out_keys=[STATE_KEY]))

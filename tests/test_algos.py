@@ -93,3 +93,37 @@ def test_every_algo_config_builds_its_backbone(venture):
         cfg = make_cfg(f"algo={name}", "shaping=none")
         env = venture if cfg.algo._registry_.get("requires", {}).get("actions") == ["discrete"] else fetch
         assert make_backbone(env, cfg.algo).loss is not None, name
+
+
+@pytest.mark.parametrize("algo", ["ddpg", "sac"])
+def test_foreach_soft_update_moves_targets_as_torchrls_soft_update(algo):
+    """The fused target update gives torchrl's SoftUpdate's targets, also after the weights are loaded in
+    place (a resume), and the fused Adam steps the weights it should."""
+    from torchrl.objectives import SoftUpdate
+
+    from ssrs_torchrl.algos.base import ForeachSoftUpdate
+
+    fetch = make_env(make_cfg("env.norm_init_steps=50").env, seed=0)
+    cfg = make_cfg(f"algo={algo}", "algo.tau=0.3").algo
+    ours, theirs = make_backbone(fetch, cfg), make_backbone(fetch, cfg)
+    theirs.loss.load_state_dict(ours.loss.state_dict())
+    reference = SoftUpdate(theirs.loss, tau=0.3)
+    assert isinstance(ours.target_updater, ForeachSoftUpdate)
+
+    def perturb(loss, k):
+        with torch.no_grad():
+            for i, p in enumerate(loss.parameters()):
+                p.add_(0.01 * (k + 1) * (i + 1))
+
+    for k in range(3):
+        perturb(ours.loss, k)
+        perturb(theirs.loss, k)
+        ours.target_updater.step()
+        reference.step()
+        if k == 1:  # a checkpoint restored in place, mid-run
+            ours.loss.load_state_dict(ours.loss.state_dict())
+    a, b = ours.loss.state_dict(), theirs.loss.state_dict()
+    targets = [k for k in a if k.startswith("target_") and k in b]
+    assert targets and all(torch.allclose(a[k], b[k], atol=1e-6) for k in a.keys() & b.keys())
+    assert any(not torch.equal(a[k], a[k.replace("target_", "")]) for k in targets)  # targets lag their sources
+    assert all(g["fused"] for g in ours.optimizer.param_groups)

@@ -4,11 +4,12 @@ from __future__ import annotations
 import torch
 from tensordict.nn import TensorDictModule, TensorDictSequential
 from torchrl.modules import AdditiveGaussianModule, TanhModule, ValueOperator
-from torchrl.objectives import DDPGLoss, SoftUpdate, ValueEstimators
+from torchrl.objectives import DDPGLoss, ValueEstimators
 
-from ssrs_torchrl.algos.base import Backbone
+from ssrs_torchrl.algos.base import Backbone, ForeachSoftUpdate
 from ssrs_torchrl.envs import STATE_KEY
 from ssrs_torchrl.models import DEFAULT_NETWORK, NetworkFactory
+from ssrs_torchrl.optim import make_adam
 
 
 def make_ddpg(env, cfg, *, network: NetworkFactory = DEFAULT_NETWORK) -> Backbone:
@@ -32,7 +33,7 @@ def make_ddpg(env, cfg, *, network: NetworkFactory = DEFAULT_NETWORK) -> Backbon
     )
     loss = DDPGLoss(actor, critic, loss_function=cfg.loss_function, delay_actor=True, delay_value=True)
     loss.make_value_estimator(ValueEstimators.TD0, gamma=float(cfg.gamma))
-    optimizer = torch.optim.Adam(
+    optimizer = make_adam(
         [
             {"params": loss.actor_network_params.flatten_keys().values(), "lr": float(cfg.lr_actor)},
             {"params": loss.value_network_params.flatten_keys().values(), "lr": float(cfg.lr_critic)},
@@ -43,7 +44,7 @@ def make_ddpg(env, cfg, *, network: NetworkFactory = DEFAULT_NETWORK) -> Backbon
         explore_policy=TensorDictSequential(actor, noise),
         eval_policy=actor,
         optimizer=optimizer,
-        target_updater=SoftUpdate(loss, tau=float(cfg.tau)),
+        target_updater=ForeachSoftUpdate(loss, tau=float(cfg.tau)),
         exploration_module=noise,
         derived_keys=("param",),  # the pre-tanh actor output
     )

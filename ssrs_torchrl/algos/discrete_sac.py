@@ -4,9 +4,9 @@ from __future__ import annotations
 import torch
 from tensordict.nn import InteractionType, TensorDictModule
 from torchrl.modules import OneHotCategorical, ProbabilisticActor
-from torchrl.objectives import DiscreteSACLoss, SoftUpdate, ValueEstimators
+from torchrl.objectives import DiscreteSACLoss, ValueEstimators
 
-from ssrs_torchrl.algos.base import Backbone, make_sac_optimizer
+from ssrs_torchrl.algos.base import Backbone, ForeachSoftUpdate, make_sac_optimizer
 from ssrs_torchrl.envs import STATE_KEY
 from ssrs_torchrl.models import DEFAULT_NETWORK, NetworkFactory
 
@@ -38,7 +38,7 @@ def make_discrete_sac(env, cfg, *, network: NetworkFactory = DEFAULT_NETWORK) ->
         explore_policy=actor,
         eval_policy=actor,  # DETERMINISTIC evaluation takes the most probable action
         optimizer=make_sac_optimizer(loss, cfg),
-        target_updater=SoftUpdate(loss, tau=float(cfg.tau)),
+        target_updater=ForeachSoftUpdate(loss, tau=float(cfg.tau)),
         max_grad_norm=float(cfg.max_grad_norm),
         derived_keys=("logits",),
     )

@@ -5,9 +5,9 @@ import torch
 from tensordict.nn import InteractionType, NormalParamExtractor, TensorDictModule
 from torch import nn
 from torchrl.modules import ProbabilisticActor, TanhNormal, ValueOperator
-from torchrl.objectives import SACLoss, SoftUpdate, ValueEstimators
+from torchrl.objectives import SACLoss, ValueEstimators
 
-from ssrs_torchrl.algos.base import Backbone, make_sac_optimizer
+from ssrs_torchrl.algos.base import Backbone, ForeachSoftUpdate, make_sac_optimizer
 from ssrs_torchrl.envs import STATE_KEY
 from ssrs_torchrl.models import DEFAULT_NETWORK, NetworkFactory
 
@@ -43,6 +43,6 @@ def make_sac(env, cfg, *, network: NetworkFactory = DEFAULT_NETWORK) -> Backbone
         explore_policy=actor,
         eval_policy=actor,  # evaluated under ExplorationType.DETERMINISTIC: the tanh of the mean
         optimizer=make_sac_optimizer(loss, cfg),
-        target_updater=SoftUpdate(loss, tau=float(cfg.tau)),
+        target_updater=ForeachSoftUpdate(loss, tau=float(cfg.tau)),
         derived_keys=("loc", "scale"),
     )

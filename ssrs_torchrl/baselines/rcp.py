@@ -29,6 +29,7 @@ from torchrl.objectives.value.functional import reward2go
 from ssrs_torchrl.algos.base import Backbone
 from ssrs_torchrl.envs import STATE_KEY
 from ssrs_torchrl.models import DEFAULT_NETWORK, NetworkFactory
+from ssrs_torchrl.optim import make_adam
 
 TARGET_KEY = "rcp_target"
 RTG_KEY = "rcp_return_to_go"
@@ -187,7 +188,7 @@ def make_rcp(env, cfg, *, network: NetworkFactory = DEFAULT_NETWORK) -> Backbone
         loss=loss,
         explore_policy=policy,
         eval_policy=_EvalPolicy(policy, conditioner),
-        optimizer=torch.optim.Adam(loss.parameters(), lr=float(cfg.lr)),
+        optimizer=make_adam(loss.parameters(), lr=float(cfg.lr)),
         max_grad_norm=float(cfg.max_grad_norm),
         prepare=RCPData(EpisodeAssembler(float(cfg.gamma)), conditioner, loss),
     )

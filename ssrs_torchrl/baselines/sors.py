@@ -20,6 +20,7 @@ from torchrl.envs.transforms import Transform
 from ssrs_torchrl.envs import STATE_KEY
 from ssrs_torchrl.estimator import encode_action
 from ssrs_torchrl.models import DEFAULT_NETWORK, NetworkFactory
+from ssrs_torchrl.optim import make_adam
 from ssrs_torchrl.seeding import stream_seed
 from ssrs_torchrl.shaping.base import Shaping
 
@@ -175,7 +176,7 @@ class SORSShaping(Shaping):
         self.model = RewardEnsemble(info.obs_dim, info.action_dim, members=int(cfg.ensemble), hidden=list(cfg.hidden),
                                     discrete_actions=info.discrete_actions, network=ctx.network)
         self.store = TrajectoryStore(int(cfg.trajectories))
-        self.optimizer = torch.optim.Adam(self.model.parameters(), lr=float(cfg.lr))
+        self.optimizer = make_adam(self.model.parameters(), lr=float(cfg.lr))
         self.transform = SORSReward(self.model)
         self.update_every, self.updates, self.pairs = int(cfg.update_every), int(cfg.updates), int(cfg.pairs)
         self.ties = cfg.ties

@@ -17,6 +17,7 @@ from ssrs_torchrl.envs import STATE_KEY
 from ssrs_torchrl.errors import check_finite
 from ssrs_torchrl.estimator import RewardEstimator, RewardSet
 from ssrs_torchrl.objectives import SSRSLoss
+from ssrs_torchrl.optim import make_adam
 from ssrs_torchrl.relabel import BufferRelabel, SSRSRelabel, adaptive_p_u
 from ssrs_torchrl.seeding import stream_seed
 from ssrs_torchrl.shaping.base import Shaping, ShapingContext, dump_filled_rows_only
@@ -65,7 +66,7 @@ class SSRSShaping(Shaping):
         )
         target = cfg.target_shaped_fraction
         self.controller = ShapedFractionController(None if target is None else float(target), rate=float(cfg.controller_rate))
-        self.optimizer = torch.optim.Adam(self.estimator.parameters(), lr=float(cfg.lr))
+        self.optimizer = make_adam(self.estimator.parameters(), lr=float(cfg.lr))
         self.update_every = int(cfg.update_every)
         self._views = [self._make_views(augment_cfg, seed, "main"), self._make_views(augment_cfg, seed, "labelled")]
         self.mode = cfg.mode
