@@ -221,6 +221,13 @@ def _raw_env_step_ms(env_name: str, n: int) -> float:
     return (time.process_time() - start) / n * 1e3
 
 
+def _adam(params, lr):
+    """The floor's optimiser: PyTorch's fastest Adam on CPU (the fused kernel), as the project's learners use."""
+    import torch
+
+    return torch.optim.Adam(params, lr, fused=True)
+
+
 def _bare_update_ms(algo: str, hidden: list[int], batch: int, n: int) -> float:
     import copy
 
@@ -233,7 +240,7 @@ def _bare_update_ms(algo: str, hidden: list[int], batch: int, n: int) -> float:
         obs, act = 16, 4
         actor, critic = _mlp(obs, hidden, act), _mlp(obs + act, hidden, 1)
         actor_t, critic_t = copy.deepcopy(actor), copy.deepcopy(critic)
-        opt_a, opt_c = torch.optim.Adam(actor.parameters(), 1e-3), torch.optim.Adam(critic.parameters(), 1e-3)
+        opt_a, opt_c = _adam(actor.parameters(), 1e-3), _adam(critic.parameters(), 1e-3)
         params, targets = [*actor.parameters(), *critic.parameters()], [*actor_t.parameters(), *critic_t.parameters()]
 
         def update():
@@ -254,7 +261,7 @@ def _bare_update_ms(algo: str, hidden: list[int], batch: int, n: int) -> float:
         obs, n_act, atoms = 128, 18, 51
         net = _mlp(obs, hidden, atoms * n_act)
         net_t = copy.deepcopy(net)
-        opt = torch.optim.Adam(net.parameters(), 1e-4)
+        opt = _adam(net.parameters(), 1e-4)
         support = torch.linspace(-10, 10, atoms)
         dz = support[1] - support[0]
 
@@ -283,7 +290,7 @@ def _bare_update_ms(algo: str, hidden: list[int], batch: int, n: int) -> float:
         q1_t, q2_t = copy.deepcopy(q1), copy.deepcopy(q2)
         log_alpha = torch.zeros((), requires_grad=True)
         params = [*actor.parameters(), *q1.parameters(), *q2.parameters(), log_alpha]
-        opt = torch.optim.Adam(params, 3e-4)
+        opt = _adam(params, 3e-4)
         qp, qt = [*q1.parameters(), *q2.parameters()], [*q1_t.parameters(), *q2_t.parameters()]
         target_entropy = 0.5 * torch.log(torch.tensor(float(n_act)))
 
@@ -540,7 +547,7 @@ def main() -> None:
             results["rss"][label(t, trees)] = w.close().get("peak_rss_mb")
         workers = {}
         if "startup" not in skip:
-            for r in range(rounds):
+            for _ in range(rounds):
                 for t in trees:
                     with tempfile.TemporaryDirectory() as tmp:
                         argv = [sys.executable, "train.py", "total_frames=50", "progress=false", "logger=none",
@@ -619,10 +626,10 @@ def markdown(res: dict) -> str:
                 keys.append(k)
         for setting, config, tree in keys:
             rows = [r for r in res["train"] if (r["setting"], r["config"], r["tree"]) == (setting, config, tree)]
-            def fps(shaping, key):
+            def fps(shaping, key, rows=rows):
                 return _median([r.get(key) for r in rows if r["shaping"] == shaping])
 
-            def ratio(key):
+            def ratio(key, rows=rows):
                 by_round = {}
                 for r in rows:
                     by_round.setdefault(r["round"], {})[r["shaping"]] = r.get(key)
@@ -653,7 +660,7 @@ def markdown(res: dict) -> str:
             same = [x for x in phase_rows if (x["setting"], x["config"], x["shaping"]) == k]
             cells = []
             for p in PHASES:
-                get = lambda x, f: x["phases"].get(p, x["phases"].get(p.replace("_", " "), {})).get(f)  # noqa: E731
+                get = lambda x, f, p=p: x["phases"].get(p, x["phases"].get(p.replace("_", " "), {})).get(f)  # noqa: E731
                 ms = _mean([get(x, "ms") for x in same])
                 calls = _mean([get(x, "calls") for x in same])
                 cells.append("–" if ms != ms else f"{ms:.2f} ms × {calls:.0f}")
@@ -661,7 +668,8 @@ def markdown(res: dict) -> str:
         lines += ["", "per-call time × calls of the loop's `time/*` timers over the whole run (random phase included; "
                   "`sample` includes `relabel`)."]
     if res["components"]:
-        lines += ["", "| config | tree | sample, plain | sample, ssrs transforms | backbone update | estimator update (every K) |",
+        lines += ["", "| config | tree | sample, plain | sample, ssrs transforms | backbone update "
+                  "| estimator update (every K) |",
                   "|---|---|---|---|---|---|"]
         for c in res["components"]:
             lines.append(f"| {c['config']} | {c['tree']} | {c['sample_plain']:.2f} ms | {c['sample_ssrs']:.2f} ms | "
@@ -675,7 +683,8 @@ def markdown(res: dict) -> str:
                 lines.append(f"| {t} | {_mean([r['wall_s'] for r in rows]):.1f} s | {_mean([r['import_s'] for r in rows]):.1f} s "
                              f"| {_mean([r['peak_rss_mb'] for r in rows]):.0f} MiB |")
     if res["checkpoint"]:
-        lines += ["", "| tree | Seaquest C51 + SSRS checkpoint | buffer + store on disk | they need | write | verify + restore | peak RSS of the run |",
+        lines += ["", "| tree | Seaquest C51 + SSRS checkpoint | buffer + store on disk | they need | write "
+                  "| verify + restore | peak RSS of the run |",
                   "|---|---|---|---|---|---|---|"]
         for c in res["checkpoint"]:
             need = sum(c["needed"].values())

@@ -56,7 +56,7 @@ threads: 1
 device: cpu
 progress: false
 verbose: false
-resume: null
+resume: /work/exp_runs/sparse_fetch_push/1-fetch_push-ddpg-none-seed1
 checkpoint:
   every: 10000
   keep_last: 2

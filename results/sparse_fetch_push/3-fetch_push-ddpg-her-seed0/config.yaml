@@ -63,7 +63,7 @@ threads: 1
 device: cpu
 progress: false
 verbose: false
-resume: null
+resume: /work/exp_runs/sparse_fetch_push/3-fetch_push-ddpg-her-seed0
 checkpoint:
   every: 10000
   keep_last: 2

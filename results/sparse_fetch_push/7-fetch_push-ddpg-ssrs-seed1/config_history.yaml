@@ -1,0 +1,15 @@
+- time: '2026-12-14T23:32:39'
+  session: start
+  overrides:
+  - shaping=ssrs
+  - seed=1
+  - +experiment=sparse_fetch_push
+  env_steps: 0
+- time: '2026-12-15T00:11:10'
+  session: auto-resume
+  overrides:
+  - shaping=ssrs
+  - seed=1
+  - +experiment=sparse_fetch_push
+  changed: {}
+  env_steps: 100000
