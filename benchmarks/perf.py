@@ -550,15 +550,20 @@ def main() -> None:
             for _ in range(rounds):
                 for t in trees:
                     with tempfile.TemporaryDirectory() as tmp:
-                        argv = [sys.executable, "train.py", "total_frames=50", "progress=false", "logger=none",
-                                f"hydra.run.dir={tmp}/run"]
-                        wall, rss, _ = run_measured(argv, t, _env(t))
-                        _, _, out = run_measured([sys.executable, __file__, "--one-shot", "import", "--tree", t], t, _env(t))
-                        res = {"tree": label(t, trees), "wall_s": wall, "peak_rss_mb": rss,
-                               "import_s": json.loads(out.strip().splitlines()[-1])["import_s"], "load": loadavg()}
-                        results["startup"].append(res)
-                        say(f"startup {res['tree']:<14} train.py total_frames=50: {wall:5.1f} s, peak RSS {rss:5.0f} MiB; "
-                            f"import ssrs_torchrl.trainer {res['import_s']:4.1f} s   load {res['load']}")
+                        # cold: an empty observation-statistics cache (a first run); warm: the same env and
+                        # seed again (a rerun, a sweep's next shaping). A tree without the cache pays both.
+                        env = {**_env(t), "SSRS_TORCHRL_CACHE": f"{tmp}/cache"}
+                        _, _, out = run_measured([sys.executable, __file__, "--one-shot", "import", "--tree", t], t, env)
+                        import_s = json.loads(out.strip().splitlines()[-1])["import_s"]
+                        for cache in ("cold", "warm"):
+                            argv = [sys.executable, "train.py", "total_frames=50", "progress=false", "logger=none",
+                                    f"hydra.run.dir={tmp}/run_{cache}"]
+                            wall, rss, _ = run_measured(argv, t, env)
+                            res = {"tree": label(t, trees), "cache": cache, "wall_s": wall, "peak_rss_mb": rss,
+                                   "import_s": import_s, "load": loadavg()}
+                            results["startup"].append(res)
+                            say(f"startup {res['tree']:<14} ({cache}) train.py total_frames=50: {wall:5.1f} s, peak RSS "
+                                f"{rss:5.0f} MiB; import ssrs_torchrl.trainer {import_s:4.1f} s   load {res['load']}")
         if "checkpoint" not in skip:
             steps = 300 if args.smoke else 2000
             for t in trees:
@@ -675,13 +680,14 @@ def markdown(res: dict) -> str:
             lines.append(f"| {c['config']} | {c['tree']} | {c['sample_plain']:.2f} ms | {c['sample_ssrs']:.2f} ms | "
                          f"{c['backbone_update']:.2f} ms | {c['estimator_update']:.2f} ms (K={c['update_every']}) |")
     if res["startup"]:
-        lines += ["", "| tree | `python train.py total_frames=50` | of it, `import ssrs_torchrl.trainer` | peak RSS |",
-                  "|---|---|---|---|"]
+        lines += ["", "| tree | `python train.py total_frames=50`, first run | again (cached observation statistics) "
+                  "| of it, `import ssrs_torchrl.trainer` | peak RSS |", "|---|---|---|---|---|"]
         for t in trees:
             rows = [r for r in res["startup"] if r["tree"] == t]
             if rows:
-                lines.append(f"| {t} | {_mean([r['wall_s'] for r in rows]):.1f} s | {_mean([r['import_s'] for r in rows]):.1f} s "
-                             f"| {_mean([r['peak_rss_mb'] for r in rows]):.0f} MiB |")
+                wall = {c: _mean([r["wall_s"] for r in rows if r.get("cache", "cold") == c]) for c in ("cold", "warm")}
+                imp, rss = _mean([r["import_s"] for r in rows]), _mean([r["peak_rss_mb"] for r in rows])
+                lines.append(f"| {t} | {wall['cold']:.1f} s | {wall['warm']:.1f} s | {imp:.1f} s | {rss:.0f} MiB |")
     if res["checkpoint"]:
         lines += ["", "| tree | Seaquest C51 + SSRS checkpoint | buffer + store on disk | they need | write "
                   "| verify + restore | peak RSS of the run |",

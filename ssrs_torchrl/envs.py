@@ -5,8 +5,12 @@ rewards and, where the game reports it, carries ``is_success``.
 """
 from __future__ import annotations
 
+import hashlib
+import json
+import os
 import warnings
 from dataclasses import dataclass
+from pathlib import Path
 
 import torch
 from torchrl.envs import (
@@ -26,6 +30,7 @@ from torchrl.envs.transforms import Transform
 from ssrs_torchrl.errors import ConfigError
 from ssrs_torchrl.quiet import quiet_ale
 from ssrs_torchrl.registry import build
+from ssrs_torchrl.seeding import stream_seed
 
 STATE_KEY = "state"
 FETCH_KEYS = ["observation", "achieved_goal", "desired_goal"]
@@ -94,8 +99,8 @@ def make_env(cfg, *, seed: int | None = None, device: str = "cpu", obs_stats: di
     counts its steps and sums its episode rewards.
 
     With ``normalize_obs`` the state is standardised by an :class:`ObservationNorm` whose statistics
-    come from ``norm_init_steps`` random steps of this env, or from ``obs_stats`` (see
-    :func:`obs_norm_stats`) so that the evaluation env uses the training env's statistics.
+    come from ``norm_init_steps`` random steps (:func:`random_obs_stats`, cached), or from ``obs_stats``
+    (see :func:`obs_norm_stats`) so that the evaluation env uses the training env's statistics.
     """
     env = build(cfg, "env", cfg, device=device)
     env.append_transform(StepCounter())
@@ -104,12 +109,67 @@ def make_env(cfg, *, seed: int | None = None, device: str = "cpu", obs_stats: di
         env.set_seed(int(seed))
     if cfg.get("normalize_obs", False):
         if obs_stats is None:
-            norm = ObservationNorm(in_keys=[STATE_KEY], standard_normal=True, eps=1e-2)
-            env.append_transform(norm)
-            norm.init_stats(num_iter=int(cfg.norm_init_steps), reduce_dim=0, cat_dim=0)
-        else:
-            env.append_transform(ObservationNorm(**obs_stats, in_keys=[STATE_KEY], standard_normal=True))
+            obs_stats = random_obs_stats(cfg, seed=seed, device=device)
+        env.append_transform(ObservationNorm(**obs_stats, in_keys=[STATE_KEY], standard_normal=True))
     return env
+
+
+def random_obs_stats(cfg, *, seed: int | None, device: str = "cpu") -> dict:
+    """``loc``/``scale`` of the state over ``cfg.norm_init_steps`` uniform-random steps
+    (:meth:`ObservationNorm.init_stats`, scale at least 0.01).
+
+    They are computed on an env of their own, seeded from ``(seed, "obs_stats")``, under a forked global
+    RNG: computing them leaves every other random stream of the run as it was, so they can be cached. The
+    cache (``$SSRS_TORCHRL_CACHE``, else ``~/.cache/ssrs_torchrl``; ``SSRS_TORCHRL_CACHE=off`` disables
+    it) is keyed by the env id, the step count, the seed and the simulator's library versions: a second
+    run of the same env and seed skips the 2000 steps (~2.5 s) and gets the same run, bit for bit.
+    """
+    path = _stats_cache_path(cfg, seed)
+    if path is not None and path.is_file():
+        try:
+            stats = torch.load(path, weights_only=True)
+            return {"loc": stats["loc"], "scale": stats["scale"]}
+        except Exception:  # noqa: BLE001 - an unreadable cache entry is recomputed and rewritten
+            pass
+    with torch.random.fork_rng(devices=[]):
+        if seed is not None:
+            torch.manual_seed(stream_seed(seed, "obs_stats"))
+        env = build(cfg, "env", cfg, device=device)
+        if seed is not None:
+            env.set_seed(stream_seed(seed, "obs_stats"))
+        norm = ObservationNorm(in_keys=[STATE_KEY], standard_normal=True, eps=1e-2)
+        env.append_transform(norm)
+        norm.init_stats(num_iter=int(cfg.norm_init_steps), reduce_dim=0, cat_dim=0)
+        env.close()
+    stats = {"loc": norm.loc.detach().clone(), "scale": norm.scale.detach().clone()}
+    if path is not None:
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+            torch.save(stats, tmp)
+            os.replace(tmp, path)  # atomic: concurrent runs of a sweep read a whole file or none
+        except OSError:
+            pass  # a read-only home: no cache, same statistics
+    return stats
+
+
+def _stats_cache_path(cfg, seed: int | None) -> Path | None:
+    root = os.environ.get("SSRS_TORCHRL_CACHE")
+    if seed is None or root == "off":
+        return None
+    from importlib.metadata import PackageNotFoundError, version
+
+    def v(package):
+        try:
+            return version(package)
+        except PackageNotFoundError:
+            return None
+
+    key = {"id": cfg.id, "builder": cfg._registry_.builder, "steps": int(cfg.norm_init_steps), "seed": int(seed),
+           "versions": [v(p) for p in ("gymnasium", "gymnasium-robotics", "mujoco", "ale-py", "torchrl")]}
+    digest = hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()[:16]
+    base = Path(root) if root else Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "ssrs_torchrl"
+    return base / "obs_stats" / f"{str(cfg.id).replace('/', '_')}-{digest}.pt"
 
 
 def obs_norm_stats(env: TransformedEnv) -> dict | None:

@@ -10,6 +10,13 @@ os.environ.setdefault("RL_LOGGING_LEVEL", "WARNING")
 torch.set_num_threads(1)
 
 
+@pytest.fixture(autouse=True, scope="session")
+def _obs_stats_cache(tmp_path_factory):
+    """The observation-statistics cache of the tests (and of the runs they start) lives in a fresh directory,
+    not the user's ~/.cache."""
+    os.environ["SSRS_TORCHRL_CACHE"] = str(tmp_path_factory.mktemp("ssrs_cache"))
+
+
 def set_constant_logits(estimator: RewardEstimator, logits) -> None:
     """Make both heads output ``logits`` for every input (zero last-layer weights, bias = logits)."""
     logits = torch.as_tensor(logits, dtype=torch.float32)

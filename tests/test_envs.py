@@ -63,6 +63,35 @@ def test_normalised_state_uses_the_training_env_statistics():
     assert torch.equal(td["desired_goal"], raw["desired_goal"])  # the raw goal keys stay raw
 
 
+def test_cached_statistics_change_nothing_but_the_time(tmp_path, monkeypatch):
+    """Computed (cache miss) or read back (hit), the statistics and every other random stream are the same;
+    a corrupted entry is recomputed; SSRS_TORCHRL_CACHE=off writes nothing."""
+    monkeypatch.setenv("SSRS_TORCHRL_CACHE", str(tmp_path))
+    cfg = make_cfg("env.norm_init_steps=300").env
+
+    def run():
+        torch.manual_seed(0)
+        env = make_env(cfg, seed=5)
+        td = env.rollout(60, break_when_any_done=False)  # random actions: torch's global generator
+        return obs_norm_stats(env), td["state"], torch.rand(3)
+
+    miss = run()
+    (entry,) = (tmp_path / "obs_stats").iterdir()
+    hit = run()
+    entry.write_bytes(b"not a tensor file")
+    recomputed = run()
+    for other in (hit, recomputed):
+        assert all(torch.equal(miss[0][k], other[0][k]) for k in ("loc", "scale"))
+        assert torch.equal(miss[1], other[1]) and torch.equal(miss[2], other[2])
+    assert torch.load(entry, weights_only=True)["loc"].shape == miss[0]["loc"].shape  # rewritten whole
+    assert not torch.equal(obs_norm_stats(make_env(cfg, seed=6))["loc"], miss[0]["loc"])  # per seed
+    off = tmp_path / "off"
+    monkeypatch.setenv("SSRS_TORCHRL_CACHE", "off")
+    monkeypatch.setenv("XDG_CACHE_HOME", str(off))
+    make_env(cfg, seed=5)
+    assert not off.exists()
+
+
 def test_atari_ram_env_is_scaled_and_skips_four_frames():
     cfg = OmegaConf.create({"id": "ALE/Venture-v5", "frame_skip": 4, "sticky_actions": 0.25,
                             "_registry_": {"builder": "ssrs_torchrl.envs:make_atari_env"}})
