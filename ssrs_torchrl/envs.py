@@ -168,7 +168,10 @@ def _stats_cache_path(cfg, seed: int | None) -> Path | None:
     key = {"id": cfg.id, "builder": cfg._registry_.builder, "steps": int(cfg.norm_init_steps), "seed": int(seed),
            "versions": [v(p) for p in ("gymnasium", "gymnasium-robotics", "mujoco", "ale-py", "torchrl")]}
     digest = hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()[:16]
-    base = Path(root) if root else Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "ssrs_torchrl"
+    try:
+        base = Path(root) if root else Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "ssrs_torchrl"
+    except RuntimeError:  # no home directory to be found: no cache
+        return None
     return base / "obs_stats" / f"{str(cfg.id).replace('/', '_')}-{digest}.pt"
 
 
