@@ -105,8 +105,8 @@ def prepare_run(cfg: DictConfig, output_dir: str, *, overrides=(), multirun: boo
                               f"checkpoint.auto_resume=true), or choose another hydra.run.dir.")
         now = _flat(OmegaConf.to_container(cfg, resolve=True))
         before = _flat(OmegaConf.to_container(OmegaConf.load(saved), resolve=True))
-        differ = sorted(k for k in now.keys() | before.keys()  # where a method's code lives is not the run
-                        if k != "resume" and "_registry_" not in k.split(".") and now.get(k, _MISSING) != before.get(k, _MISSING))
+        differ = sorted(k for k in before  # where a method's code lives is not the run; keys added since: below
+                        if k != "resume" and "_registry_" not in k.split(".") and now.get(k, _MISSING) != before[k])
         refused = [f"{k} ({before.get(k, '<absent>')} -> {now.get(k, '<absent>')})" for k in differ if not _may_change(k)]
         if refused:
             _refuse(f"{run_dir} already holds a different run (auto-resume); choose another output directory, or", refused)
@@ -119,8 +119,22 @@ def prepare_run(cfg: DictConfig, output_dir: str, *, overrides=(), multirun: boo
         if old != value:
             changed[key] = {"from": old, "to": value}
             OmegaConf.update(resumed, key, value, merge=False, force_add=True)
+    added = _fill_added_keys(resumed, cfg)
     resumed.resume = str(run_dir)
-    return resumed, run_dir, {**entry, "session": session, "changed": changed}
+    return resumed, run_dir, {**entry, "session": session, "changed": changed, **({"added": added} if added else {})}
+
+
+def _fill_added_keys(resumed: DictConfig, cfg: DictConfig) -> dict:
+    """Give a saved config the top-level keys and config groups this version added since the run started
+    (the ``model/`` group, say), at this session's composed values, and return them for the run's history.
+    Only whole sections: inside a saved section (an ``algo`` the run chose) this session's composition may
+    be another option's. A group is only ever added with a default that does what the code did without it
+    (``model=mlp`` builds the ReLU MLPs every network was), so an old run continues as it was."""
+    added = {k: OmegaConf.to_container(v, resolve=True) if OmegaConf.is_config(v) else v
+             for k, v in cfg.items() if k != "resume" and k not in resumed}
+    for key, value in added.items():
+        resumed[key] = value
+    return added
 
 
 def append_config_history(run_dir, entry: dict) -> None:

@@ -253,3 +253,22 @@ def test_wandb_logger_receives_its_settings(tmp_path, monkeypatch):
     assert first["dir"] == str(tmp_path) and first["config"]["seed"] == 2
     assert (second["project"], second["group"], second["name"]) == ("mine", "g", "n")
     assert first["id"] == second["id"]  # the run directory's id: a resumed run continues the same W&B run
+
+
+@pytest.mark.parametrize("how", ["resume", "auto-resume"])
+def test_a_run_saved_before_a_config_group_existed_continues(tmp_path, how):
+    """A run started before the model/ group existed (its config.yaml has no `model`) resumes with the
+    group's default, recorded in its history; the sections it saved are left as they were."""
+    run_dir = _saved_run(tmp_path / "run", *TINY, "env=venture", "algo=c51")
+    saved = OmegaConf.load(run_dir / "config.yaml")
+    del saved["model"]
+    saved.algo._registry_.pop("schema")  # algo yamls named no schema then either
+    OmegaConf.save(saved, run_dir / "config.yaml")
+    if how == "resume":  # this session composes the default algo (ddpg): none of it may leak into the c51 run
+        overrides = [f"resume={run_dir}", "total_frames=900"]
+        cfg, _, entry = prepare_run(make_cfg(*overrides), "unused", overrides=overrides)
+    else:
+        cfg, _, entry = prepare_run(make_cfg(*TINY, "env=venture", "algo=c51"), str(run_dir), multirun=True)
+    assert cfg.model.activation == "relu" and cfg.model._registry_.builder == "ssrs_torchrl.models:make_mlp"
+    assert entry["added"]["model"]["name"] == "mlp" and set(entry["added"]) == {"model"}
+    assert cfg.algo.name == "c51" and "schema" not in cfg.algo._registry_ and "lr_actor" not in cfg.algo
