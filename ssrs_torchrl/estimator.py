@@ -169,7 +169,7 @@ class RewardNet(nn.Module):
         self.action_dim = action_dim
         self.c = float(c)
         n_z = reward_set.capacity
-        kwargs = dict(out_features=n_z, num_cells=list(hidden), dropout=dropout or None)
+        kwargs = dict(out_features=n_z, num_cells=list(hidden), dropout=dropout)
         self.q_head = network(in_features=obs_dim + action_dim, **kwargs)
         self.v_head = network(in_features=obs_dim, **kwargs)
 

@@ -24,7 +24,7 @@ from torchrl.modules import MLP
 
 from ssrs_torchrl.registry import build
 
-#: the activations ``model.activation`` may name (``schema.MODEL`` lists the same names)
+#: the activations ``model.activation`` may name (the torch-free ``schema.MLP`` lists the same names)
 ACTIVATIONS = {"relu": nn.ReLU, "tanh": nn.Tanh, "elu": nn.ELU, "gelu": nn.GELU, "silu": nn.SiLU}
 
 
