@@ -127,3 +127,48 @@ def test_foreach_soft_update_moves_targets_as_torchrls_soft_update(algo):
     assert targets and all(torch.allclose(a[k], b[k], atol=1e-6) for k in a.keys() & b.keys())
     assert any(not torch.equal(a[k], a[k.replace("target_", "")]) for k in targets)  # targets lag their sources
     assert all(g["fused"] for g in ours.optimizer.param_groups)
+
+
+def test_lean_ddpg_loss_gives_torchrls_ddpg_losses_and_gradients():
+    """LeanDDPGLoss against torchrl's DDPGLoss on the same weights: equal loss terms, gradients and td_error
+    through optimiser steps, soft updates, an in-place checkpoint load, a shaped reward key and a terminal step;
+    it runs the lean path (no ``to_module`` swaps) and keeps DDPGLoss's state dict."""
+    from torchrl.objectives import DDPGLoss, ValueEstimators
+
+    from ssrs_torchrl.algos.ddpg import LeanDDPGLoss
+
+    torch.manual_seed(0)
+    env = make_env(make_cfg("env.norm_init_steps=50").env, seed=0)
+    ours = make_backbone(env, make_cfg("algo=ddpg", "algo.tau=0.3").algo)
+    assert isinstance(ours.loss, LeanDDPGLoss)
+    theirs = DDPGLoss(ours.loss.actor_network, ours.loss.value_network, loss_function="l2",
+                      delay_actor=True, delay_value=True)
+    theirs.make_value_estimator(ValueEstimators.TD0, gamma=0.98)
+    assert theirs.state_dict().keys() == ours.loss.state_dict().keys()
+    with torch.no_grad():
+        data = env.rollout(64, ours.explore_policy, break_when_any_done=False)
+    data["next", "shaped"] = data["next", "reward"] + torch.randn_like(data["next", "reward"])
+    data["next", "terminated"][5] = True
+    ours.use_reward_key(("next", "shaped"))
+    theirs.set_keys(reward="shaped")
+
+    def step(loss, batch):
+        for p in loss.parameters():
+            p.grad = None
+        out = loss(batch)
+        (out["loss_actor"] + out["loss_value"]).backward()
+        return out, [None if p.grad is None else p.grad.clone() for p in loss.parameters()], batch["td_error"]
+
+    for k in range(4):
+        theirs.load_state_dict(ours.loss.state_dict())  # the same weights, targets included
+        (o1, g1, e1), (o2, g2, e2) = step(ours.loss, data.clone()), step(theirs, data.clone())
+        for term in ("loss_actor", "loss_value"):
+            assert torch.allclose(o1[term], o2[term], atol=1e-6), (k, term)
+        assert [g is None for g in g1] == [g is None for g in g2] and sum(g is not None for g in g1) > 0
+        assert all(torch.allclose(a, b, atol=1e-6) for a, b in zip(g1, g2) if a is not None), k
+        assert torch.allclose(e1, e2, atol=1e-5)
+        ours.update(data.clone())  # moves the weights and, by τ = 0.3, the targets the lean path is bound to
+        if k == 1:  # a checkpoint restored in place, mid-run
+            ours.loss.load_state_dict({key: v + 0.01 for key, v in ours.loss.state_dict().items()})
+    assert ours.loss._lean_parts() is not None
+    assert not any(k.startswith("_lean") for k in dict(ours.loss.named_modules()))

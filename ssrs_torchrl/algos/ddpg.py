@@ -1,10 +1,15 @@
 """DDPG (continuous actions): deterministic tanh actor, Gaussian exploration, soft target updates."""
 from __future__ import annotations
 
+import copy
+
 import torch
+from tensordict import TensorDict, TensorDictBase
 from tensordict.nn import TensorDictModule, TensorDictSequential
 from torchrl.modules import AdditiveGaussianModule, TanhModule, ValueOperator
 from torchrl.objectives import DDPGLoss, ValueEstimators
+from torchrl.objectives.utils import distance_loss
+from torchrl.objectives.value import TD0Estimator
 
 from ssrs_torchrl.algos.base import Backbone, ForeachSoftUpdate
 from ssrs_torchrl.envs import STATE_KEY
@@ -31,7 +36,7 @@ def make_ddpg(env, cfg, *, network: NetworkFactory = DEFAULT_NETWORK) -> Backbon
     noise = AdditiveGaussianModule(
         spec=action_spec, sigma_init=1.0, sigma_end=1.0, mean=0.0, std=float(cfg.exploration_noise)
     )
-    loss = DDPGLoss(actor, critic, loss_function=cfg.loss_function, delay_actor=True, delay_value=True)
+    loss = LeanDDPGLoss(actor, critic, loss_function=cfg.loss_function, delay_actor=True, delay_value=True)
     loss.make_value_estimator(ValueEstimators.TD0, gamma=float(cfg.gamma))
     optimizer = make_adam(
         [
@@ -48,3 +53,97 @@ def make_ddpg(env, cfg, *, network: NetworkFactory = DEFAULT_NETWORK) -> Backbon
         exploration_module=noise,
         derived_keys=("param",),  # the pre-tanh actor output
     )
+
+
+class LeanDDPGLoss(DDPGLoss):
+    """torchrl's :class:`~torchrl.objectives.DDPGLoss`, the same terms and gradients, with its networks run as
+    plain modules on the batch's tensors.
+
+    ``DDPGLoss`` swaps each parameter set (live, detached, target) into its network with ``to_module``
+    and runs the TensorDict wrappers around every call: ~1 ms of a ~6 ms update on FetchReach
+    (``benchmarks/perf.py``). Here the detached critic and both target networks are copies of the
+    networks bound once to the loss's own parameter tensors (they share storage: optimiser steps, soft
+    updates and in-place checkpoint loads reach them; the copies are not submodules, so the state dict
+    is ``DDPGLoss``'s). The TD(0) target is the loss's own value estimator, given the next value.
+
+    The lean path needs what :func:`make_ddpg` builds: an actor ``TensorDictModule(net, [state] → [p])``
+    followed by a ``TanhModule(p → action)``, a critic reading ``[state, action]``, a TD(0) estimator and
+    no n-step ``steps_to_next_obs``; for anything else it runs ``DDPGLoss.forward``.
+
+    Examples:
+        >>> from torchrl.modules import MLP
+        >>> from torchrl.data import Bounded
+        >>> spec = Bounded(-1.0, 1.0, shape=(2,))
+        >>> actor = TensorDictSequential(TensorDictModule(MLP(out_features=2, num_cells=[8]), ["state"], ["p"]),
+        ...                              TanhModule(in_keys=["p"], out_keys=["action"], spec=spec))
+        >>> critic = ValueOperator(MLP(out_features=1, num_cells=[8]), in_keys=["state", "action"])
+        >>> td = TensorDict({"state": torch.randn(4, 3), "action": torch.rand(4, 2),
+        ...                  "next": {"state": torch.randn(4, 3), "reward": torch.randn(4, 1),
+        ...                           "done": torch.zeros(4, 1, dtype=torch.bool),
+        ...                           "terminated": torch.zeros(4, 1, dtype=torch.bool)}}, [4])
+        >>> _ = critic(actor(td.clone()))  # materialise the lazy layers
+        >>> loss = LeanDDPGLoss(actor, critic, delay_actor=True, delay_value=True)
+        >>> loss.make_value_estimator(ValueEstimators.TD0, gamma=0.98)
+        >>> sorted(loss(td).keys())
+        ['loss_actor', 'loss_value']
+    """
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDict:
+        parts = self._lean_parts()
+        if parts is None or tensordict.get("steps_to_next_obs", None) is not None:
+            return super().forward(tensordict)
+        state_key, net, tanh, critic, frozen_critic, target_net, target_critic = parts
+        weights = self._maybe_get_priority_weight(tensordict)
+        state, action = tensordict.get(state_key), tensordict.get("action")
+        nxt = tensordict.get("next")
+        with torch.no_grad():
+            next_value = target_critic(nxt.get(state_key), _squash(tanh, target_net(nxt.get(state_key))))
+            target = self.value_estimator.value_estimate(tensordict, next_value=next_value).squeeze(-1)
+        pred = critic(state, action).squeeze(-1)
+        loss_value = self._reduce_loss(distance_loss(pred, target, loss_function=self.loss_function),
+                                       tensordict=tensordict, weights=weights)
+        tensordict.set(self.tensor_keys.priority, (pred - target).pow(2).detach(), inplace=True)
+        # the actor's term moves the actor only: the critic it goes through holds detached parameters
+        q = frozen_critic(state, _squash(tanh, net(state))).squeeze(-1)
+        loss_actor = self._reduce_loss(-q, tensordict=tensordict, weights=weights)
+        return TensorDict({"loss_actor": loss_actor, "loss_value": loss_value}, batch_size=[])
+
+    def _lean_parts(self):
+        parts = self.__dict__.get("_lean")
+        if parts is None:
+            parts = self.__dict__["_lean"] = self._bind() or ()
+        return parts or None
+
+    def _bind(self):
+        actor, critic = self.actor_network, self.value_network
+        steps = getattr(actor, "module", ())
+        if not (isinstance(actor, TensorDictSequential) and len(steps) == 2
+                and type(steps[0]) is TensorDictModule and isinstance(steps[1], TanhModule)
+                and len(steps[0].in_keys) == 1 and list(steps[0].out_keys) == list(steps[1].in_keys)
+                and list(steps[1].out_keys) == ["action"] and type(critic) in (TensorDictModule, ValueOperator)
+                and list(critic.in_keys) == [steps[0].in_keys[0], "action"]
+                and type(self.value_estimator) is TD0Estimator):
+            return None
+
+        def bound(module, params):  # a copy of ``module`` whose tensors are ``params``' (shared storage)
+            module = copy.deepcopy(module)
+            params.to_module(module)
+            return module
+
+        target_actor = bound(actor, self.target_actor_network_params)
+        return (steps[0].in_keys[0], steps[0].module, steps[1], critic.module,
+                bound(critic, self.value_network_params.detach()).module, target_actor.module[0].module,
+                bound(critic, self.target_value_network_params).module)
+
+
+def _squash(tanh: TanhModule, x: torch.Tensor) -> torch.Tensor:
+    """``TanhModule``'s map of a pre-activation onto the action box."""
+    x = x.tanh()
+    if tanh.clamp:
+        eps = torch.finfo(x.dtype).resolution
+        x = x.clamp(-1 + eps, 1 - eps)
+    if tanh.non_trivial:
+        key = tanh.out_keys[0]
+        low, high = getattr(tanh, f"{key}_low"), getattr(tanh, f"{key}_high")
+        x = low + (high - low) * (x + 1) / 2
+    return x
