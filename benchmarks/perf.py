@@ -249,10 +249,12 @@ def _bare_update_ms(algo: str, hidden: list[int], batch: int, n: int) -> float:
             with torch.no_grad():
                 y = r + gamma * (1 - d) * critic_t(torch.cat([s2, actor_t(s2).tanh()], -1))
             loss_c = F.mse_loss(critic(torch.cat([s, a], -1)), y)
+            critic.requires_grad_(False)  # the actor's term moves the actor only, as in DDPGLoss
             loss_a = -critic(torch.cat([s, actor(s).tanh()], -1)).mean()
+            critic.requires_grad_(True)
             opt_a.zero_grad()
             opt_c.zero_grad()
-            (loss_c + loss_a).backward()  # as torchrl's DDPGLoss: the actor term's critic grads are detached there
+            (loss_c + loss_a).backward()
             opt_a.step()
             opt_c.step()
             with torch.no_grad():
@@ -268,10 +270,9 @@ def _bare_update_ms(algo: str, hidden: list[int], batch: int, n: int) -> float:
         def update():
             s, s2 = torch.rand(batch, obs), torch.rand(batch, obs)
             a, r, d = torch.randint(n_act, (batch,)), torch.randn(batch).sign(), torch.zeros(batch)
-            with torch.no_grad():
-                p2 = net_t(s2).view(batch, atoms, n_act).softmax(1)
-                a2 = (p2 * support[:, None]).sum(1).argmax(-1)
-                p2 = p2[torch.arange(batch), :, a2]
+            with torch.no_grad():  # double Q, as DistributionalDQNLoss: the online net picks, the target scores
+                a2 = (net(s2).view(batch, atoms, n_act).softmax(1) * support[:, None]).sum(1).argmax(-1)
+                p2 = net_t(s2).view(batch, atoms, n_act).softmax(1)[torch.arange(batch), :, a2]
                 tz = (r[:, None] + gamma * (1 - d[:, None]) * support).clamp(-10, 10)
                 b = (tz + 10) / dz
                 lo, hi = b.floor().long().clamp(0, atoms - 1), b.ceil().long().clamp(0, atoms - 1)

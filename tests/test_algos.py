@@ -172,3 +172,42 @@ def test_lean_ddpg_loss_gives_torchrls_ddpg_losses_and_gradients():
             ours.loss.load_state_dict({key: v + 0.01 for key, v in ours.loss.state_dict().items()})
     assert ours.loss._lean_parts() is not None
     assert not any(k.startswith("_lean") for k in dict(ours.loss.named_modules()))
+
+
+def test_lean_c51_loss_gives_torchrls_distributional_loss_and_gradients(venture, venture_batch):
+    """LeanDistributionalDQNLoss against torchrl's DistributionalDQNLoss on the same weights: equal loss,
+    gradients and priorities with a lagging target network, terminal steps and rewards on and between atoms
+    (the projection's edge cases), also after updates and an in-place checkpoint load."""
+    from torchrl.objectives import DistributionalDQNLoss
+
+    from ssrs_torchrl.algos.c51 import LeanDistributionalDQNLoss
+
+    torch.manual_seed(0)
+    ours = make_backbone(venture, make_cfg("env=venture", "algo=c51", "algo.hidden_sizes=[32]",
+                                           "algo.target_update_interval=1000").algo)
+    assert isinstance(ours.loss, LeanDistributionalDQNLoss)
+    theirs = DistributionalDQNLoss(ours.loss.value_network, gamma=0.99, delay_value=True)
+    assert theirs.state_dict().keys() == ours.loss.state_dict().keys()
+    data = venture_batch.exclude("action_value", "chosen_action_value").clone()
+    data["next", "reward"] = torch.tensor([0.0, 1.0, -1.0, 0.4, 10.0, -10.0, 0.37, 9.93]).repeat(32)[:, None]
+    data["next", "terminated"][::7] = True
+
+    def step(loss, batch):
+        for p in loss.parameters():
+            p.grad = None
+        out = loss(batch)
+        out["loss"].backward()
+        return out["loss"], [None if p.grad is None else p.grad.clone() for p in loss.parameters()], batch["td_error"]
+
+    for k in range(4):
+        theirs.load_state_dict(ours.loss.state_dict())
+        (l1, g1, e1), (l2, g2, e2) = step(ours.loss, data.clone()), step(theirs, data.clone())
+        assert torch.allclose(l1, l2, atol=1e-6), k
+        assert [g is None for g in g1] == [g is None for g in g2] and sum(g is not None for g in g1) > 0
+        assert all(torch.allclose(a, b, atol=1e-6) for a, b in zip(g1, g2) if a is not None), k
+        assert torch.allclose(e1, e2, atol=1e-6)
+        ours.update(data.clone())  # the online net moves; the target lags it (no hard update yet)
+        if k == 1:  # a checkpoint restored in place, mid-run, with targets unlike the online net
+            ours.loss.load_state_dict({key: v + 0.01 if key.startswith("target_") else v
+                                       for key, v in ours.loss.state_dict().items()})
+    assert ours.loss._lean_parts() is not None

@@ -1,6 +1,7 @@
 """What every backbone builder returns: one object the training loop can drive without knowing the algo."""
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass
 
 import torch
@@ -162,3 +163,16 @@ class ForeachSoftUpdate(SoftUpdate):
                     targets.append(target.get(leaf).data)
             pairs = self.__dict__["_leaf_pairs"] = (targets, sources)
         torch._foreach_lerp_(pairs[0], pairs[1], 1 - self.eps)
+
+
+def bound_copy(module: torch.nn.Module, params: TensorDictBase) -> torch.nn.Module:
+    """A copy of ``module`` whose parameters and buffers are ``params``' tensors (shared storage, not copies).
+
+    The lean losses (``LeanDDPGLoss``, ``LeanDistributionalDQNLoss``) run their detached and target networks
+    through such copies instead of swapping a parameter set in with ``to_module`` on every call: optimiser
+    steps, target updates and in-place checkpoint loads of ``params`` reach the copy. Keep the copy out of
+    the loss's submodules (it would enter the state dict twice).
+    """
+    module = copy.deepcopy(module)
+    params.to_module(module)
+    return module

@@ -1,8 +1,6 @@
 """DDPG (continuous actions): deterministic tanh actor, Gaussian exploration, soft target updates."""
 from __future__ import annotations
 
-import copy
-
 import torch
 from tensordict import TensorDict, TensorDictBase
 from tensordict.nn import TensorDictModule, TensorDictSequential
@@ -11,7 +9,7 @@ from torchrl.objectives import DDPGLoss, ValueEstimators
 from torchrl.objectives.utils import distance_loss
 from torchrl.objectives.value import TD0Estimator
 
-from ssrs_torchrl.algos.base import Backbone, ForeachSoftUpdate
+from ssrs_torchrl.algos.base import Backbone, ForeachSoftUpdate, bound_copy
 from ssrs_torchrl.envs import STATE_KEY
 from ssrs_torchrl.models import DEFAULT_NETWORK, NetworkFactory
 from ssrs_torchrl.optim import make_adam
@@ -62,9 +60,9 @@ class LeanDDPGLoss(DDPGLoss):
     ``DDPGLoss`` swaps each parameter set (live, detached, target) into its network with ``to_module``
     and runs the TensorDict wrappers around every call: ~1 ms of a ~6 ms update on FetchReach
     (``benchmarks/perf.py``). Here the detached critic and both target networks are copies of the
-    networks bound once to the loss's own parameter tensors (they share storage: optimiser steps, soft
-    updates and in-place checkpoint loads reach them; the copies are not submodules, so the state dict
-    is ``DDPGLoss``'s). The TD(0) target is the loss's own value estimator, given the next value.
+    networks bound once to the loss's own parameter tensors (:func:`~ssrs_torchrl.algos.base.bound_copy`;
+    the state dict stays ``DDPGLoss``'s). The TD(0) target is the loss's own value estimator, given the
+    next value.
 
     The lean path needs what :func:`make_ddpg` builds: an actor ``TensorDictModule(net, [state] → [p])``
     followed by a ``TanhModule(p → action)``, a critic reading ``[state, action]``, a TD(0) estimator and
@@ -125,15 +123,10 @@ class LeanDDPGLoss(DDPGLoss):
                 and type(self.value_estimator) is TD0Estimator):
             return None
 
-        def bound(module, params):  # a copy of ``module`` whose tensors are ``params``' (shared storage)
-            module = copy.deepcopy(module)
-            params.to_module(module)
-            return module
-
-        target_actor = bound(actor, self.target_actor_network_params)
+        target_actor = bound_copy(actor, self.target_actor_network_params)
         return (steps[0].in_keys[0], steps[0].module, steps[1], critic.module,
-                bound(critic, self.value_network_params.detach()).module, target_actor.module[0].module,
-                bound(critic, self.target_value_network_params).module)
+                bound_copy(critic, self.value_network_params.detach()).module, target_actor.module[0].module,
+                bound_copy(critic, self.target_value_network_params).module)
 
 
 def _squash(tanh: TanhModule, x: torch.Tensor) -> torch.Tensor:
