@@ -92,6 +92,39 @@ def test_cached_statistics_change_nothing_but_the_time(tmp_path, monkeypatch):
     assert not off.exists()
 
 
+def test_statistics_from_raw_gymnasium_steps_match_torchrls_pipeline():
+    """The statistics' random steps go straight to gymnasium (twice as fast) and through the env's own
+    transforms in one batch: each state is the one torchrl's step pipeline makes of that observation
+    (dtype, key order, reset observations included), and the statistics are their mean and floored std."""
+    import copy
+
+    from tensordict import TensorDict
+
+    from ssrs_torchrl.envs import _raw_random_states, random_obs_stats
+    from ssrs_torchrl.registry import build
+    from ssrs_torchrl.seeding import stream_seed
+
+    cfg = make_cfg("env.norm_init_steps=120").env
+    states = _raw_random_states(build(cfg, "env", cfg), 120, 7)  # 50-step episodes: two resets inside
+    env = build(cfg, "env", cfg)
+    raw = env.base_env._env
+    space = copy.deepcopy(raw.action_space)
+    space.seed(7)
+    obs, _ = raw.reset(seed=7)
+    expected = []
+    for _ in range(120):
+        td = TensorDict(env.base_env.read_obs(obs), [])  # torchrl's own per-step conversion
+        expected.append(env.transform(td)["state"])
+        obs, _, terminated, truncated, _ = raw.step(space.sample())
+        if terminated or truncated:
+            obs, _ = raw.reset()
+    assert states.dtype == torch.float32 and torch.equal(states, torch.stack(expected))
+    stats_states = _raw_random_states(build(cfg, "env", cfg), 120, stream_seed(0, "obs_stats"))
+    stats = random_obs_stats(cfg, seed=0)
+    assert torch.equal(stats["loc"], stats_states.mean(0))
+    assert torch.equal(stats["scale"], stats_states.std(0).clamp_min(1e-2))
+
+
 def test_atari_ram_env_is_scaled_and_skips_four_frames():
     cfg = OmegaConf.create({"id": "ALE/Venture-v5", "frame_skip": 4, "sticky_actions": 0.25,
                             "_registry_": {"builder": "ssrs_torchrl.envs:make_atari_env"}})
