@@ -329,7 +329,32 @@ def job_floor(tree: str, overrides: list[str], n: int) -> dict:
     env_ms = _raw_env_step_ms(cfg.env.name, max(200, 4 * n))
     upd_ms = _bare_update_ms(cfg.algo.name, list(cfg.algo.hidden_sizes), int(cfg.batch_size), n)
     utd = float(cfg.utd)
-    return {"env_step_ms": env_ms, "update_ms": upd_ms, "utd": utd, "floor_fps": 1e3 / (env_ms + utd * upd_ms)}
+    collect_ms = _torchrl_collect_ms(cfg, max(500, 4 * n))
+    return {"env_step_ms": env_ms, "update_ms": upd_ms, "utd": utd, "floor_fps": 1e3 / (env_ms + utd * upd_ms),
+            "torchrl_collect_ms": collect_ms,
+            # the best share of the floor any loop that collects through torchrl could reach, with bare updates
+            "torchrl_env_ceiling": (env_ms + utd * upd_ms) / (collect_ms + utd * upd_ms)}
+
+
+def _torchrl_collect_ms(cfg, steps: int) -> float:
+    """CPU ms per env step of the project's env (its transforms) collected by torchrl's ``Collector`` with
+    the backbone's exploration policy: the env side of the training loop, without any learning."""
+    from ssrs_torchrl.algos import make_backbone
+    from ssrs_torchrl.envs import make_env
+    from ssrs_torchrl.models import make_network_factory
+    from ssrs_torchrl.trainer import make_collector
+
+    env = make_env(cfg.env, seed=0)
+    backbone = make_backbone(env, cfg.algo, make_network_factory(cfg.model))
+    per_batch = int(cfg.frames_per_batch)
+    collector = make_collector(cfg, env, backbone.explore_policy, per_batch * (1 + max(2, steps // per_batch)), 0)
+    batches = iter(collector)
+    next(batches)  # warm-up
+    start, n = time.process_time(), 0
+    for data in batches:
+        n += data.numel()
+    collector.shutdown()
+    return (time.process_time() - start) / n * 1e3
 
 
 JOBS = {"train": job_train, "components": job_components, "floor": job_floor}
@@ -516,7 +541,8 @@ def main() -> None:
                 f.update(round=r, load=loadavg())
                 results["floor"].setdefault(key, []).append(f)
                 say(f"round {r} floor {key:<22} env {f['env_step_ms']:6.2f} ms/step  update {f['update_ms']:6.2f} ms  "
-                    f"utd {f['utd']:.2f}  -> {f['floor_fps']:6.1f} env steps/s   load {f['load']}")
+                    f"utd {f['utd']:.2f}  -> {f['floor_fps']:6.1f} env steps/s; torchrl collect "
+                    f"{f['torchrl_collect_ms']:5.2f} ms/step (ceiling {f['torchrl_env_ceiling']:.2f})   load {f['load']}")
         if "components" not in skip:
             for _, name, ov in [c for c in configs if c[0] == "issue"] or configs:
                 for t in trees:
@@ -623,8 +649,8 @@ def markdown(res: dict) -> str:
              f"{res['init']} random steps{'; SMOKE budget: the figures are noise' if res['smoke'] else ''})."]
     if res["train"]:
         lines += ["", "| setting | config | tree | floor | none | ssrs | ssrs / none | none / floor | ssrs / floor | "
-                  "none, ssrs (wall) | ssrs / none (wall) | load (1 min) |",
-                  "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+                  "torchrl env ceiling | none, ssrs (wall) | ssrs / none (wall) | load (1 min) |",
+                  "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
         keys = []
         for r in res["train"]:
             k = (r["setting"], r["config"], r["tree"])
@@ -644,16 +670,22 @@ def markdown(res: dict) -> str:
             cpu = "train_fps_cpu" if all("train_fps_cpu" in r for r in rows) else "train_fps"
             none, ssrs = fps("none", cpu), fps("ssrs", cpu)
             fl = res["floor"].get(f"{setting}/{config}", [])
-            floor = _median([f["floor_fps"] for f in (fl if isinstance(fl, list) else [fl])])
+            fl = fl if isinstance(fl, list) else [fl]
+            floor = _median([f["floor_fps"] for f in fl])
+            ceiling = _median([f["torchrl_env_ceiling"] for f in fl if "torchrl_env_ceiling" in f])
             load = ", ".join(sorted({r["load"].split()[0] for r in rows}))
             lines.append(f"| {setting} | {config} | {tree} | {floor:.1f} | {none:.1f} | {ssrs:.1f} | {ratio(cpu):.2f} | "
-                         f"{none / floor:.2f} | {ssrs / floor:.2f} | {fps('none', 'train_fps'):.1f}, "
+                         f"{none / floor:.2f} | {ssrs / floor:.2f} | "
+                         f"{'–' if ceiling != ceiling else f'{ceiling:.2f}'} | {fps('none', 'train_fps'):.1f}, "
                          f"{fps('ssrs', 'train_fps'):.1f} | {ratio('train_fps'):.2f} | {load} |")
         lines += ["", "env steps per CPU second of the training process in its learning phase (what the shared cores' "
                   "other jobs take is not counted; the wall-clock figures beside them are), median over rounds; "
                   "ssrs / none: the median of each round's ratio; floor = raw gymnasium env + bare-PyTorch updates "
                   "of the same networks on random tensors at the same updates per env step, CPU time, measured in "
-                  "every round; load: `uptime`'s 1-minute averages seen after the runs."]
+                  "every round; torchrl env ceiling: the floor's share left when the env side is the project's env "
+                  "collected by torchrl's `Collector` with the exploration policy (the updates still bare), i.e. "
+                  "the best `none / floor` a torchrl loop could reach; load: `uptime`'s 1-minute averages seen "
+                  "after the runs."]
     phase_rows = [r for r in res["train"] if r["phases"] and r["tree"] == "this tree"]
     if phase_rows:
         lines += ["", "| setting | config | shaping | " + " | ".join(PHASES) + " |", "|---|---|---|" + "---|" * len(PHASES)]
