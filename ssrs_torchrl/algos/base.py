@@ -176,3 +176,18 @@ def bound_copy(module: torch.nn.Module, params: TensorDictBase) -> torch.nn.Modu
     module = copy.deepcopy(module)
     params.to_module(module)
     return module
+
+
+class LeanLoss:
+    """Mixin of the lean losses: ``_bind()`` returns the plain modules (and bound copies) a loss's fast path
+    runs, or ``None`` when the networks are not the shape it knows (the loss then runs torchrl's own
+    ``forward``); ``_lean_parts()`` binds once, on first use, and keeps the result out of the module tree."""
+
+    def _bind(self):
+        raise NotImplementedError
+
+    def _lean_parts(self):
+        parts = self.__dict__.get("_lean")
+        if parts is None:
+            parts = self.__dict__["_lean"] = self._bind() or ()
+        return parts or None

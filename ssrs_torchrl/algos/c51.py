@@ -9,7 +9,7 @@ from torchrl.modules import DistributionalQValueActor
 from torchrl.modules.tensordict_module.common import DistributionalDQNnet
 from torchrl.objectives import DistributionalDQNLoss
 
-from ssrs_torchrl.algos.base import Backbone, bound_copy, make_value_backbone, pick_first_max
+from ssrs_torchrl.algos.base import Backbone, LeanLoss, bound_copy, make_value_backbone, pick_first_max
 from ssrs_torchrl.envs import STATE_KEY
 from ssrs_torchrl.models import DEFAULT_NETWORK, NetworkFactory
 
@@ -35,7 +35,7 @@ def make_c51(env, cfg, *, network: NetworkFactory = DEFAULT_NETWORK) -> Backbone
                                derived_keys=("action_value", "chosen_action_value"))
 
 
-class LeanDistributionalDQNLoss(DistributionalDQNLoss):
+class LeanDistributionalDQNLoss(LeanLoss, DistributionalDQNLoss):
     """torchrl's :class:`~torchrl.objectives.DistributionalDQNLoss` (C51 with double-Q targets and the
     categorical projection), the same loss and gradients, with the network run as a plain module.
 
@@ -95,12 +95,6 @@ class LeanDistributionalDQNLoss(DistributionalDQNLoss):
         if self.use_prioritized_weights in (True, "auto") and self.tensor_keys.priority_weight in tensordict.keys():
             weights = tensordict.get(self.tensor_keys.priority_weight)
         return TensorDict(loss=self._reduce_loss(loss, tensordict=tensordict, weights=weights))
-
-    def _lean_parts(self):
-        parts = self.__dict__.get("_lean")
-        if parts is None:
-            parts = self.__dict__["_lean"] = self._bind() or ()
-        return parts or None
 
     def _bind(self):
         actor = self.value_network

@@ -9,7 +9,7 @@ from torchrl.objectives import DDPGLoss, ValueEstimators
 from torchrl.objectives.utils import distance_loss
 from torchrl.objectives.value import TD0Estimator
 
-from ssrs_torchrl.algos.base import Backbone, ForeachSoftUpdate, bound_copy
+from ssrs_torchrl.algos.base import Backbone, ForeachSoftUpdate, LeanLoss, bound_copy
 from ssrs_torchrl.envs import STATE_KEY
 from ssrs_torchrl.models import DEFAULT_NETWORK, NetworkFactory
 from ssrs_torchrl.optim import make_adam
@@ -53,7 +53,7 @@ def make_ddpg(env, cfg, *, network: NetworkFactory = DEFAULT_NETWORK) -> Backbon
     )
 
 
-class LeanDDPGLoss(DDPGLoss):
+class LeanDDPGLoss(LeanLoss, DDPGLoss):
     """torchrl's :class:`~torchrl.objectives.DDPGLoss`, the same terms and gradients, with its networks run as
     plain modules on the batch's tensors.
 
@@ -105,12 +105,6 @@ class LeanDDPGLoss(DDPGLoss):
         q = frozen_critic(state, _squash(tanh, net(state))).squeeze(-1)
         loss_actor = self._reduce_loss(-q, tensordict=tensordict, weights=weights)
         return TensorDict({"loss_actor": loss_actor, "loss_value": loss_value}, batch_size=[])
-
-    def _lean_parts(self):
-        parts = self.__dict__.get("_lean")
-        if parts is None:
-            parts = self.__dict__["_lean"] = self._bind() or ()
-        return parts or None
 
     def _bind(self):
         actor, critic = self.actor_network, self.value_network
