@@ -82,8 +82,9 @@ class LeanDDPGLoss(LeanLoss, DDPGLoss):
         >>> _ = critic(actor(td.clone()))  # materialise the lazy layers
         >>> loss = LeanDDPGLoss(actor, critic, delay_actor=True, delay_value=True)
         >>> loss.make_value_estimator(ValueEstimators.TD0, gamma=0.98)
-        >>> sorted(loss(td).keys())
-        ['loss_actor', 'loss_value']
+        >>> out = loss(td)
+        >>> out["loss_actor"].shape, out["target_value"].shape
+        (torch.Size([]), torch.Size([4]))
     """
 
     def forward(self, tensordict: TensorDictBase) -> TensorDict:
@@ -100,11 +101,15 @@ class LeanDDPGLoss(LeanLoss, DDPGLoss):
         pred = critic(state, action).squeeze(-1)
         loss_value = self._reduce_loss(distance_loss(pred, target, loss_function=self.loss_function),
                                        tensordict=tensordict, weights=weights)
-        tensordict.set(self.tensor_keys.priority, (pred - target).pow(2).detach(), inplace=True)
+        td_error = (pred - target).pow(2).detach()
+        tensordict.set(self.tensor_keys.priority, td_error, inplace=True)
         # the actor's term moves the actor only: the critic it goes through holds detached parameters
         q = frozen_critic(state, _squash(tanh, net(state))).squeeze(-1)
         loss_actor = self._reduce_loss(-q, tensordict=tensordict, weights=weights)
-        return TensorDict({"loss_actor": loss_actor, "loss_value": loss_value}, batch_size=[])
+        pred = pred.detach()  # DDPGLoss's metadata, as it reports it
+        return TensorDict({"loss_actor": loss_actor, "loss_value": loss_value, "td_error": td_error,
+                           "pred_value": pred, "target_value": target, "target_value_max": target.max(),
+                           "pred_value_max": pred.max()}, batch_size=[])
 
     def _bind(self):
         actor, critic = self.actor_network, self.value_network
