@@ -8,7 +8,6 @@ manifest, written atomically by torchrl; nothing is unpickled on load.
 """
 from __future__ import annotations
 
-import csv
 import hashlib
 import json
 import logging
@@ -223,11 +222,24 @@ def load_latest_good(rotation: CheckpointRotation, checkpoint: Checkpoint) -> Pa
 
 
 def truncate_csv_logs(metrics_dir: Path, last_step: int) -> None:
-    """Drop CSV rows logged after the restored step, so a resumed run has no duplicated steps."""
+    """Drop CSV rows logged after the restored step, so a resumed run has no duplicated steps.
+
+    The rows kept are written back as torchrl's CSV logger writes them, ``step,value\\n`` (files the
+    ``csv`` module rewrote with ``\\r\\n`` are mended); a last row without its line end is a write cut
+    short by a kill and is dropped, as is a row whose step or value cannot be read.
+    """
     for path in Path(metrics_dir).rglob("*.csv"):
-        rows = [r for r in csv.reader(path.open()) if r and int(float(r[0])) <= last_step]
-        with path.open("w", newline="") as f:
-            csv.writer(f).writerows(rows)
+        kept = []
+        for line in path.read_text().split("\n")[:-1]:  # the piece after the last "\n" is unfinished
+            step, _, value = line.rstrip("\r").partition(",")
+            try:
+                keep = int(float(step)) <= last_step
+                float(value)  # a value that cannot be read: a damaged row
+            except ValueError:
+                continue
+            if keep:
+                kept.append(f"{step},{value}\n")
+        path.write_text("".join(kept))
 
 
 class StopRequested:

@@ -155,3 +155,18 @@ def test_stopped_and_resumed_run_matches_the_uninterrupted_one_up_to_the_stop(tm
     assert [h["env_steps"] for h in a] == [h["env_steps"] for h in b]
     before = [i for i, h in enumerate(a) if h["env_steps"] <= stop]
     assert before and all(a[i] == b[i] for i in before)  # bit-identical up to the stop
+
+
+def test_truncated_csv_logs_keep_the_loggers_bytes(tmp_path):
+    """Rows after the restored step go; the rest are written as torchrl's CSV logger writes them, with "\\n" line
+    ends (old "\\r\\n" rewrites mended), so a resumed run's CSV is one format; a last row without its line end
+    (a write cut short by a kill) is dropped."""
+    from ssrs_torchrl.checkpointing import truncate_csv_logs
+
+    scalars = tmp_path / "metrics" / "scalars" / "train"
+    scalars.mkdir(parents=True)
+    (scalars / "loss.csv").write_bytes(b"100,0.5\n200,0.25\n300,0.125\n4")
+    (scalars / "cut.csv").write_bytes(b"100,1e-05\r\n150,2.5")  # as the csv module used to rewrite it
+    truncate_csv_logs(tmp_path / "metrics", 200)
+    assert (scalars / "loss.csv").read_bytes() == b"100,0.5\n200,0.25\n"
+    assert (scalars / "cut.csv").read_bytes() == b"100,1e-05\n"  # "150,2.5" lacks its line end: cut short

@@ -84,7 +84,7 @@ threads: 1
 device: cpu
 progress: false
 verbose: false
-resume: null
+resume: /work/exp_runs/sparse_venture_dialled/0-venture-discrete_sac-ssrs-seed0
 checkpoint:
   every: 25000
   keep_last: 2
