@@ -40,7 +40,7 @@ class LeanDistributionalDQNLoss(LeanLoss, DistributionalDQNLoss):
     categorical projection), the same loss and gradients, with the network run as a plain module.
 
     ``DistributionalDQNLoss`` clones the batch, builds the next-step TensorDict and swaps the online and
-    target parameter sets into the actor (``to_module``) for each of its three passes: ~3 ms of a ~10 ms
+    target parameter sets into the actor (``to_module``) for each of its three passes: ~2 ms of a ~10 ms
     update on Venture (``benchmarks/perf.py``). Here the online network is the actor's own module and the
     target one a copy bound once to the target parameters (:func:`~ssrs_torchrl.algos.base.bound_copy`).
 
