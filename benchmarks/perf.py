@@ -14,8 +14,10 @@ every tree once per configuration, so a change in machine load hits all of them 
   ``shaping=ssrs``: DDPG on FetchReach-v4 and C51 / discrete SAC on Venture RAM, at issue 10's settings
   (``issue``) and at the project defaults (``defaults``);
 * the **floor**: the raw gymnasium env stepped with random actions plus bare-PyTorch updates of the same
-  networks on random tensors, as env steps per second at the same updates per step, and every
-  configuration as a share of it;
+  networks on random tensors (the same algorithm as the torchrl loss: DDPG's actor term leaves the critic
+  alone, C51's target is double-Q), as env steps per second at the same updates per step, and every
+  configuration as a share of it; beside it the **torchrl env ceiling**: the floor's share left when the
+  env side is the project's env collected by torchrl's ``Collector`` with the exploration policy;
 * per-phase times from the loop's own ``time/*`` timers (collect, extend, sample, relabel, backbone
   update, estimator update), and per-component times (one buffer sample with and without the SSRS
   transforms, one backbone update, one estimator update);
