@@ -89,14 +89,16 @@ class LeanDDPGLoss(LeanLoss, DDPGLoss):
 
     def forward(self, tensordict: TensorDictBase) -> TensorDict:
         parts = self._lean_parts()
-        if parts is None or tensordict.get("steps_to_next_obs", None) is not None:
+        if (parts is None or type(self.value_estimator) is not TD0Estimator
+                or tensordict.get("steps_to_next_obs", None) is not None):
             return super().forward(tensordict)
         state_key, net, tanh, critic, frozen_critic, target_net, target_critic = parts
         weights = self._maybe_get_priority_weight(tensordict)
         state, action = tensordict.get(state_key), tensordict.get("action")
         nxt = tensordict.get("next")
         with torch.no_grad():
-            next_value = target_critic(nxt.get(state_key), _squash(tanh, target_net(nxt.get(state_key))))
+            next_state = nxt.get(state_key)
+            next_value = target_critic(next_state, _squash(tanh, target_net(next_state)))
             target = self.value_estimator.value_estimate(tensordict, next_value=next_value).squeeze(-1)
         pred = critic(state, action).squeeze(-1)
         loss_value = self._reduce_loss(distance_loss(pred, target, loss_function=self.loss_function),
@@ -118,8 +120,7 @@ class LeanDDPGLoss(LeanLoss, DDPGLoss):
                 and type(steps[0]) is TensorDictModule and isinstance(steps[1], TanhModule)
                 and len(steps[0].in_keys) == 1 and list(steps[0].out_keys) == list(steps[1].in_keys)
                 and list(steps[1].out_keys) == ["action"] and type(critic) in (TensorDictModule, ValueOperator)
-                and list(critic.in_keys) == [steps[0].in_keys[0], "action"]
-                and type(self.value_estimator) is TD0Estimator):
+                and list(critic.in_keys) == [steps[0].in_keys[0], "action"]):
             return None
 
         target_actor = bound_copy(actor, self.target_actor_network_params)
