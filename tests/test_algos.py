@@ -161,7 +161,10 @@ def test_lean_ddpg_loss_gives_torchrls_ddpg_losses_and_gradients():
 
     for k in range(4):
         theirs.load_state_dict(ours.loss.state_dict())  # the same weights, targets included
-        (o1, g1, e1), (o2, g2, e2) = step(ours.loss, data.clone()), step(theirs, data.clone())
+        batch = data.clone()
+        if k % 2:  # a prioritized buffer's importance weights: the weighted reduction
+            batch["priority_weight"] = torch.rand(batch.shape)
+        (o1, g1, e1), (o2, g2, e2) = step(ours.loss, batch.clone()), step(theirs, batch.clone())
         assert set(o1.keys()) == set(o2.keys())
         for term in o2.keys():  # the losses and DDPGLoss's metadata (td_error, pred_value, target_value, ...)
             assert torch.allclose(o1[term], o2[term], atol=1e-5), (k, term)
@@ -202,7 +205,10 @@ def test_lean_c51_loss_gives_torchrls_distributional_loss_and_gradients(venture,
 
     for k in range(4):
         theirs.load_state_dict(ours.loss.state_dict())
-        (l1, g1, e1), (l2, g2, e2) = step(ours.loss, data.clone()), step(theirs, data.clone())
+        batch = data.clone()
+        if k % 2:  # a prioritized buffer's importance weights: the weighted reduction
+            batch["priority_weight"] = torch.rand(batch.shape)
+        (l1, g1, e1), (l2, g2, e2) = step(ours.loss, batch.clone()), step(theirs, batch.clone())
         assert torch.allclose(l1, l2, atol=1e-6), k
         assert [g is None for g in g1] == [g is None for g in g2] and sum(g is not None for g in g1) > 0
         assert all(torch.allclose(a, b, atol=1e-6) for a, b in zip(g1, g2) if a is not None), k

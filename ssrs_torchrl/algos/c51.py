@@ -91,9 +91,7 @@ class LeanDistributionalDQNLoss(LeanLoss, DistributionalDQNLoss):
             m.scatter_add_(1, up, p_next * (b - low.to(b.dtype)))
         loss = -(m * log_p).sum(1)
         tensordict.set(self.tensor_keys.priority, loss.detach().unsqueeze(1), inplace=True)
-        weights = None
-        if self.use_prioritized_weights in (True, "auto") and self.tensor_keys.priority_weight in tensordict.keys():
-            weights = tensordict.get(self.tensor_keys.priority_weight)
+        weights = self._maybe_get_priority_weight(tensordict)
         return TensorDict(loss=self._reduce_loss(loss, tensordict=tensordict, weights=weights))
 
     def _bind(self):
