@@ -13,7 +13,7 @@ REPS = 200  # few bootstrap replications: the tests check formulas and plumbing,
 
 
 def make_run(root, name, *, env="venture", algo="discrete_sac", shaping="ssrs", seed=0, returns=(0.0, 1.0, 2.0),
-             success=None, shaping_cfg=None, augment="entropy", every=1000, csv=True, wall=3600.0):
+             success=None, shaping_cfg=None, augment="entropy", every=1000, csv=True, wall=3600.0, top_cfg=None):
     """A run directory as train.py leaves it: config.yaml, summary.json and metrics/scalars/<group>/<name>.csv."""
     d = root / name
     (d / "metrics" / "scalars" / "eval").mkdir(parents=True)
@@ -23,7 +23,7 @@ def make_run(root, name, *, env="venture", algo="discrete_sac", shaping="ssrs", 
            "shaping": {"name": shaping, **({"beta": 0.5, "threshold": 0.8, "p_u": 0.1, "monotonicity": True}
                                           if shaping == "ssrs" else {}), **(shaping_cfg or {})},
            "augment": {"weak": {"name": "gaussian", "sigma": 0.1}, "strong": strong},
-           "checkpoint": {"every": 5000}, "resume": None}
+           "checkpoint": {"every": 5000}, "resume": None, **(top_cfg or {})}
     (d / "config.yaml").write_text(yaml.safe_dump(cfg))
     hist = []
     for i, ret in enumerate(returns):
@@ -113,9 +113,25 @@ def test_final_k_best_and_variants(tmp_path):
     assert stats.final_k_score(runs["a"], k=1) == 600.0
     assert stats.final_k_score(runs["b"], k=3) == pytest.approx(50.0)  # fewer evaluations than k: all of them
     assert stats.best_score(runs["a"]) == 600.0
-    # β differs between the two ssrs runs (total_frames too); the none run has no siblings and no label
-    assert runs["a"].variant == "β=0.5, total_frames=5000" and runs["b"].variant == "β=0.3, total_frames=2000"
-    assert runs["c"].variant == ""
+    # β differs between the two ssrs runs, and so does their budget, which is its own part of the group key
+    assert runs["a"].variant == "β=0.5" and runs["b"].variant == "β=0.3"
+    assert (runs["a"].budget, runs["b"].budget) == (5000, 2000)
+    assert runs["c"].variant == ""  # the none run has no siblings and no label
+
+
+def test_a_schedule_key_labels_only_runs_of_one_budget(tmp_path):
+    # a short preset (2 evaluations, eval_every 1000) and a long one (4, eval_every 2000): two groups told apart by
+    # their budget, eval_every not in the label
+    make_run(tmp_path, "short", seed=0, returns=(0, 1), top_cfg={"eval_every": 1000})
+    make_run(tmp_path, "long", seed=0, returns=(0, 1, 2, 3), top_cfg={"eval_every": 2000})
+    runs = {r.path.name: r for r in stats.load_runs(tmp_path)}
+    assert runs["short"].variant == runs["long"].variant == ""
+    assert [k[4] for k in stats.group_runs(list(runs.values()))] == [2000, 4000]
+    # a run of the long budget that evaluates less often: now eval_every tells runs of one budget apart
+    make_run(tmp_path, "long_sparse_eval", seed=1, returns=(0, 1, 2, 3), top_cfg={"eval_every": 4000})
+    runs = {r.path.name: r for r in stats.load_runs(tmp_path)}
+    assert runs["long"].variant == "eval_every=2000" and runs["long_sparse_eval"].variant == "eval_every=4000"
+    assert runs["short"].variant == "eval_every=1000"
 
 
 def test_an_older_config_without_a_new_key_joins_its_default_group(tmp_path):

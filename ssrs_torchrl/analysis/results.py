@@ -75,12 +75,12 @@ def improvement_table(scores: dict, reps: int) -> str:
     """P(X > Y) on final-k scores of each group against the plain backbone (``shaping=none``, same env, algo and
     budget) and against RCP (``algo=rcp``) on the same env and budget."""
     rows = []
-    for (env, algo, shaping, variant), g in scores.items():
+    for (env, algo, shaping, variant, budget), g in scores.items():
         if shaping == "none":
             continue
-        for (e2, a2, s2, v2), base in scores.items():
+        for (e2, a2, s2, v2, b2), base in scores.items():
             plain = (a2 == algo or a2 == "rcp") and s2 == "none"  # RCP: the paper's baseline on any backbone
-            if e2 == env and plain and _steps(base.runs) == _steps(g.runs):
+            if e2 == env and plain and b2 == budget:
                 p, lo, hi = stats.probability_of_improvement(g.final, base.final, reps=reps)
                 rows.append([env, algo, f"{shaping} ({variant})" if variant else shaping,
                              f"{a2}/none ({v2})" if v2 else f"{a2}/none", f"{len(g.runs)} vs {len(base.runs)}",
@@ -115,9 +115,9 @@ def _sort_key(value: str):
 
 def ablation_table(runs: list[Run], key: str, name: str, value_of, k: int, reps: int, paper: dict | None = None,
                    paper_header: str = "paper") -> str:
-    """One row per (env, algo, other variant keys, value of ``key``) over the SSRS runs.
+    """One row per (env, algo, budget, other variant keys, value of ``key``) over the SSRS runs.
 
-    A row group (env, algo, other keys) appears where ``key`` takes two or more values. On an env the paper has
+    A row group (env, algo, budget, other keys) appears where ``key`` takes two or more values. On an env the paper has
     numbers for, its main row group (the one with most runs among those, or among all if none varies) appears
     anyway, with the paper's numbers beside ours and a row for each value only the paper has.
     """
@@ -126,7 +126,7 @@ def ablation_table(runs: list[Run], key: str, name: str, value_of, k: int, reps:
     rowgroups = defaultdict(lambda: defaultdict(list))
     for r in runs:
         if r.shaping == "ssrs":
-            rowgroups[(r.env, r.algo, variant_label(r.variant_items, without=key))][value_of(r)].append(r)
+            rowgroups[(r.env, r.algo, r.budget, variant_label(r.variant_items, without=key))][value_of(r)].append(r)
     shown = {g for g, by_value in rowgroups.items() if len(by_value) >= 2}
     with_paper = {}
     for env in paper:
@@ -135,18 +135,18 @@ def ablation_table(runs: list[Run], key: str, name: str, value_of, k: int, reps:
             with_paper[env] = max(candidates, key=lambda g: (sum(map(len, rowgroups[g].values())), g))
     rows = []
     for group in sorted(shown | set(with_paper.values())):
-        env, algo, rest = group
+        env, algo, budget, rest = group
         numbers = paper.get(env, {}) if with_paper.get(env) == group else {}
         for v in sorted(set(rowgroups[group]) | set(numbers), key=_sort_key):
             members = sorted(rowgroups[group].get(v, []), key=lambda r: r.seed)
             m = metric[env]
             best = [stats.best_score(r, m) for r in members]
             final = [stats.final_k_score(r, m, k) for r in members]
-            rows.append([env, algo, rest or "–", v, str(len(members)), _metric_name(m) if members else "–",
+            rows.append([env, algo, f"{budget:,}", rest or "–", v, str(len(members)), _metric_name(m) if members else "–",
                          mean_std(best), iqm_ci(final, reps), numbers.get(v, "–")])
     if not rows:
         return f"_No SSRS runs with more than one value of `{key}`._"
-    return _table(["env", "algo", "other settings", name, "seeds", "metric", "best (mean ± std)",
+    return _table(["env", "algo", "budget", "other settings", name, "seeds", "metric", "best (mean ± std)",
                    f"final-{k} IQM [95% CI]", paper_header], rows)
 
 
@@ -185,9 +185,12 @@ def env_figure(env: str, scores: dict, k: int, reps: int, path: Path) -> bool:
     fig, (ax_c, ax_i, ax_p) = plt.subplots(1, 3, figsize=(15, 4.2 + 0.25 * len(groups)))
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     all_final = np.concatenate([g.final for g in groups.values()])
-    taus = np.linspace(all_final.min(), all_final.max(), 60)
+    lo, hi = all_final.min(), all_final.max()
+    pad = 0.05 * (hi - lo) or max(0.5 * abs(hi), 1e-2)  # equal scores (e.g. all 0): a profile still shows the step
+    taus = np.linspace(lo - pad, hi + pad, 60)
     for i, (key, g) in enumerate(groups.items()):
-        color, label = colors[i % len(colors)], "/".join(p for p in key[1:] if p) + f" (n={len(g.runs)})"
+        label = "/".join(p for p in key[1:4] if p) + f" @ {key[4]:,} steps (n={len(g.runs)})"
+        color = colors[i % len(colors)]
         steps, point, lo, hi = stats.iqm_curve(g.runs, g.metric, reps=min(reps, 500))
         if steps.size:
             ax_c.plot(steps, point, color=color, label=label)
@@ -204,6 +207,7 @@ def env_figure(env: str, scores: dict, k: int, reps: int, path: Path) -> bool:
     ax_i.set(yticks=[], ylim=(-0.5, len(groups) - 0.5), xlabel=f"final-{k} {name}", title=f"final-{k} IQM [95% CI]")
     ax_i.invert_yaxis()
     ax_p.set(xlabel=f"final-{k} {name} τ", ylabel="fraction of runs > τ", title="performance profile")
+    ax_p.locator_params(axis="x", nbins=5)
     handles, labels = ax_c.get_legend_handles_labels()
     handles.append(plt.Line2D([], [], color="grey", ls="--", lw=1))
     labels.append("mean best so far (the paper's curve)")
@@ -268,7 +272,9 @@ def build(roots: list[str], out: str | Path, k: int = stats.DEFAULT_K, reps: int
         "interval spans little more than the seeds' range: read it as a lower bound on the uncertainty. "
         "Fetch is scored by success rate, Atari by return; human-normalised Atari scores use the random / human "
         f"reference scores of {ATARI_REFERENCE_SOURCE}. *variant* names the config keys that differ between runs "
-        "of the same env / algo / shaping.",
+        "of the same env / algo / shaping (φ* is `shaping.target_shaped_fraction`). Runs of different budgets "
+        "(env steps) are separate rows; the schedule a preset sets with its budget (evaluation interval, warm-up, "
+        "buffer size, update intervals) is named in *variant* only where it differs between runs of one budget.",
         "",
         "## Main comparison",
         "",

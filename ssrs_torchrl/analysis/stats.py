@@ -3,8 +3,8 @@ improvement, performance profiles, Atari human-normalised scores, and one merged
 
     python -m ssrs_torchrl.analysis.stats results/ [--k 3] [--reps 2000] [--merged results.csv [--all-metrics]]
 
-prints one row per group of runs (env, algo, shaping, variant) and optionally writes every run's
-evaluations (and, with ``--all-metrics``, every logged scalar) as ``env,algo,shaping,variant,seed,
+prints one row per group of runs (env, algo, shaping, variant, budget) and optionally writes every run's
+evaluations (and, with ``--all-metrics``, every logged scalar) as ``env,algo,shaping,variant,budget,seed,
 env_steps,metric,value,run`` rows that pandas (``pd.read_csv``), rliable or marl-eval can read.
 
 Scores. Each run gives two numbers per evaluation metric: ``best`` (the best evaluation so far at the
@@ -15,10 +15,13 @@ mean below 4 runs) with a 95 % percentile stratified-bootstrap interval (rliable
 ``StratifiedBootstrap``; it resamples with NumPy's global generator, which each call seeds and then restores,
 so every regeneration prints the same numbers).
 
-Variant. Runs of one env/algo/shaping that differ in some config key (besides the seed and the
-bookkeeping keys in ``IGNORED_KEYS``) are told apart by a ``variant`` label of those keys, e.g.
-``β=0.3`` or ``aug=cutout, total_frames=100000``. A key absent from some runs' ``config.yaml`` (an
-older run, before the key existed) is read as "same as the others" when every run that has it agrees.
+Groups. Runs are grouped by env, algo, shaping, variant and budget (``total_frames``). Runs of one
+env/algo/shaping that differ in some config key (besides the seed and the bookkeeping keys in
+``IGNORED_KEYS``) are told apart by a ``variant`` label of those keys, e.g. ``β=0.3`` or ``aug=cutout``.
+The budget is not part of the label: a preset sets its schedule (``SCHEDULE_KEYS``: evaluation interval,
+warm-up, buffer size, ...) with its budget, so a schedule key joins the label only where it differs between
+runs of the same budget. A key absent from some runs' ``config.yaml`` (an older run, before the key
+existed) is read as "same as the others" when every run that has it agrees.
 
 Needs the ``analysis`` extra (``pip install -e ".[analysis]"``: rliable, ``pandas<3``).
 """
@@ -50,7 +53,14 @@ ATARI_REFERENCE_SCORES: dict[str, tuple[float, float]] = {
 
 # Config keys that never make two runs different experiments (the seed is the replicate, the rest is bookkeeping).
 IGNORED_KEYS = ("seed", "resume", "device", "threads", "progress", "logger", "checkpoint", "hydra", "augment")
-SHORT_NAMES = {"shaping.beta": "β", "shaping.threshold": "λ", "shaping.monotonicity": "L_QV", "shaping.p_u": "p_u"}
+# Keys a preset sets together with its budget. Between runs of different budgets they differ by design (the budget
+# column tells those runs apart), so they are a variant only where they differ between runs of the same budget.
+SCHEDULE_KEYS = frozenset({
+    "total_frames", "init_random_frames", "frames_per_batch", "utd", "batch_size", "buffer_size", "eval_every",
+    "eval_episodes", "env.eval_max_steps", "algo.eps_steps", "shaping.update_every", "shaping.relabel_every",
+    "shaping.labelled_capacity"})
+SHORT_NAMES = {"shaping.beta": "β", "shaping.threshold": "λ", "shaping.monotonicity": "L_QV", "shaping.p_u": "p_u",
+               "shaping.target_shaped_fraction": "φ*"}
 # Values a key had before it existed, for runs whose config.yaml predates it (by shaping name).
 KNOWN_DEFAULTS = {"ssrs": {"shaping.base_weight": 1.0, "shaping.target_shaped_fraction": None, "shaping.controller_rate": 0.05}}
 DEFAULT_K = 3
@@ -88,8 +98,13 @@ class Run:
         return variant_label(self.variant_items)
 
     @property
-    def group(self) -> tuple[str, str, str, str]:
-        return self.env, self.algo, self.shaping, self.variant
+    def budget(self) -> int:
+        """The env steps the run was configured for (``total_frames``; the steps it ran where a config lacks it)."""
+        return int(float(self.config.get("total_frames") or self.env_steps))
+
+    @property
+    def group(self) -> tuple[str, str, str, str, int]:
+        return self.env, self.algo, self.shaping, self.variant, self.budget
 
     def get(self, dotted: str, default=None):
         """A config value by dotted key, ``default`` where an older run's config lacks it."""
@@ -159,9 +174,11 @@ def _text(v) -> str:
 
 
 def comparable_config(cfg: dict) -> dict[str, str]:
-    """The flattened config without the ``IGNORED_KEYS``, with the augmentation as one ``augment`` key and the
-    ``KNOWN_DEFAULTS`` filled in where an older run's config lacks them."""
-    flat = {k: v for k, v in _flat(cfg).items() if k.split(".")[0] not in IGNORED_KEYS}
+    """The flattened config without the ``IGNORED_KEYS`` and the builders' ``_registry_`` entries, with the
+    augmentation as one ``augment`` key and the ``KNOWN_DEFAULTS`` filled in where an older run's config lacks
+    them."""
+    flat = {k: v for k, v in _flat(cfg).items()
+            if k.split(".")[0] not in IGNORED_KEYS and "_registry_" not in k.split(".")}
     if "augment" in cfg:
         flat["augment"] = augment_label(cfg)
     for k, v in KNOWN_DEFAULTS.get((cfg.get("shaping") or {}).get("name"), {}).items():
@@ -169,8 +186,13 @@ def comparable_config(cfg: dict) -> dict[str, str]:
     return flat
 
 
+def _differs(flats: list[dict[str, str]], key: str) -> bool:
+    return len({f[key] for f in flats if key in f}) > 1
+
+
 def label_variants(runs: list[Run]) -> None:
-    """Set each run's ``variant_items``: the config keys that differ between runs of one env/algo/shaping.
+    """Set each run's ``variant_items``: the config keys that differ between runs of one env/algo/shaping
+    (a ``SCHEDULE_KEYS`` key only where it differs between runs of the same budget).
 
     The keys found for a shaping label all its runs, on every env, so that one variant reads the same on every
     game. A run lacking a key takes the value every other run of its group has (``–`` if they disagree).
@@ -181,8 +203,14 @@ def label_variants(runs: list[Run]) -> None:
     varying = defaultdict(set)
     for (_, _, shaping), members in groups.items():
         flats = [f for _, f in members]
+        by_budget = defaultdict(list)
+        for r, f in members:
+            by_budget[r.budget].append(f)
         for k in {k for f in flats for k in f}:
-            if len({f[k] for f in flats if k in f}) > 1:
+            if k in SCHEDULE_KEYS:
+                if any(_differs(same_budget, k) for same_budget in by_budget.values()):
+                    varying[shaping].add(k)
+            elif _differs(flats, k):
                 varying[shaping].add(k)
     for (_, _, shaping), members in groups.items():
         for r, f in members:
@@ -210,11 +238,12 @@ def variant_label(items: dict[str, str], without: str | None = None) -> str:
 
 
 def group_runs(runs: list[Run]) -> dict[tuple, list[Run]]:
-    """Runs by (env, algo, shaping, variant), sorted, each group's runs by seed."""
+    """Runs by (env, algo, shaping, variant, budget), sorted by env, algo, shaping, budget and variant, each group's
+    runs by seed."""
     groups = defaultdict(list)
     for r in runs:
         groups[r.group].append(r)
-    return {k: sorted(groups[k], key=lambda r: (r.seed, str(r.path))) for k in sorted(groups)}
+    return {k: sorted(groups[k], key=lambda r: (r.seed, str(r.path))) for k in sorted(groups, key=lambda k: (*k[:3], k[4], k[3]))}
 
 
 def primary_metric(runs: list[Run]) -> str:
@@ -380,22 +409,24 @@ def atari_matrices(scores: dict[tuple, GroupScores]) -> tuple[dict[str, np.ndarr
     """Final-k human-normalised scores as rliable's {method: runs × games} across the Atari games.
 
     A method is ``shaping`` (+ variant) on each game's backbone (the algo with most runs there; RCP, a policy
-    learner rather than a backbone, is its own method), kept where it covers every Atari game with runs; empty
-    below 2 games.
+    learner rather than a backbone, is its own method), at the largest budget it has on that game, kept where it
+    covers every Atari game with runs; empty below 2 games.
     A method with unequal seed counts on its games keeps its smallest count on each (lowest seeds first).
     Returns the matrices, the games (columns) and each game's backbone.
     """
     atari = {k: g for k, g in scores.items() if k[0] in ATARI_REFERENCE_SCORES}
     runs_per_algo = defaultdict(Counter)
-    for (env, algo, _shaping, _), g in atari.items():
+    for (env, algo, *_), g in atari.items():
         if algo != "rcp":
             runs_per_algo[env][algo] += len(g.runs)
     backbone = {env: c.most_common(1)[0][0] for env, c in runs_per_algo.items()}
-    per_method = defaultdict(dict)
-    for (env, algo, shaping, variant), g in atari.items():
+    per_method, budget = defaultdict(dict), {}
+    for (env, algo, shaping, variant, steps), g in atari.items():
         if algo == "rcp" or algo == backbone.get(env):
-            name = "rcp" if algo == "rcp" else shaping
-            per_method[f"{name} ({variant})" if variant else name][env] = g.hns_final
+            method = "rcp" if algo == "rcp" else shaping
+            method = f"{method} ({variant})" if variant else method
+            if steps >= budget.get((method, env), 0):
+                per_method[method][env], budget[(method, env)] = g.hns_final, steps
     games = sorted({env for v in per_method.values() for env in v})
     per_method = {m: v for m, v in per_method.items() if set(v) == set(games)}
     if len(games) < 2 or not per_method:
@@ -406,7 +437,7 @@ def atari_matrices(scores: dict[tuple, GroupScores]) -> tuple[dict[str, np.ndarr
 
 # -------------------------------------------------------------------------------------- merged file
 
-MERGED_COLUMNS = ("env", "algo", "shaping", "variant", "seed", "env_steps", "metric", "value", "run")
+MERGED_COLUMNS = ("env", "algo", "shaping", "variant", "budget", "seed", "env_steps", "metric", "value", "run")
 
 
 def merged_rows(runs: list[Run], k: int = DEFAULT_K, all_metrics: bool = False, root: str | Path | None = None):
@@ -414,7 +445,7 @@ def merged_rows(runs: list[Run], k: int = DEFAULT_K, all_metrics: bool = False, 
     other scalar CSV with ``all_metrics``, and per-run scores ``score/best_<m>``, ``score/final<k>_<m>``
     (``_hns`` on Atari) at the run's last step."""
     for r in runs:
-        base = {"env": r.env, "algo": r.algo, "shaping": r.shaping, "variant": r.variant, "seed": r.seed,
+        base = {"env": r.env, "algo": r.algo, "shaping": r.shaping, "variant": r.variant, "budget": r.budget, "seed": r.seed,
                 "run": _relative(r.path, root)}
         seen = set()
         scalars = r.path / "metrics" / "scalars"
@@ -513,12 +544,12 @@ def main(argv=None) -> None:
     runs = load_runs(*args.roots)
     if not runs:
         raise SystemExit(f"no summary.json under {args.roots}")
-    header = ["env", "algo", "shaping", "variant", "seeds", "metric", "best (mean ± std)",
+    header = ["env", "algo", "shaping", "variant", "budget", "seeds", "metric", "best (mean ± std)",
               f"final-{args.k} IQM [95% CI]", f"final-{args.k} HNS IQM [95% CI]"]
     rows = [header]
     for key, g in group_scores(runs, args.k, args.metric).items():
         hns = g.hns_final
-        rows.append([*map(str, key[:3]), key[3] or "–", str(len(g.runs)), g.metric, mean_std(g.best),
+        rows.append([*map(str, key[:3]), key[3] or "–", f"{key[4]:,}", str(len(g.runs)), g.metric, mean_std(g.best),
                      iqm_ci(g.final, args.reps), iqm_ci(hns, args.reps) if hns is not None else "–"])
     widths = [max(len(r[i]) for r in rows) for i in range(len(header))]
     print("\n".join(" | ".join(c.ljust(w) for c, w in zip(r, widths)) for r in rows))
