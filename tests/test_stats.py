@@ -242,3 +242,13 @@ def test_stats_cli_prints_groups_and_writes_the_merged_file(tmp_path, capsys):
     assert "hero" in out and "fetch_push" in out and "rows written" in out
     results.main([str(tmp_path / "runs"), "--out", str(tmp_path / "R.md"), "--reps", str(REPS), "--no-plots"])
     assert (tmp_path / "R.md").is_file() and not (tmp_path / "figures").exists()
+
+
+def test_atari_aggregate_takes_each_methods_largest_budget_per_game(tmp_path):
+    # Venture at a short budget (final 0) and at the long one (final 1187.5, human level); Hero at one budget
+    make_run(tmp_path, "v_short", seed=0, returns=(0.0, 0.0))
+    make_run(tmp_path, "v_long", seed=0, returns=(0.0, 0.0, 0.0, 1187.5))
+    make_run(tmp_path, "h", env="hero", algo="discrete_sac", seed=0, returns=(1027.0, 1027.0))
+    matrices, games, _ = stats.atari_matrices(stats.group_scores(stats.load_runs(tmp_path), k=1))
+    assert games == ["hero", "venture"]
+    np.testing.assert_allclose(matrices["ssrs"], [[0.0, 1.0]])  # runs × games: Venture from the long budget
