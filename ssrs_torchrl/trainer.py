@@ -185,6 +185,11 @@ def train(cfg: DictConfig, run_dir: str | Path, *, history: dict | None = None) 
     ``history``: this session's entry for ``<run dir>/config_history.yaml`` (see ``config.prepare_run``)."""
     validate_config(cfg)  # before anything heavy
     run_dir = Path(run_dir)
+    done = _finished_summary(run_dir, int(cfg.total_frames)) if cfg.resume else None
+    if done is not None:  # a rerun sweep meets its finished cells: leave them exactly as they are
+        log.info("%s already finished at env step %d: nothing to do (a larger total_frames= extends it)",
+                 run_dir, done["env_steps"])
+        return done
     run_dir.mkdir(parents=True, exist_ok=True)
     run = make_run(cfg, run_dir)
     env, eval_env, backbone, shaping, rb = run.env, run.eval_env, run.backbone, run.shaping, run.rb
@@ -322,6 +327,13 @@ def _postfix(metrics: dict) -> dict:
     if "eval/success_rate" in metrics:
         postfix["success"] = f"{metrics['eval/success_rate']:.2f}"
     return postfix
+
+
+def _finished_summary(run_dir: Path, total: int) -> dict | None:
+    """The run's ``summary.json`` where it reached ``total`` env steps (it is written only at a run's end)."""
+    path = run_dir / "summary.json"
+    summary = json.loads(path.read_text()) if path.is_file() else None
+    return summary if summary is not None and summary.get("env_steps", -1) >= total else None
 
 
 def _summary(cfg, state: RunState, frame_skip: int) -> dict:

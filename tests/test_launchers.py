@@ -145,6 +145,25 @@ def test_extend_a_run_with_total_frames(tmp_path):
     assert_every_step_once(run_dir, list(range(50, 601, 50)))
 
 
+def test_a_finished_run_is_left_as_it_is(tmp_path):
+    # a sweep rerun over its cells (e.g. to finish the pre-empted ones) meets the finished ones: no reload, no
+    # new evaluation, no rewrite of summary.json, config.yaml, the history or the checkpoints
+    run_dir = tmp_path / "run"
+    first = run(tmp_path, *TINY, f"hydra.run.dir={run_dir}")
+    assert first.returncode == 0, first.stderr[-3000:]
+
+    def files():  # Hydra's own records of each session (train.log, .hydra/<time>/) aside
+        return {p: (p.stat().st_mtime_ns, p.read_bytes()) for p in run_dir.rglob("*")
+                if p.is_file() and p.name != "train.log" and ".hydra" not in p.relative_to(run_dir).parts}
+
+    before = files()
+    assert run_dir / "summary.json" in before and any("checkpoint-" in str(p) for p in before)
+    again = run(tmp_path, f"resume={run_dir}")
+    assert again.returncode == 0, again.stderr[-3000:]
+    assert "already finished at env step 400" in again.stderr + again.stdout
+    assert files() == before
+
+
 def _saved_run(run_dir: Path, *overrides) -> Path:
     run_dir.mkdir(parents=True)
     OmegaConf.save(make_cfg(*overrides), run_dir / "config.yaml", resolve=True)
