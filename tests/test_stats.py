@@ -252,3 +252,28 @@ def test_atari_aggregate_takes_each_methods_largest_budget_per_game(tmp_path):
     matrices, games, _ = stats.atari_matrices(stats.group_scores(stats.load_runs(tmp_path), k=1))
     assert games == ["hero", "venture"]
     np.testing.assert_allclose(matrices["ssrs"], [[0.0, 1.0]])  # runs × games: Venture from the long budget
+
+
+def test_shaping_table_reports_what_each_ssrs_group_learned_from_and_shaped(tmp_path):
+    def add(run_dir, name, rows):
+        path = run_dir / "metrics" / "scalars" / f"{name}.csv"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text("".join(f"{s},{v}\n" for s, v in rows))
+
+    for seed, (shaped, recall) in enumerate([((0.01, 0.03), 0.5), ((0.02, 0.04), 0.7)]):
+        d = make_run(tmp_path, f"met{seed}", seed=seed)
+        add(d, "ssrs/unlabelled_shaped_fraction", zip((1000, 2000), shaped))
+        add(d, "ssrs/reward_set_size", [(1000, 2), (2000, 3)])
+        add(d, "ssrs/estimator_updates", [(1000, 4), (2000, 10 + seed)])
+        summary = json.loads((d / "summary.json").read_text())
+        summary["eval_history"][-1].update({"ssrs/heldout_recall": recall, "ssrs/heldout_specificity": 0.9,
+                                            "ssrs/lift_d4": 4.0 + seed})
+        (d / "summary.json").write_text(json.dumps(summary))
+    make_run(tmp_path, "never", seed=0, shaping_cfg={"beta": 0.3})  # never met a reward: no counters logged
+    make_run(tmp_path, "plain", shaping="none", seed=0)
+    text = results.shaping_table(stats.group_scores(stats.load_runs(tmp_path)))
+    rows = [line for line in text.splitlines() if line.startswith("| venture")]
+    assert len(rows) == 2  # the SSRS groups only
+    # shaped: run means 2 % and 3 % -> 2.5; Z 3; steps (10 + 11) / 2; recall (0.5 + 0.7) / 2; lift 4.5
+    assert "| β=0.5 | 3,000 | 2 | 3 | 10.5 | 2.5 | 0.6 | 0.9 | 4.5 |" in text
+    assert "| β=0.3 | 3,000 | 1 | 1 | 0 | – | – | – | – |" in text

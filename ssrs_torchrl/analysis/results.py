@@ -106,6 +106,40 @@ def atari_aggregate(scores: dict, reps: int) -> tuple[str, dict, list]:
     return text + _table(["method", "runs per game", "IQM [95% CI]", "mean [95% CI]"], rows), matrices, games
 
 
+def shaping_table(scores: dict) -> str:
+    """What SSRS had to learn from and what it shaped, per SSRS group (mean over its runs): the size of Z and
+    the estimator steps at the end, the shaped share of unlabelled sampled rows over the run, and the last
+    evaluation's held-out recall, specificity and lift (see ``ssrs_torchrl.diagnostics``)."""
+    def mean(values):
+        v = np.asarray([x for x in values if np.isfinite(x)], dtype=float)
+        return float(v.mean()) if v.size else float("nan")
+
+    def last(run: Run, metric: str, never: float) -> float:  # counters are logged once they move
+        values = run.scalars(metric)[1]
+        return float(values[-1]) if values.size else never
+
+    def last_eval(run: Run, metric: str) -> float:
+        values = run.history(metric)[1]
+        return float(values[-1]) if values.size else float("nan")
+
+    rows = []
+    for (env, algo, shaping, variant, budget), g in scores.items():
+        if shaping != "ssrs":
+            continue
+        shaped = [mean(r.scalars("ssrs/unlabelled_shaped_fraction")[1]) for r in g.runs]
+        rows.append([env, algo, variant or "–", f"{budget:,}", str(len(g.runs)),
+                     fmt(mean(last(r, "ssrs/reward_set_size", 1.0) for r in g.runs)),
+                     fmt(mean(last(r, "ssrs/estimator_updates", 0.0) for r in g.runs)),
+                     fmt(100 * mean(shaped)),
+                     *(fmt(mean(last_eval(r, f"ssrs/{m}") for r in g.runs))
+                       for m in ("heldout_recall", "heldout_specificity", "lift_d4"))])
+    if not rows:
+        return "_No SSRS runs._"
+    return _table(["env", "algo", "variant", "budget", "seeds", "size of Z at end",
+                   "estimator steps", "shaped % of unlabelled sampled rows", "held-out recall",
+                   "held-out specificity", "lift d ≤ 4"], rows)
+
+
 def _sort_key(value: str):
     try:
         return (0, float(value), value)
@@ -293,7 +327,16 @@ def build(roots: list[str], out: str | Path, k: int = stats.DEFAULT_K, reps: int
         "",
     ]
     text, matrices, _ = atari_aggregate(scores, reps)
-    md += [text, "", "## Monotonicity constraint: SSRS-ST vs SSRS-NST (`shaping.monotonicity`)", "",
+    md += [text, "", "## What SSRS learned from and what it shaped", "",
+           "Means over each group's runs. *Size of Z*: the distinct env rewards seen, r0 included (1: the agent "
+           "never met a reward); the estimator steps only once it has a rewarded transition. *Shaped %*: the share of zero-reward sampled "
+           "rows the relabel gave a reward, averaged over the run (`ssrs/unlabelled_shaped_fraction`). Held-out "
+           "numbers are from the last evaluation's rollouts: *recall*, rewarded transitions the estimator decodes "
+           "as rewarded; *specificity*, zero-reward ones it leaves at r0; *lift d ≤ 4*, P(shaped | an env reward "
+           "within 4 steps) / P(shaped | no reward ahead) (1 = shaping lands anywhere; – where the rollouts "
+           "had no reward, or a reward ahead of every step, as in a Fetch episode that ends in success). A group whose runs never met a reward shaped nothing: SSRS has nothing to infer from "
+           "until the agent finds one.",
+           "", shaping_table(scores), "", "## Monotonicity constraint: SSRS-ST vs SSRS-NST (`shaping.monotonicity`)", "",
            ablation_table(runs, "shaping.monotonicity", "L_QV", _monotonicity, k, reps, PAPER_ST_NST,
                           "paper (best, mean ± std)"),
            "",

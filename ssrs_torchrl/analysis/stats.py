@@ -121,6 +121,13 @@ class Run:
         steps, values = zip(*rows) if rows else ((), ())
         return np.asarray(steps, dtype=np.int64), np.asarray(values, dtype=float)
 
+    def scalars(self, metric: str) -> tuple[np.ndarray, np.ndarray]:
+        """Steps and values of a logged scalar (e.g. ``ssrs/n_labelled``) from its CSV; empty where never logged."""
+        path = self.path / "metrics" / "scalars" / f"{metric}.csv"
+        rows = [r for r in csv.reader(path.open(newline="")) if len(r) >= 2] if path.is_file() else []
+        return (np.array([int(float(r[0])) for r in rows], dtype=np.int64),
+                np.array([float(r[1]) for r in rows], dtype=float))
+
 
 def load_runs(*roots: str | Path) -> list[Run]:
     """Every directory under ``roots`` holding a ``summary.json`` (unfinished runs have none), variants labelled."""
