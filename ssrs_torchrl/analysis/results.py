@@ -37,6 +37,16 @@ PAPER_NOTE_MAIN = ("The paper prints no numbers for this comparison, only best-s
 PAPER_NOTE_AUGMENT = ("The paper prints no augmentation table; its conclusion claims entropy augmentation (SSRS-S) gains "
                       "15.8 % in best score over the other augmentations.")
 
+SHAPING_NOTE = (
+    "Means over each group's runs. *Size of Z*: the distinct env rewards seen, r0 included (1: the agent never met "
+    "a reward); the estimator steps only once it has a rewarded transition. *Shaped %*: the share of zero-reward "
+    "sampled rows the relabel gave a reward, averaged over the run (`ssrs/unlabelled_shaped_fraction`). Held-out "
+    "numbers are from the last evaluation's rollouts: *recall*, rewarded transitions the estimator decodes as "
+    "rewarded; *specificity*, zero-reward ones it leaves at r0; *lift d ≤ 4*, P(shaped | an env reward within 4 "
+    "steps) / P(shaped | no reward ahead) (1 = shaping lands anywhere; – where the rollouts had no reward, or a "
+    "reward ahead of every step, as in a Fetch episode that ends in success). A group whose runs never met a "
+    "reward shaped nothing: SSRS has nothing to infer from until the agent finds one.")
+
 
 def _table(header: list[str], rows: list[list[str]]) -> str:
     lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
@@ -328,14 +338,7 @@ def build(roots: list[str], out: str | Path, k: int = stats.DEFAULT_K, reps: int
     ]
     text, matrices, _ = atari_aggregate(scores, reps)
     md += [text, "", "## What SSRS learned from and what it shaped", "",
-           "Means over each group's runs. *Size of Z*: the distinct env rewards seen, r0 included (1: the agent "
-           "never met a reward); the estimator steps only once it has a rewarded transition. *Shaped %*: the share of zero-reward sampled "
-           "rows the relabel gave a reward, averaged over the run (`ssrs/unlabelled_shaped_fraction`). Held-out "
-           "numbers are from the last evaluation's rollouts: *recall*, rewarded transitions the estimator decodes "
-           "as rewarded; *specificity*, zero-reward ones it leaves at r0; *lift d ≤ 4*, P(shaped | an env reward "
-           "within 4 steps) / P(shaped | no reward ahead) (1 = shaping lands anywhere; – where the rollouts "
-           "had no reward, or a reward ahead of every step, as in a Fetch episode that ends in success). A group whose runs never met a reward shaped nothing: SSRS has nothing to infer from "
-           "until the agent finds one.",
+           SHAPING_NOTE,
            "", shaping_table(scores), "", "## Monotonicity constraint: SSRS-ST vs SSRS-NST (`shaping.monotonicity`)", "",
            ablation_table(runs, "shaping.monotonicity", "L_QV", _monotonicity, k, reps, PAPER_ST_NST,
                           "paper (best, mean ± std)"),
