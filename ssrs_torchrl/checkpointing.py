@@ -78,7 +78,13 @@ class EnvRNGState:
             self._np_random(env).bit_generator.state = state[str(i)]
 
 
-def make_checkpoint(*, backbone, shaping, rb, envs, state: RunState, save_buffer: bool) -> Checkpoint:
+# Components added after checkpoints were already being written: a checkpoint without one still loads (the
+# component keeps its fresh state, and the run says so) instead of being set aside as unreadable.
+ADDED_COMPONENTS = ("shaping_rng",)
+
+
+def make_checkpoint(*, backbone, shaping, rb, envs, state: RunState, save_buffer: bool,
+                    shaping_rng: torch.Generator | None = None) -> Checkpoint:
     """Register every piece of training state with one :class:`~torchrl.checkpoint.Checkpoint`."""
     components = {
         "backbone": backbone.loss,
@@ -93,6 +99,8 @@ def make_checkpoint(*, backbone, shaping, rb, envs, state: RunState, save_buffer
         "backbone_updates": _Counter(backbone),
     }
     components.update(shaping.checkpoint_components())
+    if shaping_rng is not None:
+        components["shaping_rng"] = GeneratorStates([shaping_rng])
     if save_buffer:
         components["replay_buffer"] = BufferDump(rb)
     return Checkpoint(**components)
@@ -213,7 +221,11 @@ def load_latest_good(rotation: CheckpointRotation, checkpoint: Checkpoint) -> Pa
     for path in sorted(rotation.checkpoints(), reverse=True):
         try:
             verify_integrity(path)
-            checkpoint.load(path)
+            absent = set(ADDED_COMPONENTS) & set(checkpoint.components) - set(checkpoint.manifest(path)["components"])
+            checkpoint.load(path, components=set(checkpoint.components) - absent)
+            if absent:
+                log.info("%s predates %s: %s fresh state", path.name, ", ".join(sorted(absent)),
+                         "they keep their" if len(absent) > 1 else "it keeps its")
             return path
         except Exception as err:  # noqa: BLE001 - any failure means this checkpoint is unusable
             log.warning("checkpoint %s is unreadable (%s: %s); trying the previous one", path, type(err).__name__, err)

@@ -33,3 +33,50 @@ def seed_everything(seed: int) -> None:
     random.seed(s)
     np.random.seed(s)
     torch.manual_seed(s)
+
+
+class PrivateRNG:
+    """A private stream for torch's global CPU generator: code run ``with`` it (dropout, ``torch.rand``, a
+    replay buffer's sampler) draws from this stream, and the global one is left as it was.
+
+    The run gives its shaping plug-in one, so the plug-in's own randomness (its networks' initialisation,
+    the estimator's dropout and labelled-store samples) never shifts the agent's: a plain run and a shaped
+    run of the same seed then act alike until shaping first changes a reward (paired seeds). Nested
+    ``with`` blocks run in the same stream. CUDA generators are not swapped.
+
+    Examples:
+        >>> import torch
+        >>> rng = PrivateRNG(0)
+        >>> _ = torch.manual_seed(1)
+        >>> expected = torch.rand(2)
+        >>> _ = torch.manual_seed(1)
+        >>> with rng:
+        ...     _ = torch.rand(100)  # the plug-in's draws
+        >>> torch.equal(torch.rand(2), expected)  # the global stream did not move
+        True
+    """
+
+    def __init__(self, seed: int):
+        import torch
+
+        self.generator = torch.Generator().manual_seed(int(seed))  # the stream's state between blocks
+        self._outer = None
+        self._depth = 0
+
+    def __enter__(self) -> PrivateRNG:
+        import torch
+
+        if self._depth == 0:
+            self._outer = torch.get_rng_state()
+            torch.set_rng_state(self.generator.get_state())
+        self._depth += 1
+        return self
+
+    def __exit__(self, *exc) -> None:
+        import torch
+
+        self._depth -= 1
+        if self._depth == 0:
+            self.generator.set_state(torch.get_rng_state())
+            torch.set_rng_state(self._outer)
+            self._outer = None

@@ -37,7 +37,7 @@ from ssrs_torchrl.checkpointing import (
 from ssrs_torchrl.config import append_config_history, validate_config
 from ssrs_torchrl.envs import EnvInfo, check_base_reward, describe_env, make_env, obs_norm_stats
 from ssrs_torchrl.models import make_network_factory
-from ssrs_torchrl.seeding import seed_everything, stream_seed
+from ssrs_torchrl.seeding import PrivateRNG, seed_everything, stream_seed
 from ssrs_torchrl.shaping import Shaping, make_replay_buffer, make_shaping  # noqa: F401 (re-exported)
 
 log = logging.getLogger(__name__)
@@ -147,6 +147,7 @@ class Run:
     checkpoint: object
     rotation: CheckpointRotation
     frame_skip: int
+    shaping_rng: PrivateRNG  # the plug-in's own stream of torch's global generator (paired seeds)
 
 
 def make_run(cfg: DictConfig, run_dir: str | Path) -> Run:
@@ -163,20 +164,23 @@ def make_run(cfg: DictConfig, run_dir: str | Path) -> Run:
 
     network = make_network_factory(cfg.model)
     backbone = make_backbone(env, cfg.algo, network)
-    shaping = make_shaping(cfg.shaping, cfg.augment, info, float(cfg.env.base_reward), seed=seed, env=env,
-                           buffer_size=int(cfg.buffer_size), network=network)
-    if shaping.backbone_reward_key != backbone.reward_key:
-        backbone.use_reward_key(shaping.backbone_reward_key)
-    scale = make_reward_scale(cfg, backbone.reward_key) if shaping.rescale_reward else []
-    rb = shaping.make_replay_buffer(cfg, shaping.transforms() + scale)
+    # everything the plug-in draws comes from its own stream, so runs of one seed share the agent's draws
+    shaping_rng = PrivateRNG(stream_seed(seed, "shaping"))
+    with shaping_rng:
+        shaping = make_shaping(cfg.shaping, cfg.augment, info, float(cfg.env.base_reward), seed=seed, env=env,
+                               buffer_size=int(cfg.buffer_size), network=network)
+        if shaping.backbone_reward_key != backbone.reward_key:
+            backbone.use_reward_key(shaping.backbone_reward_key)
+        scale = make_reward_scale(cfg, backbone.reward_key) if shaping.rescale_reward else []
+        rb = shaping.make_replay_buffer(cfg, shaping.transforms() + scale)
 
     state = RunState()
     state.next_eval = int(cfg.eval_every)
     checkpoint = make_checkpoint(backbone=backbone, shaping=shaping, rb=rb, envs=[env, eval_env], state=state,
-                                 save_buffer=bool(cfg.checkpoint.save_buffer))
+                                 save_buffer=bool(cfg.checkpoint.save_buffer), shaping_rng=shaping_rng.generator)
     rotation = CheckpointRotation(run_dir / "checkpoints", keep_last=int(cfg.checkpoint.keep_last),
                                   keep_best=("best_eval_return", "max"))
-    return Run(env, eval_env, info, backbone, shaping, rb, state, checkpoint, rotation, frame_skip)
+    return Run(env, eval_env, info, backbone, shaping, rb, state, checkpoint, rotation, frame_skip, shaping_rng)
 
 
 def train(cfg: DictConfig, run_dir: str | Path, *, history: dict | None = None) -> dict:
@@ -193,6 +197,7 @@ def train(cfg: DictConfig, run_dir: str | Path, *, history: dict | None = None) 
     run_dir.mkdir(parents=True, exist_ok=True)
     run = make_run(cfg, run_dir)
     env, eval_env, backbone, shaping, rb = run.env, run.eval_env, run.backbone, run.shaping, run.rb
+    shaping_rng = run.shaping_rng
     state, checkpoint, rotation, frame_skip = run.state, run.checkpoint, run.rotation, run.frame_skip
     if cfg.resume:
         restored = load_latest_good(rotation, checkpoint)
@@ -240,17 +245,20 @@ def train(cfg: DictConfig, run_dir: str | Path, *, history: dict | None = None) 
                 if stored is not None:
                     if derived:
                         stored = stored.exclude(*derived)
-                    shaping.observe(stored)
+                    with shaping_rng:
+                        shaping.observe(stored)
                     rb.extend(stored)
             state.env_steps += data.numel()
-            shaping_metrics = shaping.after_extend(rb, state.env_steps, state.env_steps / total)
+            with shaping_rng:
+                shaping_metrics = shaping.after_extend(rb, state.env_steps, state.env_steps / total)
             backbone.step_exploration(data.numel())
             sums, counts = defaultdict(float), defaultdict(int)
             if state.env_steps >= init_random and len(rb) >= int(cfg.batch_size):
-                for batch in _batches(rb, shaping, updates_per_batch, batch_size, state):
+                for batch in _batches(rb, shaping, shaping_rng, updates_per_batch, batch_size, state):
                     with timeit("backbone_update"):
                         metrics = backbone.update(batch)
-                    metrics.update(shaping.update(batch, state.updates))  # times its own estimator step
+                    with shaping_rng:
+                        metrics.update(shaping.update(batch, state.updates))  # times its own estimator step
                     state.updates += 1
                     for k, v in metrics.items():
                         sums[k] += float(v)
@@ -266,7 +274,8 @@ def train(cfg: DictConfig, run_dir: str | Path, *, history: dict | None = None) 
             if state.env_steps >= state.next_eval or state.env_steps >= total:
                 state.next_eval += eval_every
                 with timeit("eval"):
-                    eval_metrics = _evaluate(eval_env, backbone, shaping, eval_episodes, eval_max_steps, state)
+                    eval_metrics = _evaluate(eval_env, backbone, shaping, shaping_rng, eval_episodes, eval_max_steps,
+                                             state)
                 metrics.update(eval_metrics)
                 metrics.update(timeit.todict(prefix="time"))  # seconds per call of each phase so far
                 pbar.set_postfix(_postfix(metrics))
@@ -294,7 +303,7 @@ def train(cfg: DictConfig, run_dir: str | Path, *, history: dict | None = None) 
     return summary
 
 
-def _batches(rb, shaping: Shaping, n: int, batch_size: int, state: RunState):
+def _batches(rb, shaping: Shaping, shaping_rng: PrivateRNG, n: int, batch_size: int, state: RunState):
     """The ``n`` sampled batches of one collected batch's updates, drawn as few big samples as the plug-in
     allows (``Shaping.sample_chunk``: e.g. all those until its next estimator step, so its relabel runs once
     over them with the estimator each batch would have met); iid draws either way, one buffer call each."""
@@ -305,15 +314,16 @@ def _batches(rb, shaping: Shaping, n: int, batch_size: int, state: RunState):
             big = rb.sample(k * batch_size) if k > 1 else rb.sample()
             parts = big.split(batch_size) if k > 1 else (big,)
         for batch in parts:
-            with timeit("sample"):
+            with timeit("sample"), shaping_rng:
                 batch = shaping.post_sample(batch)
             yield batch  # the caller updates (and counts state.updates) before the next one
         done += k
 
 
-def _evaluate(eval_env, backbone, shaping, episodes, max_steps, state: RunState) -> dict:
+def _evaluate(eval_env, backbone, shaping, shaping_rng, episodes, max_steps, state: RunState) -> dict:
     metrics, rollout = evaluate(eval_env, backbone.eval_policy, episodes, max_steps)
-    metrics.update({k: float(v) for k, v in shaping.evaluate(rollout).items()})
+    with shaping_rng:
+        metrics.update({k: float(v) for k, v in shaping.evaluate(rollout).items()})
     for key in ("eval/return", "eval/success_rate"):
         if key in metrics:
             state.best[key] = max(state.best[key], metrics[key])

@@ -33,3 +33,24 @@ def test_same_seed_same_summary(tmp_path):
     drop = ("wall_time_s", "fps")
     strip = lambda s: json.dumps({k: v for k, v in s.items() if k not in drop}, sort_keys=True)  # noqa: E731
     assert strip(a) == strip(b)
+
+
+def _train_csvs(run_dir) -> dict:
+    scalars = run_dir / "metrics" / "scalars"
+    return {p.relative_to(scalars).as_posix(): p.read_text() for p in sorted((scalars / "train").glob("*.csv"))}
+
+
+@pytest.mark.slow
+def test_plain_and_ssrs_runs_of_one_seed_are_paired_until_a_reward_is_shaped(tmp_path):
+    # Venture's random phase meets no reward, so SSRS never changes one: with the plug-in's randomness (its
+    # networks' init, dropout, labelled-store samples) in its own stream, the agent acts, samples and learns
+    # exactly as the plain run does; without it, the two runs part at the first random action
+    overrides = ["env=venture", "algo=discrete_sac", "total_frames=600", "init_random_frames=200",
+                 "frames_per_batch=100", "utd=0.25", "eval_every=600", "eval_episodes=1", "env.eval_max_steps=100",
+                 "batch_size=32", "progress=false", "seed=3"]
+    plain = train(make_cfg(*overrides, "shaping=none"), tmp_path / "plain")
+    ssrs = train(make_cfg(*overrides, "shaping=ssrs"), tmp_path / "ssrs")
+    assert (tmp_path / "ssrs" / "metrics" / "scalars" / "ssrs" / "unlabelled_shaped_fraction.csv").is_file()  # it ran
+    assert ssrs["best_eval_return"] == plain["best_eval_return"] == 0.0
+    a, b = _train_csvs(tmp_path / "plain"), _train_csvs(tmp_path / "ssrs")
+    assert "train/loss_qvalue.csv" in a and a == b

@@ -115,7 +115,8 @@ RESUME = ["init_random_frames=100", "frames_per_batch=50", "eval_every=300", "ev
 @pytest.mark.slow
 @pytest.mark.parametrize("shaping, counter", [
     (["shaping=sors", "shaping.update_every=200", "shaping.updates=2"], "sors/rounds"),
-    (["+experiment=buffer_mode", "shaping.relabel_every=200", "shaping.p_u=0.5", "shaping.threshold=0.5"],
+    (["+experiment=buffer_mode", "shaping.relabel_every=200", "shaping.p_u=0.5", "shaping.threshold=0.5",
+      "seed=1"],  # a seed whose runs meet rewards in both halves (seed 0: only after the uninterrupted 600)
      "ssrs/relabel_passes"),
 ])
 def test_a_resumed_run_keeps_its_schedules(tmp_path, shaping, counter):

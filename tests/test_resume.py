@@ -170,3 +170,21 @@ def test_truncated_csv_logs_keep_the_loggers_bytes(tmp_path):
     truncate_csv_logs(tmp_path / "metrics", 200)
     assert (scalars / "loss.csv").read_bytes() == b"100,0.5\n200,0.25\n"
     assert (scalars / "cut.csv").read_bytes() == b"100,1e-05\n"  # "150,2.5" lacks its line end: cut short
+
+
+def test_a_checkpoint_from_before_an_added_component_still_loads(tmp_path):
+    from torchrl.checkpoint import CheckpointRotation
+
+    from ssrs_torchrl.checkpointing import GeneratorStates, RunState, load_latest_good, save_checkpoint
+
+    rotation = CheckpointRotation(tmp_path / "checkpoints", keep_last=2)
+    old = RunState()
+    old.env_steps = 700
+    save_checkpoint(rotation, Checkpoint(run=old), step=700, metadata={})  # written before shaping_rng existed
+    restored, fresh = RunState(), torch.Generator().manual_seed(5)
+    state = fresh.get_state()
+    assert load_latest_good(rotation, Checkpoint(run=restored, shaping_rng=GeneratorStates([fresh]))) is not None
+    assert restored.env_steps == 700 and torch.equal(fresh.get_state(), state)  # the added stream keeps its seed
+    # any other component missing is still an unreadable checkpoint, set aside
+    assert load_latest_good(rotation, Checkpoint(run=RunState(), shaping=RunState())) is None
+    assert [p.name for p in (tmp_path / "checkpoints").iterdir() if p.name.startswith("unreadable-")]
