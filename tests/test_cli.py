@@ -28,7 +28,7 @@ def run_train(tmp_path, *overrides):
 # reaches in roughly one episode in five: these seeds reach the goal in the first 400 steps with each backbone
 # (asserted below as a precondition, so a seeding change that loses it says so instead of passing);
 # SORS: a ranking round every 200 env steps instead of every 1000 (none would run in 400 steps).
-SHAPING_EXTRA = {"ssrs": {"ddpg": ["seed=3"], "sac": ["seed=1"]},  # seeds whose random phase earns a reward
+SHAPING_EXTRA = {"ssrs": {"ddpg": ["seed=1"], "sac": ["seed=2"]},  # seeds whose random phase earns a reward
                  "sors": {"ddpg": ["shaping.update_every=200", "shaping.updates=5"],
                           "sac": ["shaping.update_every=200", "shaping.updates=5"]}}
 
