@@ -277,3 +277,18 @@ def test_shaping_table_reports_what_each_ssrs_group_learned_from_and_shaped(tmp_
     # shaped: run means 2 % and 3 % -> 2.5; Z 3; steps (10 + 11) / 2; recall (0.5 + 0.7) / 2; lift 4.5
     assert "| β=0.5 | 3,000 | 2 | 3 | 10.5 | 2.5 | 0.6 | 0.9 | 4.5 |" in text
     assert "| β=0.3 | 3,000 | 1 | 1 | 0 | – | – | – | – |" in text
+
+
+def test_inference_heldout_table_groups_by_budget_and_skips_missing_lifts(tmp_path):
+    from ssrs_torchrl.analysis import inference
+
+    for name, n_evals, recall, lift in (("short", 2, 0.5, None), ("long_a", 4, 0.6, 10.0), ("long_b", 4, 0.8, None)):
+        d = make_run(tmp_path, name, returns=tuple(range(n_evals)), seed=len(name))
+        summary = json.loads((d / "summary.json").read_text())
+        summary["eval_history"][-1].update({"ssrs/heldout_recall": recall, "ssrs/heldout_specificity": 1.0,
+                                            **({"ssrs/lift_d4": lift} if lift else {"ssrs/lift_d1": float("nan")})})
+        (d / "summary.json").write_text(json.dumps(summary))
+    rows = {r["budget"]: r for r in inference.heldout_table([tmp_path])}
+    assert set(rows) == {2000, 4000} and (rows[2000]["runs"], rows[4000]["runs"]) == (1, 2)
+    assert rows[4000]["heldout_recall"] == pytest.approx(0.7) and rows[4000]["lift_d4"] == 10.0  # of the run with one
+    assert np.isnan(rows[4000]["lift_d1"]) and np.isnan(rows[2000]["lift_d4"])

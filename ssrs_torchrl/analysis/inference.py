@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -119,7 +120,7 @@ HELDOUT = ("ssrs/heldout_recall", "ssrs/heldout_specificity", "ssrs/lift_d1", "s
 
 
 def last_evaluations(roots: list[Path]) -> dict[tuple, list[dict]]:
-    """The last evaluation of every SSRS run under ``roots``, grouped by (env, estimator variant)."""
+    """The last evaluation of every SSRS run under ``roots``, grouped by (env, estimator variant, budget)."""
     from omegaconf import OmegaConf
 
     groups: dict[tuple, list[dict]] = {}
@@ -127,23 +128,25 @@ def last_evaluations(roots: list[Path]) -> dict[tuple, list[dict]]:
         summary = json.loads(path.read_text())
         if summary.get("shaping") != "ssrs" or not summary.get("eval_history"):
             continue
-        cfg = OmegaConf.load(path.parent / "config.yaml").shaping
+        run_cfg = OmegaConf.load(path.parent / "config.yaml")
+        cfg, budget = run_cfg.shaping, int(run_cfg.get("total_frames") or summary["env_steps"])
         variant = "supervised" if cfg.beta == 0 and not cfg.monotonicity else "ssrs"
         if cfg.get("base_weight", 1.0) != 1.0:
             variant += f" base_weight={cfg.base_weight}"
         if cfg.get("target_shaped_fraction") is not None:
             variant += f" target={cfg.target_shaped_fraction}"
-        groups.setdefault((summary["env"], variant), []).append(summary["eval_history"][-1])
+        groups.setdefault((summary["env"], variant, budget), []).append(summary["eval_history"][-1])
     return groups
 
 
 def heldout_table(roots: list[Path]) -> list[dict]:
-    """The last evaluation's held-out metrics of each run under ``roots``, averaged per (env, variant)."""
+    """The last evaluation's held-out metrics of each run under ``roots``, averaged per (env, variant, budget)
+    over the runs that report them (a lift is absent, or NaN, where its rollouts had no baseline)."""
     rows = []
-    for (env, variant), lasts in sorted(last_evaluations(roots).items()):
-        row = {"env": env, "variant": variant, "runs": len(lasts)}
+    for (env, variant, budget), lasts in sorted(last_evaluations(roots).items()):
+        row = {"env": env, "variant": variant, "budget": budget, "runs": len(lasts)}
         for key in HELDOUT:
-            values = [h[key] for h in lasts if key in h]
+            values = [h[key] for h in lasts if key in h and math.isfinite(h[key])]
             row[key.split("/")[-1]] = sum(values) / len(values) if values else float("nan")
         rows.append(row)
     return rows
@@ -158,9 +161,10 @@ def plot_landing(roots: list[Path], path: Path) -> None:
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(7, 4))
-    for (env, variant), lasts in sorted(last_evaluations(roots).items()):
+    for (env, variant, budget), lasts in sorted(last_evaluations(roots).items()):
         shares = [[h.get(f"ssrs/landing/{b}", float("nan")) for b in BINS] for h in lasts]
-        ax.plot(BINS, torch.tensor(shares).nanmean(0).tolist(), marker="o", label=f"{env} / {variant} (n={len(lasts)})")
+        ax.plot(BINS, torch.tensor(shares).nanmean(0).tolist(), marker="o",
+                label=f"{env} / {variant} @ {budget:,} (n={len(lasts)})")
     ax.set_xlabel("steps to the next env reward")
     ax.set_ylabel("shaped share of unlabelled transitions")
     ax.set_yscale("symlog", linthresh=1e-3)

@@ -41,7 +41,8 @@ SHAPING_NOTE = (
     "Means over each group's runs. *Size of Z*: the distinct env rewards seen, r0 included (1: the agent never met "
     "a reward); the estimator steps only once it has a rewarded transition. *Shaped %*: the share of zero-reward "
     "sampled rows the relabel gave a reward, averaged over the run (`ssrs/unlabelled_shaped_fraction`). Held-out "
-    "numbers are from the last evaluation's rollouts: *recall*, rewarded transitions the estimator decodes as "
+    "numbers are from each run's latest evaluation that reports them (recall needs a rewarded transition in the "
+    "rollouts): *recall*, rewarded transitions the estimator decodes as "
     "rewarded; *specificity*, zero-reward ones it leaves at r0; *lift d ≤ 4*, P(shaped | an env reward within 4 "
     "steps) / P(shaped | no reward ahead) (1 = shaping lands anywhere; – where the rollouts had no reward, or a "
     "reward ahead of every step, as in a Fetch episode that ends in success). A group whose runs never met a "
@@ -118,8 +119,8 @@ def atari_aggregate(scores: dict, reps: int) -> tuple[str, dict, list]:
 
 def shaping_table(scores: dict) -> str:
     """What SSRS had to learn from and what it shaped, per SSRS group (mean over its runs): the size of Z and
-    the estimator steps at the end, the shaped share of unlabelled sampled rows over the run, and the last
-    evaluation's held-out recall, specificity and lift (see ``ssrs_torchrl.diagnostics``)."""
+    the estimator steps at the end, the shaped share of unlabelled sampled rows over the run, and the held-out
+    recall, specificity and lift of each run's latest evaluation that reports them (see ``ssrs_torchrl.diagnostics``)."""
     def mean(values):
         v = np.asarray([x for x in values if np.isfinite(x)], dtype=float)
         return float(v.mean()) if v.size else float("nan")
