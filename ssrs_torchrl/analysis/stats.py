@@ -461,10 +461,8 @@ def merged_rows(runs: list[Run], k: int = DEFAULT_K, all_metrics: bool = False, 
             if not (all_metrics or metric.startswith("eval/")):
                 continue
             seen.add(metric)
-            with path.open(newline="") as f:
-                for row in csv.reader(f):
-                    if len(row) >= 2:
-                        yield {**base, "env_steps": int(float(row[0])), "metric": metric, "value": float(row[1])}
+            for step, value in zip(*r.scalars(metric)):
+                yield {**base, "env_steps": int(step), "metric": metric, "value": float(value)}
         for h in r.summary.get("eval_history", []):
             for metric, value in h.items():
                 if metric != "env_steps" and metric not in seen and isinstance(value, (int, float)):
