@@ -1,7 +1,7 @@
-"""Environment factory: Fetch (goal-conditioned, flattened) and Atari RAM, with a base reward r0.
+"""Environment factory: Fetch and PointMaze (goal-conditioned, flattened) and Atari RAM, with a base reward r0.
 
 Every env exposes one flat float32 state under ``"state"``, counts its steps, sums its episode
-rewards and, where the game reports it, carries ``is_success``.
+rewards and, where the task reports it, carries ``is_success``.
 """
 from __future__ import annotations
 
@@ -26,6 +26,7 @@ from torchrl.envs import (
     StepCounter,
     TransformedEnv,
 )
+from torchrl.data import Unbounded
 from torchrl.envs.libs.gym import default_info_dict_reader
 from torchrl.envs.transforms import Transform
 
@@ -83,6 +84,35 @@ def make_fetch_env(cfg, *, device: str = "cpu") -> TransformedEnv:
     _register_fetch()
     base = GymEnv(cfg.id, device=device)
     base.set_info_dict_reader(default_info_dict_reader(["is_success"]))
+    return TransformedEnv(base, Compose(DoubleToFloat(), CatTensors(FETCH_KEYS, STATE_KEY, del_keys=False, sort=False)))
+
+
+class SuccessInfoReader(default_info_dict_reader):
+    """``info[source]`` (a Python bool, as PointMaze reports its ``success``) as a float32 ``is_success``, the
+    key every goal env of the project reports and the evaluation reads.
+
+    Examples:
+        >>> from tensordict import TensorDict
+        >>> SuccessInfoReader("success")({"success": True}, TensorDict())["is_success"]
+        tensor(1.)
+    """
+
+    def __init__(self, source: str = "is_success"):
+        super().__init__(["is_success"], spec=[Unbounded((), dtype=torch.float32)])
+        self.source = source
+
+    def __call__(self, info_dict, tensordict):
+        tensordict.set("is_success", torch.tensor(float(info_dict.get(self.source, 0.0)), dtype=torch.float32))
+        return tensordict
+
+
+def make_maze_env(cfg, *, device: str = "cpu") -> TransformedEnv:
+    """A gymnasium-robotics PointMaze env, flattened as Fetch is (``state`` = [observation (x, y, vx, vy),
+    achieved_goal, desired_goal]). ``continuing_task`` and ``reset_target`` come from the config; the sparse
+    and the dense twin of a maze share the success rule (goal within 0.45), read from ``info["success"]``."""
+    _register_fetch()
+    base = GymEnv(cfg.id, continuing_task=bool(cfg.continuing_task), reset_target=bool(cfg.reset_target), device=device)
+    base.set_info_dict_reader(SuccessInfoReader("success"))
     return TransformedEnv(base, Compose(DoubleToFloat(), CatTensors(FETCH_KEYS, STATE_KEY, del_keys=False, sort=False)))
 
 

@@ -84,6 +84,10 @@ def _check_requires(cfg: DictConfig, section: str) -> None:
     if env.family not in families:
         raise ConfigError(f"{section}={name} needs an env of the {' or '.join(families)} family, not env={env.name} "
                           f"({env.family}){why}.")
+    if needs.get("sparse_reward") and env.get("base_reward") is None:
+        twin = f": use env={env.sparse_twin}, the sparse task it is the twin of" if env.get("sparse_twin") else ""
+        raise ConfigError(f"{section}={name} needs a sparse reward with a base value r0, but env={env.name} is dense "
+                          f"(env.base_reward=null){why}{twin}.")
     shapings = needs.get("shapings")
     if shapings is not None and cfg.shaping.name not in shapings:
         raise ConfigError(f"{section}={name} runs with shaping={' or '.join(shapings)} only (got shaping="

@@ -106,8 +106,9 @@ CHECKPOINT = Schema(rules=(Rule("every", int, lo=0), Rule("keep_last", int, lo=1
                            Rule("auto_resume", bool, nullable=True)))
 ENV = Schema(
     rules=(Rule("family", str), Rule("action_type", str, choices=("continuous", "discrete")),
-           Rule("base_reward", float), Rule("eval_max_steps", int, lo=1)),
-    extra=frozenset({"id", "n_z", "reward_scale", "normalize_obs", "norm_init_steps", "frame_skip", "sticky_actions"}),
+           Rule("base_reward", float, nullable=True), Rule("eval_max_steps", int, lo=1)),
+    extra=frozenset({"id", "n_z", "reward_scale", "normalize_obs", "norm_init_steps", "frame_skip", "sticky_actions",
+                     "continuing_task", "reset_target", "dense_twin", "sparse_twin"}),
 )
 
 

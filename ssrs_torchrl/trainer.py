@@ -158,7 +158,9 @@ def make_run(cfg: DictConfig, run_dir: str | Path) -> Run:
     seed_everything(seed)
     env = make_env(cfg.env, seed=stream_seed(seed, "env"), device=cfg.device)
     eval_env = make_env(cfg.env, seed=stream_seed(seed, "eval_env"), device=cfg.device, obs_stats=obs_norm_stats(env))
-    check_base_reward(eval_env, float(cfg.env.base_reward))
+    base_reward = cfg.env.base_reward  # None on a dense twin (what needs r0 refuses such an env in validation)
+    if base_reward is not None:
+        check_base_reward(eval_env, float(base_reward))
     frame_skip = int(cfg.env.get("frame_skip", 1))
     info = describe_env(env, frame_skip)
 
@@ -167,7 +169,7 @@ def make_run(cfg: DictConfig, run_dir: str | Path) -> Run:
     # everything the plug-in draws comes from its own stream, so runs of one seed share the agent's draws
     shaping_rng = PrivateRNG(stream_seed(seed, "shaping"))
     with shaping_rng:
-        shaping = make_shaping(cfg.shaping, cfg.augment, info, float(cfg.env.base_reward), seed=seed, env=env,
+        shaping = make_shaping(cfg.shaping, cfg.augment, info, base_reward, seed=seed, env=env,
                                buffer_size=int(cfg.buffer_size), network=network)
         if shaping.backbone_reward_key != backbone.reward_key:
             backbone.use_reward_key(shaping.backbone_reward_key)

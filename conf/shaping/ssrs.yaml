@@ -3,6 +3,8 @@ name: ssrs
 _registry_:  # builder, schema and requirements of this method (ssrs_torchrl/registry.py)
   builder: ssrs_torchrl.shaping.ssrs:SSRSShaping
   schema: ssrs_torchrl.schema:SSRS
+  requires: {sparse_reward: true}
+  why: "SSRS infers the rewards of the transitions that carry r0"
 n_z: ${env.n_z}         # N_z, capacity of the reward set Z (>= 2)
 threshold: 0.8          # λ in (0, 1]: confidence needed to shape a reward / to pseudo-label
 beta: 0.5               # β in [0, 1]: L = L_QV + β·L_s + (1−β)·L_r

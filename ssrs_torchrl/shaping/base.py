@@ -122,7 +122,7 @@ class ShapingContext:
     ``(cfg, ctx)``: its own ``shaping/`` config section and this)."""
 
     info: EnvInfo  # dimensions and action type of the env
-    base_reward: float  # r0
+    base_reward: float | None  # r0 (None: a dense reward)
     seed: int = 0  # the run's seed: derive streams with ``seeding.stream_seed(seed, name)``
     augment: object = None  # the ``augment/`` config (SSRS's views)
     buffer_size: int | None = None  # the replay buffer's capacity
@@ -133,6 +133,6 @@ class ShapingContext:
 def make_shaping(cfg, augment_cfg, info: EnvInfo, base_reward: float, *, seed: int = 0, env=None,
                  buffer_size: int | None = None, network: NetworkFactory = DEFAULT_NETWORK) -> Shaping:
     """Build the shaping plug-in a ``shaping/`` config describes (its yaml names the class)."""
-    ctx = ShapingContext(info=info, base_reward=float(base_reward), seed=seed, augment=augment_cfg,
+    ctx = ShapingContext(info=info, base_reward=None if base_reward is None else float(base_reward), seed=seed, augment=augment_cfg,
                          buffer_size=buffer_size, env=env, network=network)
     return build(cfg, "shaping", cfg, ctx)
