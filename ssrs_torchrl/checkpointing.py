@@ -138,14 +138,24 @@ class BufferDump:
 
 
 class _Counter:
+    """The backbone's update count and its target updater's own counter (torchrl's ``HardUpdate`` counts the
+    updates since its last copy: without it a resumed C51 / DQN run would copy up to an interval late)."""
+
     def __init__(self, backbone):
         self.backbone = backbone
 
     def state_dict(self) -> dict:
-        return {"updates": self.backbone.updates}
+        state = {"updates": self.backbone.updates}
+        if hasattr(self.backbone.target_updater, "counter"):
+            state["target_counter"] = int(self.backbone.target_updater.counter)
+        return state
 
     def load_state_dict(self, state: dict) -> None:
         self.backbone.updates = int(state["updates"])
+        updater = self.backbone.target_updater
+        if hasattr(updater, "counter"):
+            # a checkpoint from before the counter was saved: HardUpdate's counter runs 0..interval from update 0
+            updater.counter = int(state.get("target_counter", self.backbone.updates % (updater.value_network_update_interval + 1)))
 
 
 INTEGRITY = "integrity.json"

@@ -4,12 +4,15 @@ A transition is shaped when its decoded reward α(q, λ) is not r0. Adding an of
 log q (and renormalising) moves each row's non-base mass monotonically, so the set of shaped rows only
 grows with δ. Each row has a closed-form *threshold offset* δ_i, the smallest δ at which it would be
 shaped; the fraction shaped at δ is the fraction of rows with δ_i < δ. Holding a target share f is then
-a quantile: δ = the f-quantile of δ_i. The controller measures that quantile on each batch of candidate
-rows and moves δ a step ``rate`` towards it (an exponential average, so one batch's noise does not jerk
-the offset). It acts at inference only: the estimator is trained as before and stays a classifier of
-what is rewarded; the offset says how confident "rewarded" must look before it is used.
+a quantile: δ = the f-quantile of δ_i. The controller takes that quantile over the most recent candidate
+rows, pooled across batches until they are enough for f (:func:`controller_window`): a quantile of one
+small batch is biased when f is small (the average of per-batch quantiles of 25 rows held 3.6× a φ* of
+0.001), a pooled one is not. It acts at inference only: the estimator is trained as before and stays a
+classifier of what is rewarded; the offset says how confident "rewarded" must look before it is used.
 """
 from __future__ import annotations
+
+import math
 
 import torch
 from torch import nn
@@ -18,6 +21,23 @@ from ssrs_torchrl.estimator import RewardSet
 
 #: threshold offsets are clipped here: past ±30 nats a row is always / never shaped in float32
 OFFSET_LIMIT = 30.0
+#: the pooled window holds this many rows that should be shaped: the quantile's relative error is ~1/√50
+MIN_SHAPED_IN_WINDOW = 50
+#: a window that needs more batches than this lags the estimator too far: such a φ* is refused (schema)
+MAX_WINDOW_BATCHES = 1000
+
+
+def controller_window(target: float | None, p_u: float) -> int:
+    """Candidate rows the φ* quantile is taken over: enough that ``MIN_SHAPED_IN_WINDOW`` of them are the
+    ``target / p_u`` share to shape (0: no target).
+
+    Examples:
+        >>> controller_window(0.02, 0.1), controller_window(0.001, 0.1), controller_window(0.1, 0.1)
+        (250, 5000, 50)
+    """
+    if not target:
+        return 0
+    return math.ceil(MIN_SHAPED_IN_WINDOW / min(target / p_u, 1.0) - 1e-9)  # 50 / 0.2 is 250.00000000000003
 
 
 def threshold_offsets(log_q: torch.Tensor, threshold: float) -> torch.Tensor:
@@ -45,36 +65,41 @@ class ShapedFractionController(nn.Module):
 
     Candidates reach it already thinned by p_u (each unlabelled row is a candidate with probability p_u),
     so the share it holds among candidates is ``target / p_u``; a target above p_u cannot be reached and
-    is capped (validation refuses it when p_u is a constant). ``target=None`` fixes the offset at 0: the
-    plain decoding rule. ``target=0`` shapes nothing. The offset lifts every non-base value alike, so a
-    row whose non-base mass is split between values such that none can pass λ is never shaped: the
-    controller says how sure "rewarded" must be, never which reward.
+    is capped (validation refuses it when p_u is a constant). At each decode the offset is set to that
+    quantile of the threshold offsets of the most recent ``max(window, batch)`` candidates: this batch's
+    and, where it has fewer than ``window``, those of the batches before it. ``target=None`` fixes the
+    offset at 0: the plain decoding rule. ``target=0`` shapes nothing. While Z holds only r0 nothing can
+    be shaped and the controller does not move: it starts at the first reward. The offset lifts every
+    non-base value alike, so a row whose non-base mass is split between values such that none can pass λ
+    is never shaped: the controller says how sure "rewarded" must be, never which reward.
 
     Args:
         target (float, optional): φ*, the share of unlabelled rows to shape, in [0, 1].
 
     Keyword Args:
-        rate (float): step of the offset towards each batch's quantile, in (0, 1]. Defaults to ``0.05``.
+        p_u (float): the candidate share the window is sized for (:func:`controller_window`). Defaults to ``1``.
 
     Examples:
         >>> z = RewardSet(2, base_reward=0.0)
         >>> _ = z.update(torch.tensor([1.0]))
-        >>> ctrl = ShapedFractionController(0.25, rate=1.0)
-        >>> log_q = torch.linspace(0.05, 0.95, 100).unsqueeze(-1)
+        >>> ctrl = ShapedFractionController(0.25)
+        >>> log_q = torch.linspace(0.05, 0.95, 200).unsqueeze(-1)
         >>> log_q = torch.cat([1 - log_q, log_q], -1).log()  # q(rewarded) from 0.05 to 0.95
-        >>> (ctrl.decode(log_q, z, threshold=0.8, p_u=1.0) != 0).float().mean()  # the offset set from this batch
+        >>> (ctrl.decode(log_q, z, threshold=0.8, p_u=1.0) != 0).float().mean()
         tensor(0.2500)
     """
 
-    def __init__(self, target: float | None = None, *, rate: float = 0.05):
+    def __init__(self, target: float | None = None, *, p_u: float = 1.0):
         super().__init__()
         if target is not None and not 0.0 <= target <= 1.0:
             raise ValueError(f"target shaped fraction {target} must lie in [0, 1]; set shaping.target_shaped_fraction.")
-        if not 0.0 < rate <= 1.0:
-            raise ValueError(f"controller rate {rate} must lie in (0, 1]; set shaping.controller_rate.")
-        self.target, self.rate = target, float(rate)
+        if target and not 0.0 < p_u <= 1.0:
+            raise ValueError(f"p_u={p_u} must lie in (0, 1] for a φ* controller; set shaping.p_u.")
+        self.target = target
         self.register_buffer("offset", torch.tensor(-torch.inf if target == 0 else 0.0))
-        self.register_buffer("started", torch.tensor(False))
+        # the pooled candidates (newest first) and how many of its slots are filled: in the checkpoint
+        self.register_buffer("window", torch.zeros(controller_window(target, p_u)))
+        self.register_buffer("filled", torch.zeros((), dtype=torch.long))
 
     def shift(self, log_q: torch.Tensor) -> torch.Tensor:
         """log q with the offset added to every non-base slot, renormalised."""
@@ -86,17 +111,24 @@ class ShapedFractionController(nn.Module):
 
     @torch.no_grad()
     def decode(self, log_q: torch.Tensor, reward_set: RewardSet, threshold: float, *, p_u: float = 1.0,
-               update: bool = True, rate: float | None = None) -> torch.Tensor:
-        """α(q, λ) of each row. With ``update`` and a target, the offset first moves ``rate`` (default: the
-        controller's; the first batch sets it outright) towards the value that shapes the target share
-        of these rows."""
-        if update and self.target and log_q.shape[0] and p_u > 0:
-            share = min(self.target / p_u, 1.0)
-            goal = threshold_offsets(log_q, threshold).clamp(-OFFSET_LIMIT, OFFSET_LIMIT).quantile(share)
-            step = 1.0 if not self.started else self.rate if rate is None else rate
-            self.offset.add_(step * (goal - self.offset))
-            self.started.fill_(True)
+               update: bool = True) -> torch.Tensor:
+        """α(q, λ) of each row. With ``update`` and a target (and a reward in Z), the offset is first set to
+        the quantile that shapes the target share of these rows pooled with the window's."""
+        if update and self.target and log_q.shape[0] and p_u > 0 and len(reward_set) > 1:
+            offsets = threshold_offsets(log_q, threshold).clamp(-OFFSET_LIMIT, OFFSET_LIMIT).to(self.window.dtype)
+            pooled = torch.cat([offsets, self.window[: int(self.filled)]])
+            self.offset.copy_(pooled[: max(self.window.numel(), offsets.numel())].quantile(min(self.target / p_u, 1.0)))
+            kept = pooled[: self.window.numel()]
+            self.window[: kept.numel()] = kept
+            self.filled.fill_(kept.numel())
         return reward_set.decode(self.shift(log_q).exp(), threshold)
 
+    def _load_from_state_dict(self, state_dict, prefix, *args, **kwargs):
+        # a checkpoint of the exponential-average controller (before the window): no window, an unused flag
+        state_dict.pop(prefix + "started", None)
+        for name in ("window", "filled"):
+            state_dict.setdefault(prefix + name, getattr(self, name).clone())
+        super()._load_from_state_dict(state_dict, prefix, *args, **kwargs)
+
     def extra_repr(self) -> str:
-        return f"target={self.target}, rate={self.rate}, offset={float(self.offset):.3f}"
+        return f"target={self.target}, window={self.window.numel()}, offset={float(self.offset):.3f}"

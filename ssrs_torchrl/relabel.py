@@ -107,8 +107,8 @@ class SSRSRelabel(Transform):
         pick = torch.rand(reward.shape, generator=self.generator).to(reward.device) < self.p_u
         rows = (unlabelled & pick).reshape(-1).nonzero().squeeze(-1)
         shaped_reward = reward.clone()
-        # while Z holds only r0, α(q, λ) is r0 for every row: nothing to infer (unless a φ* controller learns from it)
-        if rows.numel() and (len(z) > 1 or self.controller.target is not None):
+        # while Z holds only r0, α(q, λ) is r0 for every row: nothing to infer (a φ* controller starts at the first reward)
+        if rows.numel() and len(z) > 1:
             # infer on the picked rows only (with p_u = 0.1 a tenth of the work), gathering just the three
             # entries the estimator reads, not the whole batch
             est = self.estimator
@@ -147,13 +147,17 @@ class SSRSRelabel(Transform):
         )
 
 
+#: the most the authors' p_u schedule gives
+ADAPTIVE_P_U_MAX = 0.1
+
+
 def adaptive_p_u(n_labelled: int, n_stored: int, progress: float) -> float:
     """The authors' schedule: 0.01 while fewer than 50 labelled transitions exist, then
     ``min(10·N_r/|D|, 0.1)`` in the first third of training and ``min(8·N_r/|D|, 0.1)`` after."""
     if n_labelled < 50 or n_stored == 0:
         return 0.01
     factor = 10.0 if progress < 1 / 3 else 8.0
-    return min(factor * n_labelled / n_stored, 0.1)
+    return min(factor * n_labelled / n_stored, ADAPTIVE_P_U_MAX)
 
 
 class BufferRelabel:
@@ -223,7 +227,7 @@ class BufferRelabel:
             idx = chosen[start : start + self.chunk_size]
             rows = stored[idx]
             log_q = est.infer_log_q(rows.get(est.obs_key), rows.get(est.action_key), rows.get(est.next_obs_key))
-            value = self.controller.decode(log_q, z, est.threshold, p_u=self.p_u, rate=1.0)  # a large sample: exact
+            value = self.controller.decode(log_q, z, est.threshold, p_u=self.p_u)
             value = value.reshape(-1, *reward.shape[1:]).to(reward.dtype)
             rb.set_at_(self.shaped_reward_key, value, idx)
             rb.set_at_(self.shaped_flag_key, ~z.is_base(value), idx)

@@ -7,6 +7,7 @@ live there, once); the schema says what a value may be.
 """
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -121,6 +122,25 @@ def _target_within_p_u(cfg: DictConfig) -> None:
               "or more.")
 
 
+def _target_can_be_held(cfg: DictConfig) -> None:
+    """A φ* whose quantile needs the candidates of more than MAX_WINDOW_BATCHES sampled batches is refused (only
+    a dialled config imports the controller, and torch with it, here)."""
+    from ssrs_torchrl.control import MAX_WINDOW_BATCHES, MIN_SHAPED_IN_WINDOW, controller_window
+
+    s = cfg.shaping
+    if not s.target_shaped_fraction or s.mode != "sample" or s.adaptive_p_u or not s.p_u:
+        return  # buffer mode decodes a p_u share of the whole buffer at once: any φ* has rows enough
+    per_batch = int(cfg.batch_size) * s.p_u
+    lowest = MIN_SHAPED_IN_WINDOW / (MAX_WINDOW_BATCHES * int(cfg.batch_size))
+    scale = 10 ** (1 - math.floor(math.log10(lowest)))
+    lowest = math.ceil(lowest * scale) / scale  # two significant digits, rounded up: the value it names is held
+    check(controller_window(s.target_shaped_fraction, s.p_u) <= MAX_WINDOW_BATCHES * per_batch,
+          f"shaping.target_shaped_fraction={s.target_shaped_fraction} cannot be held at batch_size={cfg.batch_size} and "
+          f"shaping.p_u={s.p_u}: a batch brings about {per_batch:g} candidate rows, and the quantile for so small a share "
+          f"needs the candidates of more than {MAX_WINDOW_BATCHES} batches. Set shaping.target_shaped_fraction={lowest:g} "
+          "or more, raise batch_size, or use shaping.mode=buffer.")
+
+
 def _views_exist(cfg: DictConfig) -> None:
     from ssrs_torchrl.registry import AUGMENTATION_NAMES
 
@@ -137,11 +157,10 @@ SSRS = Schema(
         Rule("relabel_every", int, lo=1), Rule("adaptive_p_u", bool), Rule("monotonicity", bool), Rule("strong_mask", bool),
         Rule("labelled_confidence_mask", bool), Rule("base_weight", float, **PROBABILITY),
         Rule("target_shaped_fraction", float, **PROBABILITY, nullable=True),
-        Rule("controller_rate", float, lo=0, hi=1, lo_open=True),
         Rule("labelled_capacity", int, lo=1), Rule("labelled_batch_size", int, lo=1), Rule("hidden", list, lo=1),
     ),
     extra=frozenset(),
-    checks=(_target_within_p_u, _views_exist),
+    checks=(_target_within_p_u, _target_can_be_held, _views_exist),
 )
 SORS = Schema(
     rules=(Rule("ensemble", int, lo=1), Rule("trajectories", int, lo=2), Rule("update_every", int, lo=1),

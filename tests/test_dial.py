@@ -50,41 +50,108 @@ def test_the_controller_holds_the_target_share_for_thousands_of_updates(target, 
     assert ((windows - target).abs() < 0.25 * target).all(), windows  # no drift, no runaway
 
 
-def test_threshold_offsets_are_where_decoding_flips():
+@pytest.mark.parametrize("threshold", [0.3, 0.4, 0.7])
+def test_threshold_offsets_are_where_decoding_flips(threshold):
     torch.manual_seed(0)
-    log_q = torch.randn(500, 3).log_softmax(-1) * 3
-    log_q = log_q.log_softmax(-1)
+    log_q = (torch.randn(2000, 3).log_softmax(-1) * 3).log_softmax(-1)
     from ssrs_torchrl.estimator import RewardSet
 
     z = RewardSet(3, base_reward=0.0)
     z.update(torch.tensor([1.0, 2.0]))
-    delta = threshold_offsets(log_q, 0.7)
+    delta = threshold_offsets(log_q, threshold)
+    finite = delta.abs() < 20
+    q = log_q.exp()
+    argmax_binds = (q[:, 0].log() - q[:, 1:].max(-1).values.log()) > delta - 1e-6  # where "beats q_0" decides
+    if threshold < 0.5:  # below ½ the argmax condition decides some rows: dropping it must show
+        assert (argmax_binds & finite).sum() > 100
     for eps, expect in ((-1e-3, False), (1e-3, True)):  # just below each row's offset: not shaped; just above: shaped
         ctrl = ShapedFractionController()
         shifted = (log_q + torch.tensor([0.0, 1.0, 1.0]) * (delta.clamp(-20, 20) + eps).unsqueeze(-1)).log_softmax(-1)
-        finite = delta.abs() < 20
-        shaped = ctrl.decode(shifted, z, 0.7, update=False) != 0
+        shaped = ctrl.decode(shifted, z, threshold, update=False) != 0
         assert (shaped[finite] == expect).all()
 
 
-def test_buffer_mode_holds_the_target_share_of_stored_unlabelled_rows(estimator):
-    with torch.no_grad():  # sharpen the random heads: a row whose non-base mass is split evenly between
-        for head in (estimator.net.q_head, estimator.net.v_head):  # two values cannot pass λ at any offset
-            head[-1].weight.mul_(30)
-    ctrl = ShapedFractionController(0.05)
-    relabel = BufferRelabel(estimator, p_u=0.5, controller=ctrl, seed=0)
+def _candidate_log_q(n: int, g: torch.Generator) -> torch.Tensor:
+    """log q of ``n`` candidate rows of a two-value Z, P(rewarded) spread over (0, 1) on a logit scale."""
+    p = torch.sigmoid(torch.randn(n, generator=g) * 2.5 - 3.0)
+    return torch.stack([1 - p, p], -1).log()
+
+
+def _drive(ctrl, z, batches: int, g, *, p_u: float = 0.1, batch_size: int = 256, threshold: float = 0.8):
+    """Feed the controller ``batches`` sampled batches (each unlabelled row a candidate with probability p_u) and
+    return, after each, the share of the whole unlabelled population its offset shapes (with the p_u thinning)."""
+    population = _candidate_log_q(100_000, g)
+    flips = threshold_offsets(population, threshold)
+    held = []
+    for _ in range(batches):
+        n = int(torch.binomial(torch.tensor(float(batch_size)), torch.tensor(p_u), generator=g))
+        ctrl.decode(_candidate_log_q(n, g), z, threshold, p_u=p_u)
+        held.append(p_u * float((flips < ctrl.offset).float().mean()))
+    return torch.tensor(held)
+
+
+def _two_value_set(rewarded: bool):
+    from ssrs_torchrl.estimator import RewardSet
+
+    z = RewardSet(2, base_reward=0.0)
+    if rewarded:
+        z.update(torch.tensor([1.0]))
+    return z
+
+
+def test_the_controller_starts_at_the_first_reward():
+    g = torch.Generator().manual_seed(0)
+    ctrl, z = ShapedFractionController(0.02, p_u=0.1), _two_value_set(rewarded=False)
+    for _ in range(300):  # Z = {r0}: every row's offset is +inf, nothing can be shaped, nothing is learnt
+        log_q = torch.stack([torch.zeros(25), torch.full((25,), -torch.inf)], -1)
+        assert (ctrl.decode(log_q, z, 0.8, p_u=0.1) == 0).all()
+    assert float(ctrl.offset) == 0.0 and int(ctrl.filled) == 0
+    z.update(torch.tensor([1.0]))  # the first reward
+    held = _drive(ctrl, z, 200, g)
+    assert abs(held[10:].mean() - 0.02) < 0.25 * 0.02, held[:20]
+    assert abs(held[10:60].mean() - 0.02) < 0.25 * 0.02  # from the tenth batch on, not only in the long run
+
+
+@pytest.mark.parametrize("target", [0.001, 0.005, 0.02, 0.1])
+def test_the_controller_holds_small_targets(target):
+    g = torch.Generator().manual_seed(1)
+    ctrl = ShapedFractionController(target, p_u=0.1)
+    settle = 2 * ctrl.window.numel() // 25 + 10  # two windows' worth of batches (~25.6 candidates each)
+    held = _drive(ctrl, _two_value_set(rewarded=True), settle + 1500, g)[settle:]
+    assert abs(held.mean() - target) < 0.25 * target, (held.mean(), target)
+
+
+def test_a_target_too_small_for_the_batch_is_refused_with_the_fix():
+    with pytest.raises(ConfigError, match=r"cannot be held at batch_size=256 and shaping.p_u=0.1.*"
+                                          r"target_shaped_fraction=0.0002 or more"):
+        validate_config(make_cfg("shaping.target_shaped_fraction=0.0001"))
+    validate_config(make_cfg("shaping.target_shaped_fraction=0.0002"))
+    validate_config(make_cfg("shaping.target_shaped_fraction=0.0001", "shaping.mode=buffer"))  # a pass sees the buffer
+
+
+def test_buffer_mode_holds_the_target_share_of_stored_unlabelled_rows_pass_after_pass(estimator):
     from omegaconf import OmegaConf
 
+    ctrl = ShapedFractionController(0.05, p_u=0.5)
+    relabel = BufferRelabel(estimator, p_u=0.5, controller=ctrl, seed=0, chunk_size=500)  # 4 decodes a pass
     rb = make_replay_buffer(OmegaConf.create({"buffer_size": 5000, "batch_size": 64}), [])
     data = make_batch(n=4000, rewards=[0.0] * 3900 + [1.0] * 100)
     relabel.init_keys(data)
     rb.extend(data)
-    relabel(rb)
-    stored = rb.storage.get(slice(0, len(rb)))
-    unlabelled = stored["next", "reward"].reshape(-1) == 0
-    share = stored["next", "shaped"].reshape(-1)[unlabelled].float().mean()
-    assert abs(share - 0.05) < 0.005  # 5 % of all stored unlabelled rows: 10 % of the p_u = 0.5 drawn
-    assert not stored["next", "shaped"].reshape(-1)[~unlabelled].any()
+    offsets = []
+    for scale in (30.0, 3.0, 10.0):  # the estimator changes between passes: each pass must follow it
+        torch.manual_seed(int(scale))
+        with torch.no_grad():  # sharp random heads: a row whose non-base mass is split evenly between
+            for head in (estimator.net.q_head, estimator.net.v_head):  # two values cannot pass λ at any offset
+                head[-1].weight.normal_(0, scale)
+        relabel(rb)
+        offsets.append(float(ctrl.offset))
+        stored = rb.storage.get(slice(0, len(rb)))
+        unlabelled = stored["next", "reward"].reshape(-1) == 0
+        share = stored["next", "shaped"].reshape(-1)[unlabelled].float().mean()
+        assert abs(share - 0.05) < 0.005, (scale, share)  # 5 % of all stored unlabelled rows: 10 % of the p_u = 0.5 drawn
+        assert not stored["next", "shaped"].reshape(-1)[~unlabelled].any()
+    assert len(set(offsets)) == 3  # a new offset each pass
 
 
 def test_a_target_above_p_u_is_refused_with_the_fix():

@@ -48,7 +48,8 @@ def test_discrete_actions_enter_one_hot():
     assert torch.allclose(est.net.log_rq(obs, idx.unsqueeze(-1)), est.net.log_rq(obs, one_hot.bool().long().float()))
 
 
-def test_infer_decodes_without_dropout_or_grad(estimator):
+def test_infer_restores_the_mode_and_has_no_grad(estimator):
+    # constant logits make dropout invisible here: test_infer_has_dropout_off_on_a_random_net below guards it
     set_constant_logits(estimator, [0.0, 10.0, 0.0])
     estimator.train()
     b = make_batch(4)

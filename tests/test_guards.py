@@ -54,3 +54,19 @@ def test_plain_and_ssrs_runs_of_one_seed_are_paired_until_a_reward_is_shaped(tmp
     assert ssrs["best_eval_return"] == plain["best_eval_return"] == 0.0
     a, b = _train_csvs(tmp_path / "plain"), _train_csvs(tmp_path / "ssrs")
     assert "train/loss_qvalue.csv" in a and a == b
+
+
+@pytest.mark.slow
+def test_an_ssrs_run_that_shapes_nothing_learns_as_the_plain_run_while_its_estimator_trains(tmp_path):
+    # FetchReach seed 1 meets the goal in its random phase, so the estimator steps (the Venture test above never
+    # does); with p_u = 0 it shapes nothing, so every draw of those steps (init, dropout, views, labelled samples)
+    # must come from the plug-in's own stream for the agent's metrics to stay the plain run's, bit for bit
+    overrides = ["total_frames=600", "init_random_frames=300", "eval_every=600", "eval_episodes=1", "batch_size=32",
+                 "progress=false", "seed=1", "env.norm_init_steps=200"]
+    plain = train(make_cfg(*overrides, "shaping=none"), tmp_path / "plain")
+    ssrs = train(make_cfg(*overrides, "shaping=ssrs", "shaping.p_u=0.0", "shaping.update_every=2"), tmp_path / "ssrs")
+    steps = (tmp_path / "ssrs" / "metrics" / "scalars" / "ssrs" / "estimator_updates.csv").read_text().split()
+    assert int(float(steps[-1].split(",")[1])) >= 10  # precondition: the estimator trained
+    a, b = _train_csvs(tmp_path / "plain"), _train_csvs(tmp_path / "ssrs")
+    assert "train/loss_value.csv" in a and a == b
+    assert ssrs["final_eval_return"] == plain["final_eval_return"]

@@ -188,3 +188,43 @@ def test_a_checkpoint_from_before_an_added_component_still_loads(tmp_path):
     # any other component missing is still an unreadable checkpoint, set aside
     assert load_latest_good(rotation, Checkpoint(run=RunState(), shaping=RunState())) is None
     assert [p.name for p in (tmp_path / "checkpoints").iterdir() if p.name.startswith("unreadable-")]
+
+
+def test_a_restored_c51_backbone_copies_its_target_at_the_same_updates():
+    """torchrl's HardUpdate counts the updates since its last copy; the checkpoint keeps that count, so a resumed
+    run copies at the update numbers of an uninterrupted one (else up to target_update_interval late)."""
+    from test_config import make_cfg
+
+    from ssrs_torchrl.algos import make_backbone
+    from ssrs_torchrl.checkpointing import _Counter
+    from ssrs_torchrl.envs import make_env
+
+    cfg = make_cfg("env=venture", "algo=c51", "algo.target_update_interval=4", "shaping=none")
+    env = make_env(cfg.env, seed=0)
+    batch = env.rollout(64, break_when_any_done=False)
+
+    def copies(backbone, n):  # the updates after which the target equals the online network
+        loss, out = backbone.loss, []
+        for _ in range(n):
+            backbone.update(batch.clone())
+            same = all(torch.equal(a, b) for a, b in zip(loss.value_network_params.flatten_keys().values(),
+                                                         loss.target_value_network_params.flatten_keys().values()))
+            out.append(backbone.updates) if same else None
+        return out
+
+    torch.manual_seed(0)
+    straight = make_backbone(env, cfg.algo)
+    first = copies(straight, 7)
+    saved = json.loads(json.dumps(_Counter(straight).state_dict()))  # as the checkpoint's JSON holds it
+    weights, optim = straight.loss.state_dict(), straight.optimizer.state_dict()
+    rest = copies(straight, 12)
+
+    torch.manual_seed(1)
+    resumed = make_backbone(env, cfg.algo)
+    resumed.loss.load_state_dict(weights)
+    resumed.optimizer.load_state_dict(optim)
+    _Counter(resumed).load_state_dict(saved)
+    assert first == [5] and copies(resumed, 12) == rest == [10, 15]  # every interval + 1 updates, as torchrl counts
+    legacy = make_backbone(env, cfg.algo)  # a checkpoint from before the counter was saved: derived from the updates
+    _Counter(legacy).load_state_dict({"updates": 7})
+    assert legacy.target_updater.counter == saved["target_counter"] == 2

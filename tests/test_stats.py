@@ -275,8 +275,30 @@ def test_shaping_table_reports_what_each_ssrs_group_learned_from_and_shaped(tmp_
     rows = [line for line in text.splitlines() if line.startswith("| venture")]
     assert len(rows) == 2  # the SSRS groups only
     # shaped: run means 2 % and 3 % -> 2.5; Z 3; steps (10 + 11) / 2; recall (0.5 + 0.7) / 2; lift 4.5
-    assert "| β=0.5 | 3,000 | 2 | 3 | 10.5 | 2.5 | 0.6 | 0.9 | 4.5 |" in text
-    assert "| β=0.3 | 3,000 | 1 | 1 | 0 | – | – | – | – |" in text
+    assert "| β=0.5 | 3,000 | 2 | – | 3 | 10.5 | 2.5 | 0.6 | 0.9 | 4.5 |" in text
+    assert "| β=0.3 | 3,000 | 1 | – | 1 | 0 | – | – | – | – |" in text
+
+
+def test_a_dialled_group_whose_z_held_only_r0_says_its_dial_never_engaged(tmp_path):
+    def dialled(name, seed, met):
+        d = make_run(tmp_path, name, seed=seed, shaping_cfg={"target_shaped_fraction": 0.02})
+        if met:  # Z grew: the counter is logged
+            path = d / "metrics" / "scalars" / "ssrs" / "reward_set_size.csv"
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_text("1000,2\n")
+        return d
+
+    dialled("idle0", 0, False), dialled("idle1", 1, False)
+    groups = stats.group_runs(stats.load_runs(tmp_path))
+    (runs,) = groups.values()
+    assert results.dial_state(runs) == "dial never engaged: Z held only r0"
+    dialled("met", 2, True)
+    (runs,) = stats.group_runs(stats.load_runs(tmp_path)).values()
+    assert results.dial_state(runs) == "dial never engaged in 2 of 3 runs"
+    make_run(tmp_path, "undialled", seed=3, shaping_cfg={"beta": 0.3})
+    for runs in stats.group_runs(stats.load_runs(tmp_path)).values():
+        assert results.dial_state(runs) in ("", "dial never engaged in 2 of 3 runs")
+    assert "(dial never engaged in 2 of 3 runs)" in results.main_table(stats.group_scores(stats.load_runs(tmp_path)), 3, 100)
 
 
 def test_inference_heldout_table_groups_by_budget_and_skips_missing_lifts(tmp_path):

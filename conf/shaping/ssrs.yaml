@@ -15,8 +15,8 @@ monotonicity: true      # include L_QV (false = the paper's SSRS-NST ablation)
 strong_mask: false      # also require max q_strong >= λ in L_s, as the paper writes
 labelled_confidence_mask: false  # the paper's indicator max q >= λ on L_r
 base_weight: 1.0        # the dial: weight of unlabelled rows in L_r (1 = balanced, 0 = the literal paper); lower shapes more
-target_shaped_fraction: null  # φ*: hold this share of the sampled unlabelled rows shaped (<= p_u; null: off, 0: none)
-controller_rate: 0.05   # step of the φ* controller's logit offset towards each batch's estimate
+target_shaped_fraction: null  # φ*: hold this share of the sampled unlabelled rows shaped (<= p_u; null: off, 0: none;
+                              # >= 0.05 / batch_size: the quantile is pooled over the candidates of up to 1000 batches)
 mode: sample            # sample: shaped afresh at every sample | buffer: Algorithm 1, persisted in storage
 relabel_every: 1000     # buffer mode: env steps between relabelling passes over the stored transitions
 adaptive_p_u: false     # the authors' p_u schedule (0.01 until 50 labelled, then min(10·N_r/|D|, 0.1), 8· after 1/3)

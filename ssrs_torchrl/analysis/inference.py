@@ -70,7 +70,7 @@ def train_estimator(variant: Variant, *, steps: int = 600, seed: int = 0, hidden
     z.update(torch.tensor([1.0]))
     est = RewardEstimator(2, 1, z, hidden=(64, 64), dropout=0.0, threshold=threshold)
     loss_fn = SSRSLoss(est, **variant.loss)
-    controller = ShapedFractionController(variant.target, rate=0.05)
+    controller = ShapedFractionController(variant.target, p_u=p_u)
     opt = torch.optim.Adam(est.parameters(), lr=3e-3)
     views = [GaussianNoise(sigma=0.05, seed=seed), EntropyAugmentation(n_chunks=2, seed=seed)]
     data = make_pu_task(20_000, g, hidden=hidden)

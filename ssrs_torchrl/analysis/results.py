@@ -46,7 +46,27 @@ SHAPING_NOTE = (
     "rewarded; *specificity*, zero-reward ones it leaves at r0; *lift d ≤ 4*, P(shaped | an env reward within 4 "
     "steps) / P(shaped | no reward ahead) (1 = shaping lands anywhere; – where the rollouts had no reward, or a "
     "reward ahead of every step, as in a Fetch episode that ends in success). A group whose runs never met a "
-    "reward shaped nothing: SSRS has nothing to infer from until the agent finds one.")
+    "reward shaped nothing: SSRS has nothing to infer from until the agent finds one. The *dial* column: the controller that "
+    "holds φ* starts at the first reward, so where Z held only r0 it never engaged and a \"dialled\" run is a run in "
+    "which nothing could be shaped (also marked in the main table).")
+
+
+def _last_scalar(run: Run, metric: str, never: float) -> float:
+    """A logged counter's last value (counters are logged once they move: ``never`` before)."""
+    values = run.scalars(metric)[1]
+    return float(values[-1]) if values.size else never
+
+
+def dial_state(runs: list[Run]) -> str:
+    """Whether a φ* group's controller ever had anything to hold: it starts at the first reward, so in a run
+    whose Z held only r0 it never engaged and nothing was shaped ("" for a group without φ*)."""
+    dialled = [r for r in runs if (r.config.get("shaping") or {}).get("target_shaped_fraction") not in (None, 0)]
+    if not dialled:
+        return ""
+    idle = sum(_last_scalar(r, "ssrs/reward_set_size", 1.0) <= 1 for r in dialled)
+    if idle == len(dialled):
+        return "dial never engaged: Z held only r0"
+    return f"dial never engaged in {idle} of {len(dialled)} runs" if idle else "dial engaged"
 
 
 def _table(header: list[str], rows: list[list[str]]) -> str:
@@ -74,7 +94,9 @@ def main_table(scores: dict, k: int, reps: int) -> str:
     rows = []
     for key, g in scores.items():
         hns = g.hns_final
-        rows.append([key[0], key[1], key[2], key[3] or "–", str(len(g.runs)), _steps(g.runs), _metric_name(g.metric),
+        dial = dial_state(g.runs)
+        variant = f"{key[3]} ({dial})" if dial and dial != "dial engaged" else key[3]
+        rows.append([key[0], key[1], key[2], variant or "–", str(len(g.runs)), _steps(g.runs), _metric_name(g.metric),
                      mean_std(g.best), iqm_ci(g.final, reps), iqm_ci(hns, reps) if hns is not None else "–",
                      _wall(g.runs)])
     header = ["env", "algo", "shaping", "variant", "seeds", "env steps", "metric", "best (mean ± std)",
@@ -125,9 +147,7 @@ def shaping_table(scores: dict) -> str:
         v = np.asarray([x for x in values if np.isfinite(x)], dtype=float)
         return float(v.mean()) if v.size else float("nan")
 
-    def last(run: Run, metric: str, never: float) -> float:  # counters are logged once they move
-        values = run.scalars(metric)[1]
-        return float(values[-1]) if values.size else never
+    last = _last_scalar
 
     def last_eval(run: Run, metric: str) -> float:
         values = run.history(metric)[1]
@@ -138,7 +158,7 @@ def shaping_table(scores: dict) -> str:
         if shaping != "ssrs":
             continue
         shaped = [mean(r.scalars("ssrs/unlabelled_shaped_fraction")[1]) for r in g.runs]
-        rows.append([env, algo, variant or "–", f"{budget:,}", str(len(g.runs)),
+        rows.append([env, algo, variant or "–", f"{budget:,}", str(len(g.runs)), dial_state(g.runs) or "–",
                      fmt(mean(last(r, "ssrs/reward_set_size", 1.0) for r in g.runs)),
                      fmt(mean(last(r, "ssrs/estimator_updates", 0.0) for r in g.runs)),
                      fmt(100 * mean(shaped)),
@@ -146,7 +166,7 @@ def shaping_table(scores: dict) -> str:
                        for m in ("heldout_recall", "heldout_specificity", "lift_d4"))])
     if not rows:
         return "_No SSRS runs._"
-    return _table(["env", "algo", "variant", "budget", "seeds", "size of Z at end",
+    return _table(["env", "algo", "variant", "budget", "seeds", "dial", "size of Z at end",
                    "estimator steps", "shaped % of unlabelled sampled rows", "held-out recall",
                    "held-out specificity", "lift d ≤ 4"], rows)
 

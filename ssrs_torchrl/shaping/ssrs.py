@@ -18,7 +18,7 @@ from ssrs_torchrl.errors import check_finite
 from ssrs_torchrl.estimator import RewardEstimator, RewardSet
 from ssrs_torchrl.objectives import SSRSLoss
 from ssrs_torchrl.optim import make_adam
-from ssrs_torchrl.relabel import BufferRelabel, SSRSRelabel, adaptive_p_u
+from ssrs_torchrl.relabel import ADAPTIVE_P_U_MAX, BufferRelabel, SSRSRelabel, adaptive_p_u
 from ssrs_torchrl.seeding import stream_seed
 from ssrs_torchrl.shaping.base import Shaping, ShapingContext, dump_filled_rows_only
 
@@ -65,7 +65,9 @@ class SSRSShaping(Shaping):
             base_weight=float(cfg.base_weight),
         )
         target = cfg.target_shaped_fraction
-        self.controller = ShapedFractionController(None if target is None else float(target), rate=float(cfg.controller_rate))
+        # the window is sized for the smallest candidate share, so for the adaptive schedule's largest p_u
+        self.controller = ShapedFractionController(None if target is None else float(target),
+                                                   p_u=ADAPTIVE_P_U_MAX if cfg.adaptive_p_u else float(cfg.p_u))
         self.optimizer = make_adam(self.estimator.parameters(), lr=float(cfg.lr))
         self.update_every = int(cfg.update_every)
         self._views = [self._make_views(augment_cfg, seed, "main"), self._make_views(augment_cfg, seed, "labelled")]
