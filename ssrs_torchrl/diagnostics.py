@@ -56,3 +56,33 @@ def landing_metrics(shaped: torch.Tensor, unlabelled: torch.Tensor, distance: to
         if near.any():
             metrics[f"lift_d{k}"] = float((shaped[near].sum() + 1) / (near.sum() + 2) / never)
     return metrics
+
+
+def rank_correlation(x: torch.Tensor, y: torch.Tensor) -> torch.Tensor:
+    """Spearman's ρ of two 1-d tensors: Pearson's r of their ranks, ties given their average rank (as
+    ``scipy.stats.spearmanr``); NaN where either side is constant.
+
+    Examples:
+        >>> rank_correlation(torch.tensor([1.0, 2.0, 3.0, 4.0]), torch.tensor([10.0, 20.0, 30.0, 1000.0]))
+        tensor(1.)
+        >>> rank_correlation(torch.tensor([1.0, 2.0, 2.0, 3.0]), torch.tensor([3.0, 2.0, 1.0, 0.0]))
+        tensor(-0.9487)
+    """
+    def ranks(v: torch.Tensor) -> torch.Tensor:
+        _, inverse, counts = torch.unique(v.reshape(-1).double(), return_inverse=True, return_counts=True)
+        ends = counts.cumsum(0)
+        return ((ends - counts + ends + 1) / 2)[inverse]  # 1-based average rank of each tie group
+
+    rx, ry = ranks(x), ranks(y)
+    rx, ry = rx - rx.mean(), ry - ry.mean()
+    return ((rx * ry).sum() / (rx.norm() * ry.norm())).float()
+
+
+def oracle_reward(rollout) -> torch.Tensor | None:
+    """The dense twin's reward of each transition up to a monotone map: minus the distance from the goal
+    reached after the step to the desired goal (FetchPushDense rewards it as is, PointMaze's Dense twins
+    exp(−distance): ranks, and so :func:`rank_correlation`, are the same). ``None`` without goal keys."""
+    keys = rollout.keys(True)
+    if ("next", "achieved_goal") not in keys or "desired_goal" not in keys:
+        return None
+    return -(rollout.get(("next", "achieved_goal")) - rollout.get("desired_goal")).norm(dim=-1).reshape(-1)

@@ -162,6 +162,20 @@ SSRS = Schema(
     extra=frozenset(),
     checks=(_target_within_p_u, _target_can_be_held, _views_exist),
 )
+def _potential_shapes_every_sample(cfg: DictConfig) -> None:
+    s = cfg.shaping
+    check(s.mode == "sample" and s.target_shaped_fraction is None and not s.adaptive_p_u,
+          "shaping=ssrs_potential adds F to every sampled transition: shaping.mode=buffer, shaping.target_shaped_fraction "
+          "and shaping.adaptive_p_u do not apply to it (leave them at sample / null / false, or use shaping=ssrs).")
+    check(cfg.reward_scale == "none",
+          f"shaping=ssrs_potential adds F to the env reward, and reward_scale={cfg.reward_scale} would rescale r + F "
+          "(the sign of every shaped reward under clip): set reward_scale=none.")
+
+
+SSRS_POTENTIAL = Schema(
+    rules=SSRS.rules + (Rule("gamma", float, lo=0, hi=1), Rule("potential_scale", float, lo=0, lo_open=True)),
+    checks=(_potential_shapes_every_sample, _views_exist),
+)
 SORS = Schema(
     rules=(Rule("ensemble", int, lo=1), Rule("trajectories", int, lo=2), Rule("update_every", int, lo=1),
            Rule("updates", int, lo=1), Rule("pairs", int, lo=1), Rule("lr", float, lo=0, lo_open=True),

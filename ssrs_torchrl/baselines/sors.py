@@ -17,6 +17,7 @@ from torch.nn import functional as F
 from torchrl.envs import EnvBase
 from torchrl.envs.transforms import Transform
 
+from ssrs_torchrl.diagnostics import oracle_reward, rank_correlation
 from ssrs_torchrl.envs import STATE_KEY
 from ssrs_torchrl.estimator import encode_action
 from ssrs_torchrl.models import DEFAULT_NETWORK, NetworkFactory
@@ -216,4 +217,15 @@ class SORSShaping(Shaping):
 
     def counters(self) -> dict:
         return {"sors/rounds": float(self.rounds)} if self.rounds > 0 else {}
+
+    @torch.no_grad()
+    def evaluate(self, rollout: TensorDictBase) -> dict:
+        """On goal tasks, the rank correlation of the learned reward with the dense twin's on held-out
+        evaluation transitions (``sors/oracle_rank_corr``)."""
+        rollout = rollout.reshape(-1)
+        oracle = oracle_reward(rollout)
+        if oracle is None or not self.rounds:
+            return {}
+        learned = self.model.reward(rollout.get(STATE_KEY), rollout.get("action")).reshape(-1)
+        return {"sors/oracle_rank_corr": rank_correlation(learned, oracle)}
 

@@ -12,7 +12,7 @@ from torchrl.envs.transforms import Transform
 
 from ssrs_torchrl.augment import make_view
 from ssrs_torchrl.control import ShapedFractionController
-from ssrs_torchrl.diagnostics import landing_metrics, steps_to_next_reward
+from ssrs_torchrl.diagnostics import landing_metrics, oracle_reward, rank_correlation, steps_to_next_reward
 from ssrs_torchrl.envs import STATE_KEY
 from ssrs_torchrl.errors import check_finite
 from ssrs_torchrl.estimator import RewardEstimator, RewardSet
@@ -221,7 +221,8 @@ class SSRSShaping(Shaping):
     def evaluate(self, rollout: TensorDictBase) -> dict:
         """α(q, λ) (at the controller's current offset) on held-out evaluation transitions: recall on
         labelled ones, specificity on unlabelled ones, their mean, and where the would-be shaped rewards
-        land relative to the next env reward (:mod:`ssrs_torchrl.diagnostics`)."""
+        land relative to the next env reward (:mod:`ssrs_torchrl.diagnostics`), and on goal tasks the rank
+        correlation of P(rewarded) = 1 − q_0 with the dense twin's reward (``ssrs/oracle_rank_corr``)."""
         rollout = rollout.reshape(-1)
         reward = rollout.get(("next", "reward")).reshape(-1)
         est = self.estimator
@@ -234,6 +235,9 @@ class SSRSShaping(Shaping):
         distance = steps_to_next_reward(~unlabelled, rollout.get(("next", "episode_end"), rollout.get(("next", "done"))))
         shaped = ~self.reward_set.is_base(decoded)
         metrics.update({f"ssrs/{k}": v for k, v in landing_metrics(shaped, unlabelled, distance).items()})
+        oracle = oracle_reward(rollout)
+        if oracle is not None and len(self.reward_set) > 1:  # does P(rewarded) rank transitions as the dense twin does?
+            metrics["ssrs/oracle_rank_corr"] = rank_correlation(-log_q[..., 0].exp().reshape(-1), oracle)
         if labelled.any():
             metrics["ssrs/heldout_recall"] = correct[labelled].float().mean()
             metrics["ssrs/heldout_balanced_accuracy"] = (metrics["ssrs/heldout_recall"] + metrics["ssrs/heldout_specificity"]) / 2
