@@ -155,7 +155,8 @@ class _Counter:
         updater = self.backbone.target_updater
         if hasattr(updater, "counter"):
             # a checkpoint from before the counter was saved: HardUpdate's counter runs 0..interval from update 0
-            updater.counter = int(state.get("target_counter", self.backbone.updates % (updater.value_network_update_interval + 1)))
+            derived = self.backbone.updates % (updater.value_network_update_interval + 1)
+            updater.counter = int(state.get("target_counter", derived))
 
 
 INTEGRITY = "integrity.json"

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 import torch
 from tensordict import TensorDict
+from torchrl.data import Unbounded
 from torchrl.envs import (
     CatTensors,
     Compose,
@@ -26,7 +27,6 @@ from torchrl.envs import (
     StepCounter,
     TransformedEnv,
 )
-from torchrl.data import Unbounded
 from torchrl.envs.libs.gym import default_info_dict_reader
 from torchrl.envs.transforms import Transform
 

@@ -44,7 +44,8 @@ def test_a_dense_twin_is_refused_by_ssrs_naming_its_sparse_task():
     validate_config(make_cfg("env=pointmaze_medium_dense", "shaping=none"))
     validate_config(make_cfg("env=pointmaze_medium", "shaping=her"))
     cfg = make_cfg("env=pointmaze_umaze")
-    assert cfg.env.dense_twin == "pointmaze_umaze_dense" and make_cfg(f"env={cfg.env.dense_twin}").env.sparse_twin == "pointmaze_umaze"
+    assert cfg.env.dense_twin == "pointmaze_umaze_dense"
+    assert make_cfg(f"env={cfg.env.dense_twin}").env.sparse_twin == "pointmaze_umaze"
 
 
 def test_rank_correlation_and_the_oracle_on_a_hand_built_rollout():

@@ -4,8 +4,7 @@
 # which budget the two separate (dense >= 0.8 while sparse <= 0.3). Seeds outermost: a partial grid stays paired.
 #   python train.py -m hydra/launcher=local hydra.launcher.n_jobs=2 +experiment=calibrate_pointmaze \
 #     hydra.sweep.dir=multirun/calibrate_pointmaze
-#   ... env=pointmaze_medium,pointmaze_medium_dense total_frames=500000 hydra.sweep.dir=multirun/calibrate_pointmaze_medium
-# Rerun the same command to continue an interrupted grid (sweep jobs auto-resume their directory).
+# PointMaze Medium: +experiment=calibrate_pointmaze_medium. Rerun the same command to continue an interrupted grid (sweep jobs auto-resume their directory).
 defaults:
   - override /algo: ddpg
   - override /shaping: none

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ssrs_torchrl.analysis import stats
+from ssrs_torchrl.analysis import oracle, stats
 from ssrs_torchrl.analysis.stats import ATARI_REFERENCE_SOURCE, Run, fmt, iqm_ci, mean_std, variant_label
 
 # The paper's Table "Average best score of SSRS with (SSRS-ST) and without (SSRS-NST) the monotonicity
@@ -358,9 +358,14 @@ def build(roots: list[str], out: str | Path, k: int = stats.DEFAULT_K, reps: int
         "",
     ]
     text, matrices, _ = atari_aggregate(scores, reps)
+    tasks = oracle.find_tasks(scores)
     md += [text, "", "## What SSRS learned from and what it shaped", "",
            SHAPING_NOTE,
-           "", shaping_table(scores), "", "## Monotonicity constraint: SSRS-ST vs SSRS-NST (`shaping.monotonicity`)", "",
+           "", shaping_table(scores), "",
+           "## The oracle test bed: when does SSRS help?", "", oracle.NOTE, "", "### Calibration", "",
+           oracle.calibration_table(tasks, k, reps), "", "### Gain recovered", "", oracle.GAIN_NOTE, "",
+           oracle.gain_table(tasks, scores, k, reps), "",
+           "## Monotonicity constraint: SSRS-ST vs SSRS-NST (`shaping.monotonicity`)", "",
            ablation_table(runs, "shaping.monotonicity", "L_QV", _monotonicity, k, reps, PAPER_ST_NST,
                           "paper (best, mean ± std)"),
            "",
@@ -398,6 +403,11 @@ def build(roots: list[str], out: str | Path, k: int = stats.DEFAULT_K, reps: int
                 if env_figure(env, scores, k, reps, path):
                     md.append(f"- `{_rel(path, out)}`: {env}: IQM learning curves with 95 % CIs, final-{k} IQM [CI] "
                               "per group, performance profile.")
+            for task in tasks:
+                path = figures / f"testbed_{task.env}_{task.algo}_{task.budget}.png"
+                oracle.testbed_figure(task, scores, reps, path)
+                md.append(f"- `{_rel(path, out)}`: {task.env} ({task.algo}, {task.budget:,} steps): success curves of "
+                          "every arm with the floor (plain, sparse) and the oracle (plain, dense twin) as grey bands.")
             if matrices:
                 path = figures / "atari_human_normalised.png"
                 atari_figure(matrices, reps, path)

@@ -133,6 +133,6 @@ class ShapingContext:
 def make_shaping(cfg, augment_cfg, info: EnvInfo, base_reward: float, *, seed: int = 0, env=None,
                  buffer_size: int | None = None, network: NetworkFactory = DEFAULT_NETWORK) -> Shaping:
     """Build the shaping plug-in a ``shaping/`` config describes (its yaml names the class)."""
-    ctx = ShapingContext(info=info, base_reward=None if base_reward is None else float(base_reward), seed=seed, augment=augment_cfg,
-                         buffer_size=buffer_size, env=env, network=network)
+    ctx = ShapingContext(info=info, base_reward=None if base_reward is None else float(base_reward), seed=seed,
+                         augment=augment_cfg, buffer_size=buffer_size, env=env, network=network)
     return build(cfg, "shaping", cfg, ctx)

@@ -44,8 +44,9 @@ class PotentialShaping(Transform):
         >>> from tensordict import TensorDict
         >>> from ssrs_torchrl.estimator import RewardSet
         >>> est = RewardEstimator(3, 2, RewardSet(2, base_reward=0.0)).eval()
-        >>> td = TensorDict({"state": torch.randn(4, 3), "action": torch.randn(4, 2), ("next", "state"): torch.randn(4, 3),
-        ...                  ("next", "reward"): torch.zeros(4, 1), ("next", "terminated"): torch.zeros(4, 1, dtype=torch.bool)}, [4])
+        >>> td = TensorDict({"state": torch.randn(4, 3), "action": torch.randn(4, 2),
+        ...                  ("next", "state"): torch.randn(4, 3), ("next", "reward"): torch.zeros(4, 1),
+        ...                  ("next", "terminated"): torch.zeros(4, 1, dtype=torch.bool)}, [4])
         >>> PotentialShaping(est, gamma=0.99)(td)["next", "reward"]  # Z = {r0}: Φ = 0, so F = 0
         tensor([[0.],
                 [0.],

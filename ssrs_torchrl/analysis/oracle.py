@@ -1,0 +1,179 @@
+"""The oracle test bed (DESIGN.md §5): sparse tasks whose dense twin says what good shaping would give.
+
+For each sparse task with a dense twin (``env.dense_twin``), the plain backbone (``shaping=none``) on the sparse
+task is the *floor* and on the dense twin the *oracle*. :func:`calibration_table` says at which budget the two
+separate; :func:`gain_table` gives each arm's share of the dense-reward gain it recovers,
+G = (S − S_sparse) / (S_dense − S_sparse), on final-k success and on the area under the success curve (AUC, the
+mean success over a run's evaluations), as an IQM over seeds with a 95 % stratified-bootstrap interval that
+resamples the arm's seeds and both references' (rliable's ``StratifiedIndependentBootstrap``).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ssrs_torchrl.analysis import stats
+from ssrs_torchrl.analysis.stats import GroupScores, Run, fmt
+
+SUCCESS = "eval/success_rate"
+#: a task separates when the oracle reaches this final success while the floor stays at or below FLOOR_MAX
+ORACLE_MIN, FLOOR_MAX = 0.8, 0.3
+ORACLE_CORR = ("ssrs/oracle_rank_corr", "sors/oracle_rank_corr")
+
+NOTE = (
+    "Each sparse task with a dense twin (`env.dense_twin`): the plain backbone (`shaping=none`) on the sparse task "
+    "is the *floor*, on the dense twin (`env=<task>_dense`, same maze or arm, episodes and success rule) the "
+    "*oracle*. Both are scored by the same success rate (the goal reached on the episode's last step). A task "
+    f"*separates* when the oracle's final-k success IQM is ≥ {ORACLE_MIN} and the floor's ≤ {FLOOR_MAX}; one that "
+    "does not cannot judge a shaping, whatever it does. *first separated* is the first evaluation at which the "
+    "seed-mean success curves (each a running mean over k evaluations) meet both conditions. *AUC*: the mean "
+    "success over a run's evaluations (the normalised area under its success curve).")
+GAIN_NOTE = (
+    "*G* = (S − S_floor) / (S_oracle − S_floor): 0 = no help over the plain sparse run, 1 = as good as the designer's "
+    "dense reward, above 1 possible. IQM over seeds with a 95 % stratified-bootstrap interval that resamples the "
+    "arm's seeds and both references' (so the references' own spread widens it). Rows only for tasks that "
+    "separate, at the references' budget. *oracle ρ*: Spearman rank correlation, on held-out evaluation "
+    "transitions of the sparse task, between what the shaping learned (SSRS: P(rewarded) = 1 − q_0; SORS: its "
+    "learned reward) and the dense twin's reward for the same transitions (`*/oracle_rank_corr`, each run's last "
+    "evaluation, mean over seeds): it says whether the learned reward ranks states as a designer's does, "
+    "independently of whether the agent then learns from it.")
+
+
+def auc_score(run: Run, metric: str = SUCCESS) -> float:
+    """The mean of ``metric`` over a run's evaluations: the area under its curve over the evaluated span."""
+    values = run.history(metric)[1]
+    return float(values.mean()) if values.size else float("nan")
+
+
+@dataclass
+class Task:
+    """A sparse task's references at one (algo, budget): the floor and oracle groups."""
+
+    env: str
+    algo: str
+    budget: int
+    floor: GroupScores
+    oracle: GroupScores
+
+    def scores(self, group: GroupScores, kind: str) -> np.ndarray:
+        return group.final if kind == "final" else np.array([auc_score(r) for r in group.runs])
+
+    @property
+    def separates(self) -> bool:
+        return stats.iqm(self.oracle.final) >= ORACLE_MIN and stats.iqm(self.floor.final) <= FLOOR_MAX
+
+
+def find_tasks(scores: dict[tuple, GroupScores]) -> list[Task]:
+    """Every (sparse env, algo, budget) with plain runs on both the sparse task and its dense twin."""
+    plain = {(k[0], k[1], k[4]): g for k, g in scores.items() if k[2] == "none" and g.metric == SUCCESS}
+    tasks = []
+    for (env, algo, budget), floor in sorted(plain.items()):
+        twin = floor.runs[0].get("env.dense_twin")
+        if twin and (twin, algo, budget) in plain:
+            tasks.append(Task(env, algo, budget, floor, plain[(twin, algo, budget)]))
+    return tasks
+
+
+def first_separated(task: Task, k: int = stats.DEFAULT_K) -> int | None:
+    """The first evaluation step at which the seed-mean running-mean (k evaluations) curves separate."""
+    def curve(group):
+        histories = [dict(zip(*map(np.ndarray.tolist, r.history(SUCCESS)))) for r in group.runs]
+        steps = sorted(set.intersection(*(set(h) for h in histories)))
+        mean = np.array([[h[s] for s in steps] for h in histories]).mean(0)
+        return {s: float(mean[max(0, i - k + 1): i + 1].mean()) for i, s in enumerate(steps)}
+
+    floor, oracle = curve(task.floor), curve(task.oracle)
+    hits = [s for s in sorted(set(floor) & set(oracle)) if oracle[s] >= ORACLE_MIN and floor[s] <= FLOOR_MAX]
+    return hits[0] if hits else None
+
+
+def calibration_table(tasks: list[Task], k: int, reps: int) -> str:
+    if not tasks:
+        return "_No sparse task has plain runs on both it and its dense twin yet._"
+    rows = []
+    for t in tasks:
+        first = first_separated(t, k)
+        rows.append([t.env, t.algo, f"{t.budget:,}", f"{len(t.floor.runs)} / {len(t.oracle.runs)}",
+                     stats.iqm_ci(t.floor.final, reps), stats.iqm_ci(t.oracle.final, reps),
+                     fmt(float(np.mean(t.scores(t.floor, "auc")))), fmt(float(np.mean(t.scores(t.oracle, "auc")))),
+                     f"{first:,}" if first is not None else "never",
+                     "separates" if t.separates else "does not separate: cannot judge shaping"])
+    return _table(["task", "algo", "budget", "seeds floor / oracle", f"floor final-{k} IQM [95% CI]",
+                   f"oracle final-{k} IQM [95% CI]", "floor AUC", "oracle AUC", "first separated", "verdict"], rows)
+
+
+def gain_recovered(scores: np.ndarray, floor: np.ndarray, oracle: np.ndarray, reps: int, seed: int = 0):
+    """G of the arm's IQM between the floor's and the oracle's IQM, with a bootstrap CI over all three's seeds."""
+    library, _ = stats._require_rliable()
+    x, f, o = (stats._matrix(s) for s in (scores, floor, oracle))
+
+    def func(a, b, c):
+        gap = stats._iqm(c) - stats._iqm(b)
+        return np.array([(stats._iqm(a) - stats._iqm(b)) / gap if abs(gap) > 1e-9 else np.nan])
+
+    point = func(x, f, o)
+    lo, hi = stats._bootstrap(library.StratifiedIndependentBootstrap(x, f, o), seed).conf_int(
+        func, reps=reps, size=0.95, method="percentile")
+    return float(point[0]), float(lo[0]), float(hi[0])
+
+
+def oracle_rank_corr(runs: list[Run]) -> float:
+    """The mean over runs of the last evaluation's oracle rank correlation (SSRS's or SORS's), NaN if none."""
+    values = []
+    for r in runs:
+        for metric in ORACLE_CORR:
+            v = r.history(metric)[1]
+            if v.size:
+                values.append(float(v[-1]))
+    return float(np.mean(values)) if values else float("nan")
+
+
+def gain_table(tasks: list[Task], scores: dict[tuple, GroupScores], k: int, reps: int) -> str:
+    rows = []
+    for t in (t for t in tasks if t.separates):
+        for key, g in scores.items():
+            if key[0] != t.env or key[1] != t.algo or key[4] != t.budget or g.metric != SUCCESS or g is t.floor:
+                continue
+            gains = [gain_recovered(t.scores(g, kind), t.scores(t.floor, kind), t.scores(t.oracle, kind), reps)
+                     for kind in ("final", "auc")]
+            arm = f"{key[2]} ({key[3]})" if key[3] else key[2]
+            rows.append([t.env, t.algo, f"{t.budget:,}", arm, str(len(g.runs)), stats.iqm_ci(g.final, reps),
+                         *(f"{fmt(p)} [{fmt(lo)}, {fmt(hi)}]" for p, lo, hi in gains), fmt(oracle_rank_corr(g.runs))])
+    if not rows:
+        return "_No task separates yet: no gain can be measured._"
+    return _table(["task", "algo", "budget", "arm", "seeds", f"final-{k} success IQM [95% CI]",
+                   f"G final-{k} IQM [95% CI]", "G AUC IQM [95% CI]", "oracle ρ"], rows)
+
+
+def testbed_figure(task: Task, scores: dict[tuple, GroupScores], reps: int, path: Path) -> None:
+    """Success curves (IQM, 95 % CI) of every arm on a task, with the floor and the oracle as grey bands."""
+    from ssrs_torchrl.analysis.results import _plt
+
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    for ref, name, shade in ((task.floor, "floor: plain, sparse", "0.55"), (task.oracle, "oracle: plain, dense twin", "0.2")):
+        steps, point, lo, hi = stats.iqm_curve(ref.runs, SUCCESS, reps=min(reps, 500))
+        ax.fill_between(steps, lo, hi, color=shade, alpha=0.3, label=f"{name} (n={len(ref.runs)})")
+        ax.plot(steps, point, color=shade, lw=1, ls="--")
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    arms = [(key, g) for key, g in scores.items()
+            if key[0] == task.env and key[1] == task.algo and key[4] == task.budget and key[2] != "none"]
+    for i, (key, g) in enumerate(arms):
+        steps, point, lo, hi = stats.iqm_curve(g.runs, SUCCESS, reps=min(reps, 500))
+        label = f"{key[2]} ({key[3]})" if key[3] else key[2]
+        ax.plot(steps, point, color=colors[i % len(colors)], label=f"{label} (n={len(g.runs)})")
+        ax.fill_between(steps, lo, hi, color=colors[i % len(colors)], alpha=0.15)
+    ax.set(xlabel="env steps", ylabel="eval success rate", ylim=(-0.02, 1.02),
+           title=f"{task.env} ({task.algo}): IQM over seeds, 95% CI")
+    ax.legend(fontsize=7, loc="upper left", frameon=False)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def _table(header, rows):
+    from ssrs_torchrl.analysis.results import _table as table
+
+    return table(header, rows)
