@@ -314,3 +314,45 @@ def test_inference_heldout_table_groups_by_budget_and_skips_missing_lifts(tmp_pa
     assert set(rows) == {2000, 4000} and (rows[2000]["runs"], rows[4000]["runs"]) == (1, 2)
     assert rows[4000]["heldout_recall"] == pytest.approx(0.7) and rows[4000]["lift_d4"] == 10.0  # of the run with one
     assert np.isnan(rows[4000]["lift_d1"]) and np.isnan(rows[2000]["lift_d4"])
+
+
+def _testbed(root, arm_success):
+    """A sparse task (floor: success 0, 0.1, 0.2 by seed), its dense twin (oracle: 0.9, 1, 1) and an arm."""
+    def run(name, env, shaping, seed, final, twin=None):
+        curve = (0.0, final / 2, final, final, final)  # five evaluations ending in three at `final`
+        return make_run(root, name, env=env, algo="ddpg", shaping=shaping, seed=seed, returns=curve, success=curve,
+                        top_cfg={"env": {"name": env, **(twin or {})}})
+
+    for seed, (floor, oracle, arm) in enumerate(zip((0.0, 0.1, 0.2), (0.9, 1.0, 1.0), arm_success)):
+        run(f"floor{seed}", "maze", "none", seed, floor, {"dense_twin": "maze_dense"})
+        run(f"oracle{seed}", "maze_dense", "none", seed, oracle, {"sparse_twin": "maze"})
+        run(f"arm{seed}", "maze", "her", seed, arm, {"dense_twin": "maze_dense"})
+    return stats.group_scores(stats.load_runs(root))
+
+
+def test_the_testbed_calibrates_and_measures_the_gain_recovered(tmp_path):
+    from ssrs_torchrl.analysis import oracle
+
+    scores = _testbed(tmp_path, (0.5, 0.6, 0.7))
+    (task,) = oracle.find_tasks(scores)
+    assert (task.env, task.algo, task.budget) == ("maze", "ddpg", 5000) and task.separates
+    assert oracle.first_separated(task) == 4000  # running means of 3 evaluations: oracle 0.967 · 5/6 ≥ 0.8 at the 4th
+    assert oracle.auc_score(task.floor.runs[2]) == pytest.approx((0 + 0.1 + 0.2 * 3) / 5)
+    # G on final-3: (0.6 − 0.1) / (0.9667 − 0.1) = 0.5769, the means of 3 seeds being their IQMs
+    g, lo, hi = oracle.gain_recovered(scores[("maze", "ddpg", "her", "", 5000)].final, task.floor.final,
+                                      task.oracle.final, REPS)
+    assert g == pytest.approx(0.5 / (2.9 / 3 - 0.1)) and lo < g < hi
+    table = oracle.gain_table([task], scores, 3, REPS)
+    assert "| maze | ddpg | 5,000 | her | 3 |" in table and "0.577 [" in table
+    assert "separates" in oracle.calibration_table([task], 3, REPS)
+
+
+def test_a_task_that_does_not_separate_gets_no_gain_row(tmp_path):
+    from ssrs_torchrl.analysis import oracle
+
+    scores = _testbed(tmp_path, (0.5, 0.6, 0.7))
+    (task,) = oracle.find_tasks(scores)
+    task.floor.final[:] = 0.9  # the plain sparse run already succeeds: nothing for a shaping to recover
+    assert not task.separates
+    assert "does not separate" in oracle.calibration_table([task], 3, REPS)
+    assert oracle.gain_table([task], scores, 3, REPS).startswith("_No task separates")

@@ -1,0 +1,22 @@
+# @package _global_
+# The test bed's arms on PointMaze Medium (DDPG, the calibrated budget, 3 paired seeds; seeds outermost so that a
+# partial grid is balanced). The oracle (plain, dense twin) comes from +experiment=calibrate_pointmaze_medium,
+# at the same budget and evaluation schedule:
+#   python train.py -m hydra/launcher=local hydra.launcher.n_jobs=2 +experiment=testbed_pointmaze_medium \
+#     hydra.sweep.dir=multirun/testbed_pointmaze_medium
+# Rerun the same command to continue an interrupted grid (sweep jobs auto-resume their directory).
+defaults:
+  - override /env: pointmaze_medium
+  - override /algo: ddpg
+
+total_frames: 300000
+eval_every: 10000
+eval_episodes: 10
+progress: false
+checkpoint:
+  every: 20000
+hydra:
+  sweeper:
+    params:
+      seed: 0,1,2
+      +arm: her,sors,ssrs,ssrs_target_0.02,supervised,ssrs_potential
