@@ -17,6 +17,7 @@ import signal
 import sys
 import threading
 import warnings
+from collections import defaultdict
 from pathlib import Path
 
 import torch
@@ -225,10 +226,14 @@ def retire_later_checkpoints(rotation: CheckpointRotation, step: int) -> list[Pa
     return retired
 
 
-def load_latest_good(rotation: CheckpointRotation, checkpoint: Checkpoint) -> Path | None:
+def load_latest_good(rotation: CheckpointRotation, checkpoint: Checkpoint, *, rebuild=None) -> Path | None:
     """Restore the newest checkpoint that verifies and loads; a truncated or corrupted one is reported,
     renamed ``unreadable-<name>`` (kept for inspection, out of the rotation, so it can neither be
-    resumed from nor make the rotation prune the new saves) and the previous one is tried."""
+    resumed from nor make the rotation prune the new saves) and the previous one is tried.
+
+    A load can fail after some components took the checkpoint's state: ``rebuild()`` (returning a fresh
+    :class:`Checkpoint` over freshly built components) is then called before the next try, so what is
+    restored comes from one checkpoint or none."""
     for path in sorted(rotation.checkpoints(), reverse=True):
         try:
             verify_integrity(path)
@@ -241,19 +246,30 @@ def load_latest_good(rotation: CheckpointRotation, checkpoint: Checkpoint) -> Pa
         except Exception as err:  # noqa: BLE001 - any failure means this checkpoint is unusable
             log.warning("checkpoint %s is unreadable (%s: %s); trying the previous one", path, type(err).__name__, err)
             path.rename(path.with_name(f"unreadable-{path.name}"))
+            if rebuild is not None:
+                checkpoint = rebuild()
     return None
 
 
-def truncate_csv_logs(metrics_dir: Path, last_step: int) -> None:
+def truncate_csv_logs(metrics_dir: Path, last_step: int, history: list[dict] | None = None) -> None:
     """Drop CSV rows logged after the restored step, so a resumed run has no duplicated steps.
 
-    The rows kept are written back as torchrl's CSV logger writes them, ``step,value\\n`` (files the
-    ``csv`` module rewrote with ``\\r\\n`` are mended); a last row without its line end is a write cut
-    short by a kill and is dropped, as is a row whose step or value cannot be read.
+    The rows kept are written back as torchrl's CSV logger writes them, ``step,value\n`` (files the
+    ``csv`` module rewrote with ``\r\n`` are mended); a last row without its line end is a write cut
+    short by a kill and is dropped, as is a row whose step or value cannot be read. An evaluation row so
+    lost is written again from the checkpoint's own evaluation ``history`` (every metric of every
+    evaluation up to ``last_step``), so each evaluation stays in its CSV exactly once.
     """
-    for path in Path(metrics_dir).rglob("*.csv"):
-        kept = []
-        for line in path.read_text().split("\n")[:-1]:  # the piece after the last "\n" is unfinished
+    scalars = Path(metrics_dir) / "scalars"
+    evaluated = defaultdict(dict)  # csv path -> {step: value} the checkpoint vouches for
+    for entry in history if scalars.is_dir() else ():  # a CSV logger's run (tensorboard / wandb keep their own)
+        if entry["env_steps"] <= last_step:
+            for key, value in entry.items():
+                if key != "env_steps":
+                    evaluated[scalars / f"{key}.csv"][int(entry["env_steps"])] = value
+    for path in set(Path(metrics_dir).rglob("*.csv")) | set(evaluated):
+        rows = {}
+        for line in (path.read_text() if path.exists() else "").split("\n")[:-1]:  # after the last "\n": unfinished
             step, _, value = line.rstrip("\r").partition(",")
             try:
                 keep = int(float(step)) <= last_step
@@ -261,8 +277,12 @@ def truncate_csv_logs(metrics_dir: Path, last_step: int) -> None:
             except ValueError:
                 continue
             if keep:
-                kept.append(f"{step},{value}\n")
-        path.write_text("".join(kept))
+                rows[int(float(step))] = f"{step},{value}\n"
+        for step, value in evaluated.get(path, {}).items():
+            rows.setdefault(step, f"{step},{value}\n")
+        if rows or path.exists():
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_text("".join(rows[k] for k in sorted(rows)))
 
 
 class StopRequested:

@@ -62,6 +62,58 @@ def _refuse(where: str, keys: list[str]) -> None:
                       f"with the saved config); only these may: {allowed}. Start a new run to change the others.")
 
 
+#: the top-level keys and config groups added to the project after its first runs were saved: a saved config
+#: may lack only these (each is filled with a default that does what the code did without it, and recorded);
+#: any other missing key means a damaged file, which is refused rather than filled from today's defaults
+ADDED_SINCE_FIRST_RUNS = ("model", "checkpoint", "verbose", "reward_scale", "reward_scale_factor")
+#: the config groups: a command-line ``env=<name>`` names the option, compared with the saved section's name
+GROUPS = ("env", "algo", "shaping", "augment", "model", "logger")
+
+
+def load_saved_config(path) -> DictConfig:
+    """A run's saved ``config.yaml``, or a :class:`ConfigError` naming the file and what is wrong with it."""
+    try:
+        saved = OmegaConf.load(path)
+    except Exception as err:  # noqa: BLE001 - a YAML error, a binary file, a permission error: all unreadable
+        raise ConfigError(f"{path} is unreadable ({type(err).__name__}: {str(err).splitlines()[0]}); it is the "
+                          "run's own record of its config: restore it (config_history.yaml lists each session's "
+                          "overrides) or start a new run.") from err
+    if not isinstance(saved, DictConfig):
+        raise ConfigError(f"{path} holds no config mapping; restore it or start a new run.")
+    return saved
+
+
+def _check_saved(saved: DictConfig, cfg: DictConfig, path) -> None:
+    """Refuse a saved config that lacks a key the run had (anything but :data:`ADDED_SINCE_FIRST_RUNS`) or
+    fails its schema, naming the file and the key."""
+    missing = [k for k in cfg if k not in saved and k not in ADDED_SINCE_FIRST_RUNS and k != "resume"]
+    _check(not missing, f"{path} lacks {', '.join(missing)}: the file is damaged (cut short or edited). Restore "
+                        "it or start a new run; nothing was changed.")
+    probe = saved.copy()
+    for key in ADDED_SINCE_FIRST_RUNS:
+        if key not in probe and key in cfg:
+            probe[key] = cfg[key]
+    try:
+        validate_config(probe)
+    except ConfigError as err:
+        raise ConfigError(f"{path} fails its schema: {err} Restore the file or start a new run; nothing was "
+                          "changed.") from err
+
+
+def _same_as_saved(override, cfg: DictConfig, saved: DictConfig) -> bool:
+    """Whether a command-line override only repeats the saved run's value (``env=fetch_reach`` for a FetchReach
+    run): a group by the option's name, a key by its value."""
+    key = override.key_or_group
+    if override.is_delete() or override.is_add() or OmegaConf.select(cfg, key, default=_MISSING) is _MISSING:
+        return False  # +experiment=..., a group the config does not hold as a key: never a repeat
+    if key in GROUPS:
+        return OmegaConf.select(saved, f"{key}.name") == OmegaConf.select(cfg, f"{key}.name") is not None
+    try:
+        return _value(cfg, key) == _value(saved, key)
+    except Exception:  # noqa: BLE001 - an unresolvable saved value is not the same
+        return False
+
+
 def prepare_run(cfg: DictConfig, output_dir: str, *, overrides=(), multirun: bool = False):
     """Decide, before torch loads, which config this session runs, in which directory, and what it records.
 
@@ -89,6 +141,8 @@ def prepare_run(cfg: DictConfig, output_dir: str, *, overrides=(), multirun: boo
 
         parsed = OverridesParser.create().parse_overrides(overrides)
         parsed = [o for o in parsed if o.key_or_group != "resume"]
+        resumed = load_saved_config(saved)
+        parsed = [o for o in parsed if _may_change(o.key_or_group) or not _same_as_saved(o, cfg, resumed)]
         refused = [o.input_line for o in parsed if o.is_delete() or not _may_change(o.key_or_group)]
         if refused:
             _refuse(f"resume={cfg.resume}", refused)
@@ -104,7 +158,8 @@ def prepare_run(cfg: DictConfig, output_dir: str, *, overrides=(), multirun: boo
             raise ConfigError(f"{run_dir} already holds a run (config.yaml): continue it with resume={run_dir} (or "
                               f"checkpoint.auto_resume=true), or choose another hydra.run.dir.")
         now = _flat(OmegaConf.to_container(cfg, resolve=True))
-        before = _flat(OmegaConf.to_container(OmegaConf.load(saved), resolve=True))
+        resumed = load_saved_config(saved)
+        before = _flat(OmegaConf.to_container(resumed, resolve=True))
         differ = sorted(k for k in before  # where a method's code lives is not the run; keys added since: below
                         if k != "resume" and "_registry_" not in k.split(".") and now.get(k, _MISSING) != before[k])
         refused = [f"{k} ({before.get(k, '<absent>')} -> {now.get(k, '<absent>')})" for k in differ if not _may_change(k)]
@@ -112,7 +167,7 @@ def prepare_run(cfg: DictConfig, output_dir: str, *, overrides=(), multirun: boo
             _refuse(f"{run_dir} already holds a different run (auto-resume); choose another output directory, or", refused)
         new = {key: now[key] for key in differ if key in now}
         session = "auto-resume"
-    resumed = OmegaConf.load(saved)
+    _check_saved(resumed, cfg, saved)
     changed = {}
     for key, value in new.items():
         old = _value(resumed, key)
@@ -131,7 +186,7 @@ def _fill_added_keys(resumed: DictConfig, cfg: DictConfig) -> dict:
     be another option's. A group is only ever added with a default that does what the code did without it
     (``model=mlp`` builds the ReLU MLPs every network was), so an old run continues as it was."""
     added = {k: OmegaConf.to_container(v, resolve=True) if OmegaConf.is_config(v) else v
-             for k, v in cfg.items() if k != "resume" and k not in resumed}
+             for k, v in cfg.items() if k in ADDED_SINCE_FIRST_RUNS and k not in resumed}
     for key, value in added.items():
         resumed[key] = value
     return added

@@ -134,7 +134,7 @@ def make_env(cfg, *, seed: int | None = None, device: str = "cpu", obs_stats: di
     come from ``norm_init_steps`` random steps (:func:`random_obs_stats`, cached), or from ``obs_stats``
     (see :func:`obs_norm_stats`) so that the evaluation env uses the training env's statistics.
     """
-    env = build(cfg, "env", cfg, device=device)
+    env = _build_env(cfg, device)
     env.append_transform(StepCounter())
     env.append_transform(RewardSum())
     if seed is not None:
@@ -144,6 +144,17 @@ def make_env(cfg, *, seed: int | None = None, device: str = "cpu", obs_stats: di
             obs_stats = random_obs_stats(cfg, seed=seed, device=device)
         env.append_transform(ObservationNorm(**obs_stats, in_keys=[STATE_KEY], standard_normal=True))
     return env
+
+
+def _build_env(cfg, device: str) -> TransformedEnv:
+    """The family builder's env; an id gymnasium does not know is a :class:`ConfigError` naming env.id."""
+    from gymnasium.error import Error as GymError
+
+    try:
+        return build(cfg, "env", cfg, device=device)
+    except GymError as err:
+        raise ConfigError(f"env.id={cfg.id!r} cannot be made: {err} Set env.id to a registered environment "
+                          f"(or choose another env=).") from err
 
 
 def random_obs_stats(cfg, *, seed: int | None, device: str = "cpu") -> dict:
@@ -168,7 +179,7 @@ def random_obs_stats(cfg, *, seed: int | None, device: str = "cpu") -> dict:
     with torch.random.fork_rng(devices=[]):
         if seed is not None:
             torch.manual_seed(stats_seed)
-        env = build(cfg, "env", cfg, device=device)
+        env = _build_env(cfg, device)
         states = _raw_random_states(env, steps, stats_seed)
         if states is not None:  # as ObservationNorm.init_stats computes them
             stats = {"loc": states.mean(0), "scale": states.std(0).clamp_min(1e-2)}

@@ -10,6 +10,7 @@ Options (``key=value``):
   video           true: record episodes with torchrl's VideoRecorder through a CSVLogger (default false)
   video_episodes  how many of the episodes to record, from the first (default 1)
   video_format    pt (default) | memmap | mp4 (mp4 needs torchcodec and the FFmpeg libraries)
+  out             where the result (and videos) go (default: <run dir>/evaluate); checked before anything runs
 
 The policy runs in ``ExplorationType.DETERMINISTIC`` on the run's separately seeded eval env, restored
 with the rest of the checkpoint (read-only: nothing in the run directory but ``evaluate/`` is written).
@@ -29,7 +30,7 @@ from pathlib import Path
 
 from ssrs_torchrl.errors import ConfigError
 
-OPTIONS = {"episodes", "checkpoint", "video", "video_episodes", "video_format"}
+OPTIONS = {"episodes", "checkpoint", "video", "video_episodes", "video_format", "out"}
 VIDEO_FORMATS = ("pt", "memmap", "mp4")
 
 
@@ -47,7 +48,8 @@ def parse_args(argv: list[str]) -> tuple[Path, dict]:
         if not sep or key not in OPTIONS:
             raise ConfigError(f"{arg!r}: expected key=value with key one of {sorted(OPTIONS)}")
         opts[key] = value
-    out = {"checkpoint": opts.get("checkpoint", "latest"), "video_format": opts.get("video_format", "pt")}
+    out = {"checkpoint": opts.get("checkpoint", "latest"), "video_format": opts.get("video_format", "pt"),
+           "out": opts.get("out")}
     for key in ("episodes", "video_episodes"):
         if key in opts:
             if not opts[key].isdigit() or int(opts[key]) < 1:
@@ -62,7 +64,20 @@ def parse_args(argv: list[str]) -> tuple[Path, dict]:
         raise ConfigError(f"video_format={out['video_format']!r}: choose one of {VIDEO_FORMATS}")
     if not (run_dir / "config.yaml").is_file():
         raise ConfigError(f"{run_dir}: no config.yaml there; pass the directory of a run made by train.py")
+    check_writable(Path(out["out"]) if out["out"] else run_dir / "evaluate")
     return run_dir, out
+
+
+def check_writable(folder: Path) -> None:
+    """Refuse, before any episode runs, an output directory this process cannot create or write in."""
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        probe = folder / f".probe-{os.getpid()}"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as err:
+        raise ConfigError(f"cannot write the evaluation's result to {folder} ({err.strerror}): pass out=<a writable "
+                          "directory> (a read-only run is evaluated as it is; only the result goes to out=)") from err
 
 
 def enable_rendering(eval_env) -> None:
@@ -118,7 +133,7 @@ def attach_recorder(run, log_dir: Path, exp_name: str, video_format: str):
 
 
 def evaluate_run(run_dir: str | Path, *, episodes: int | None = None, checkpoint: str = "latest", video: bool = False,
-                 video_episodes: int = 1, video_format: str = "pt") -> dict:
+                 video_episodes: int = 1, video_format: str = "pt", out: str | Path | None = None) -> dict:
     """Evaluate a run's saved policy deterministically; write and return the result."""
     from torch import cat
 
@@ -128,7 +143,7 @@ def evaluate_run(run_dir: str | Path, *, episodes: int | None = None, checkpoint
     run = restore_run(run_dir, checkpoint=checkpoint, buffer=False)
     cfg = run.cfg
     episodes = int(episodes or cfg.eval_episodes)
-    out_dir = Path(run_dir) / "evaluate"
+    out_dir = Path(out) if out else Path(run_dir) / "evaluate"
     name = run.checkpoint_path.name
     render = recorder = None
     if video:
@@ -157,10 +172,13 @@ def evaluate_run(run_dir: str | Path, *, episodes: int | None = None, checkpoint
     result["shaping_metrics"] = {k: float(v) for k, v in heldout.items()}
     if videos:
         result["videos"] = videos
-    out_dir.mkdir(exist_ok=True)
     path = out_dir / f"{name}.json"
-    path.write_text(json.dumps(result, indent=2))
-    result["path"] = str(path)
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+        path.write_text(json.dumps(result, indent=2))
+        result["path"] = str(path)
+    except OSError as err:  # became unwritable while it ran: the result is still printed
+        result["path"] = f"nowhere ({path}: {err.strerror})"
     return result
 
 

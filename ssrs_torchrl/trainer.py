@@ -24,6 +24,7 @@ from torchrl.record.loggers import get_logger
 from tqdm.auto import tqdm
 
 import ssrs_torchrl
+from ssrs_torchrl import rundir
 from ssrs_torchrl.algos import make_backbone
 from ssrs_torchrl.checkpointing import (
     RunState,
@@ -191,23 +192,44 @@ def train(cfg: DictConfig, run_dir: str | Path, *, history: dict | None = None) 
     ``history``: this session's entry for ``<run dir>/config_history.yaml`` (see ``config.prepare_run``)."""
     validate_config(cfg)  # before anything heavy
     run_dir = Path(run_dir)
+    with rundir.hold(run_dir):  # one writer: a second train() on this directory is refused while this one runs
+        return _train(cfg, run_dir, history)
+
+
+def _restore(cfg: DictConfig, run_dir: Path, run: Run) -> tuple[Run, Path | None]:
+    """Load the newest readable checkpoint, all or nothing: after a load that fails partway every component
+    is built afresh before the next one is tried, so a run that starts over really starts from scratch."""
+    fresh = [run]
+
+    def rebuild():
+        fresh[0] = make_run(cfg, run_dir)
+        return fresh[0].checkpoint
+
+    restored = load_latest_good(run.rotation, run.checkpoint, rebuild=rebuild)
+    return fresh[0], restored
+
+
+def _train(cfg: DictConfig, run_dir: Path, history: dict | None) -> dict:
+    log.info("run directory: %s (%s / %s / %s, seed %d, %d env steps)", run_dir, cfg.env.name, cfg.algo.name,
+             cfg.shaping.name, int(cfg.seed), int(cfg.total_frames))
     done = _finished_summary(run_dir, int(cfg.total_frames)) if cfg.resume else None
     if done is not None:  # a rerun sweep meets its finished cells: leave them exactly as they are
-        log.info("%s already finished at env step %d: nothing to do (a larger total_frames= extends it)",
-                 run_dir, done["env_steps"])
+        log.info("%s already finished (%s): nothing to do (a larger total_frames= extends it)",
+                 run_dir, result_line(done))
         return done
-    run_dir.mkdir(parents=True, exist_ok=True)
     run = make_run(cfg, run_dir)
+    if cfg.resume:
+        run, restored = _restore(cfg, run_dir, run)
+        if restored is None:  # stopped before its first checkpoint, or none is readable: start over
+            aside = rundir.set_aside(run_dir)
+            log.warning("resume=%s: no readable checkpoint; starting the run from scratch%s", cfg.resume,
+                        f" (what it had logged is kept in {aside})" if aside else "")
+        else:
+            log.info("resumed from %s at env step %d", restored, run.state.env_steps)
+            truncate_csv_logs(run_dir / "metrics", run.state.env_steps, run.state.history)  # drop rows after it
     env, eval_env, backbone, shaping, rb = run.env, run.eval_env, run.backbone, run.shaping, run.rb
     shaping_rng = run.shaping_rng
     state, checkpoint, rotation, frame_skip = run.state, run.checkpoint, run.rotation, run.frame_skip
-    if cfg.resume:
-        restored = load_latest_good(rotation, checkpoint)
-        if restored is None:  # stopped before its first checkpoint: nothing was saved, start over
-            log.warning("resume=%s: no readable checkpoint yet; starting the run from scratch", cfg.resume)
-        else:
-            log.info("resumed from %s at env step %d", restored, state.env_steps)
-        truncate_csv_logs(run_dir / "metrics", state.env_steps)  # drop rows logged after that point
     retire_later_checkpoints(rotation, state.env_steps)  # saves of a timeline left behind never outrank ours
     OmegaConf.save(cfg, run_dir / "config.yaml", resolve=True)
     if history is not None:
@@ -281,6 +303,8 @@ def train(cfg: DictConfig, run_dir: str | Path, *, history: dict | None = None) 
                 metrics.update(eval_metrics)
                 metrics.update(timeit.todict(prefix="time"))  # seconds per call of each phase so far
                 pbar.set_postfix(_postfix(metrics))
+                if not cfg.progress:  # no bar: a line per evaluation (train.log and a cluster job's output)
+                    log.info("env step %d: %s", state.env_steps, ", ".join(f"{k} {v}" for k, v in _postfix(metrics).items()))
             if logger is not None:
                 for k, v in metrics.items():
                     logger.log_scalar(k, v, step=state.env_steps)
@@ -301,8 +325,18 @@ def train(cfg: DictConfig, run_dir: str | Path, *, history: dict | None = None) 
         save()
     state.elapsed = elapsed_before + time.perf_counter() - start
     summary = _summary(cfg, state, frame_skip)
-    (run_dir / "summary.json").write_text(json.dumps(summary, indent=2))
+    tmp = run_dir / ".summary.json.tmp"
+    tmp.write_text(json.dumps(summary, indent=2))
+    tmp.replace(run_dir / "summary.json")  # atomic: a kill mid-write leaves the old summary or the new one
+    log.info("done: %s", result_line(summary))
     return summary
+
+
+def result_line(summary: dict) -> str:
+    """A run's outcome in one line: steps, best and final score, wall time."""
+    score = "success_rate" if "final_eval_success_rate" in summary else "return"
+    return (f"{summary['env_steps']:,} env steps, best eval {score} {summary[f'best_eval_{score}']:.3g}, final "
+            f"{summary[f'final_eval_{score}']:.3g}, {summary['wall_time_s'] / 60:.1f} min")
 
 
 def _batches(rb, shaping: Shaping, shaping_rng: PrivateRNG, n: int, batch_size: int, state: RunState):
@@ -344,7 +378,12 @@ def _postfix(metrics: dict) -> dict:
 def _finished_summary(run_dir: Path, total: int) -> dict | None:
     """The run's ``summary.json`` where it reached ``total`` env steps (it is written only at a run's end)."""
     path = run_dir / "summary.json"
-    summary = json.loads(path.read_text()) if path.is_file() else None
+    try:
+        summary = json.loads(path.read_text()) if path.is_file() else None
+    except (OSError, ValueError):  # damaged: the checkpoints, not the summary, say where the run stands
+        return None
+    if not isinstance(summary, dict):
+        return None
     return summary if summary is not None and summary.get("env_steps", -1) >= total else None
 
 

@@ -33,6 +33,8 @@ def test_every_option_composes_and_resolves(group, option):
         overrides.append("env=venture")
     if group == "algo" and option == "rcp":
         overrides.append("shaping=none")  # RCP is a baseline to SSRS, not a backbone for it
+    if group == "env" and make_cfg(*overrides).env.base_reward is None:
+        overrides.append("shaping=none")  # a dense twin: the oracle of the test bed, no r0 for SSRS to infer from
     cfg = make_cfg(*overrides)
     OmegaConf.to_container(cfg, resolve=True)  # every interpolation resolves
     if group == "env":

@@ -1,0 +1,104 @@
+"""What the command line needs before and around Hydra: a refusal for each kind of bad input (exit 2, a
+message that names the fix), streams that a closed pipe cannot break, no empty run directory left behind."""
+from __future__ import annotations
+
+import errno
+import os
+import shutil
+import sys
+from pathlib import Path
+
+from ssrs_torchrl.errors import ConfigError
+
+HYDRA_ONLY = {".hydra", "train.log", ".lock"}  # what Hydra (and the lock) write before a run starts
+
+
+class _Unbreakable:
+    """A text stream whose writes and flushes stop, silently, once its reader has gone (EPIPE, EIO): the
+    terminal's ``tee`` killed by the same Ctrl-C that asked the run to save must not make the save raise."""
+
+    def __init__(self, stream):
+        self._stream, self._broken = stream, False
+
+    def write(self, text):
+        if not self._broken:
+            try:
+                return self._stream.write(text)
+            except (BrokenPipeError, OSError):
+                self._broken = True
+        return len(text)
+
+    def flush(self):
+        if not self._broken:
+            try:
+                self._stream.flush()
+            except (BrokenPipeError, OSError):
+                self._broken = True
+
+    def __getattr__(self, name):
+        return getattr(self._stream, name)
+
+
+def guard_streams() -> None:
+    """Make ``sys.stdout`` and ``sys.stderr`` unbreakable (before logging and tqdm take references to them)."""
+    if not isinstance(sys.stdout, _Unbreakable):
+        sys.stdout = _Unbreakable(sys.stdout)
+    if not isinstance(sys.stderr, _Unbreakable):
+        sys.stderr = _Unbreakable(sys.stderr)
+
+
+def check_resume_argument(argv: list[str]) -> None:
+    """``resume=<dir>`` names a run directory this process can write: refused (exit 2) before Hydra would
+    create a missing one or fail to open its log file in a read-only one."""
+    values = [a.split("=", 1)[1] for a in argv if a.startswith("resume=")]
+    if not values or values[-1] in ("", "null"):
+        return
+    run_dir = Path(values[-1])
+    problem = None
+    if not (run_dir / "config.yaml").is_file():
+        problem = f"resume={run_dir}: no config.yaml there; pass the directory of an earlier run."
+    elif not os.access(run_dir, os.W_OK) or not os.access(run_dir / "config.yaml", os.W_OK):
+        problem = (f"resume={run_dir}: the run directory is not writable; a continued run writes its checkpoints, "
+                   "metrics and log there. Make it writable (or copy the run elsewhere and resume the copy).")
+    if problem:
+        print(f"error: {problem}", file=sys.stderr)
+        sys.exit(2)
+
+
+def refusal(err: Exception) -> str:
+    """The message a refused command prints: a config error as it is; a file-system error names the path and
+    what to do (a full disk names the disk)."""
+    if isinstance(err, ConfigError):
+        return str(err)
+    where = getattr(err, "filename", None) or "the run directory"
+    if err.errno == errno.ENOSPC:
+        return (f"the disk holding {where} is full ({_free(where)}): the last checkpoint written is intact; free "
+                "space, then continue the run with resume=<its directory>.")
+    if err.errno in (errno.EROFS, errno.EACCES, errno.EPERM):
+        return f"cannot write {where} ({os.strerror(err.errno)}): choose a writable hydra.run.dir (or fix its permissions)."
+    return f"{type(err).__name__}: {err}"
+
+
+def _free(path) -> str:
+    try:
+        usage = shutil.disk_usage(Path(path).parent if not Path(path).is_dir() else path)
+        return f"{usage.free / 2**20:.0f} MiB free of {usage.total / 2**30:.1f} GiB"
+    except OSError:
+        return "free space unknown"
+
+
+def remove_if_untouched(run_dir) -> None:
+    """Delete a run directory that holds only what Hydra and the lock wrote before the refusal (``.hydra/``,
+    ``train.log``, ``.lock``): a refused command leaves nothing behind. One with anything a run wrote (its
+    ``config.yaml`` first of all) is kept."""
+    run_dir = Path(run_dir)
+    try:
+        if {p.name for p in run_dir.iterdir()} <= HYDRA_ONLY:
+            shutil.rmtree(run_dir)
+            cwd = Path.cwd().resolve()
+            for parent in run_dir.resolve().parents:  # runs/<env>/<algo>-<shaping>/ made for it alone
+                if parent == cwd or cwd not in parent.parents or any(parent.iterdir()):
+                    break
+                parent.rmdir()
+    except OSError:
+        pass
