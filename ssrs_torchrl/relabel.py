@@ -10,14 +10,13 @@ from __future__ import annotations
 import torch
 from tensordict import TensorDictBase
 from torchrl._utils import timeit
-from torchrl.envs import EnvBase
-from torchrl.envs.transforms import Transform
 
 from ssrs_torchrl.control import ShapedFractionController
 from ssrs_torchrl.estimator import RewardEstimator
+from ssrs_torchrl.shaping.base import BufferTransform
 
 
-class SSRSRelabel(Transform):
+class SSRSRelabel(BufferTransform):
     """Replay-buffer transform that shapes a ``p_u`` fraction of the sampled unlabelled rewards.
 
     At every ``sample()`` each unlabelled transition (env reward equal to r0) is picked with
@@ -126,19 +125,6 @@ class SSRSRelabel(Transform):
         tensordict.set(self.shaped_reward_key, shaped_reward)
         tensordict.set(self.shaped_flag_key, shaped_reward != reward)
         return tensordict
-
-    def _call(self, next_tensordict: TensorDictBase) -> TensorDictBase:
-        raise ValueError(self.ENV_ERR)
-
-    def _inv_call(self, tensordict: TensorDictBase) -> TensorDictBase:
-        if self.parent is not None:
-            raise ValueError(self.ENV_ERR)
-        return tensordict
-
-    def set_container(self, container) -> None:
-        if isinstance(container, EnvBase) or getattr(container, "parent", None) is not None:
-            raise ValueError(self.ENV_ERR)
-        super().set_container(container)
 
     def __repr__(self) -> str:
         return (

@@ -130,7 +130,7 @@ def test_bad_input_exits_with_a_clear_error_and_keeps_existing_files(tmp_path, o
     assert message in proc.stderr
     assert all(path.read_text() == text for path, text in keep.items())
     added = {p.relative_to(run_dir).parts[0] for p in run_dir.rglob("*")} - {"checkpoints", "summary.json"}
-    assert added <= {".hydra", "train.log"}  # only Hydra's own per-session record
+    assert added <= {".hydra", "train.log", ".lock"}  # only Hydra's own per-session record and the lock
     if override != "env.base_reward=3.0":  # that check needs the env; the others come first
         assert time.perf_counter() - start < 30  # generous for a loaded CI box; ~5 s when idle
 

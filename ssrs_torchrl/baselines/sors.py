@@ -14,7 +14,6 @@ import torch
 from tensordict import TensorDict, TensorDictBase
 from torch import nn
 from torch.nn import functional as F
-from torchrl.envs import EnvBase
 from torchrl.envs.transforms import Transform
 
 from ssrs_torchrl.diagnostics import oracle_reward, rank_correlation
@@ -23,7 +22,7 @@ from ssrs_torchrl.estimator import encode_action
 from ssrs_torchrl.models import DEFAULT_NETWORK, NetworkFactory
 from ssrs_torchrl.optim import make_adam
 from ssrs_torchrl.seeding import stream_seed
-from ssrs_torchrl.shaping.base import Shaping
+from ssrs_torchrl.shaping.base import BufferTransform, Shaping
 
 TIES = ("half", "skip")
 
@@ -120,7 +119,7 @@ class TrajectoryStore:
             self.rows = list(flat.split(lengths))
 
 
-class SORSReward(Transform):
+class SORSReward(BufferTransform):
     """Replay-buffer transform: the learned reward replaces the env reward in sampled batches. Its keys
     mean what :class:`~ssrs_torchrl.relabel.SSRSRelabel`'s do: the env reward is read at ``reward_key``,
     the learned one written to ``shaped_reward_key`` (both ``("next", "reward")`` by default) and the
@@ -150,14 +149,6 @@ class SORSReward(Transform):
         tensordict.set(self.reward_env_key, reward)
         tensordict.set(self.shaped_reward_key, learned.reshape(reward.shape))
         return tensordict
-
-    def _call(self, next_tensordict: TensorDictBase) -> TensorDictBase:
-        raise ValueError(self.ENV_ERR)
-
-    def set_container(self, container) -> None:
-        if isinstance(container, EnvBase) or getattr(container, "parent", None) is not None:
-            raise ValueError(self.ENV_ERR)
-        super().set_container(container)
 
 
 class SORSShaping(Shaping):

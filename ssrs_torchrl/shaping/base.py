@@ -116,6 +116,28 @@ class NoShaping(Shaping):
         super().__init__()
 
 
+class BufferTransform(Transform):
+    """A transform of sampled replay-buffer batches only (the reward shapings): attached to an env, where it
+    would rewrite the rewards the agent collects, it refuses with ``ENV_ERR``."""
+
+    ENV_ERR = "this transform rewrites sampled replay-buffer rewards and cannot be attached to an env"
+
+    def _call(self, next_tensordict: TensorDictBase) -> TensorDictBase:
+        raise ValueError(self.ENV_ERR)
+
+    def _inv_call(self, tensordict: TensorDictBase) -> TensorDictBase:
+        if self.parent is not None:
+            raise ValueError(self.ENV_ERR)
+        return tensordict
+
+    def set_container(self, container) -> None:
+        from torchrl.envs import EnvBase
+
+        if isinstance(container, EnvBase) or getattr(container, "parent", None) is not None:
+            raise ValueError(self.ENV_ERR)
+        super().set_container(container)
+
+
 @dataclass(frozen=True)
 class ShapingContext:
     """What a shaping plug-in may need of the run, one object for all of them (a plug-in takes

@@ -12,10 +12,9 @@ from __future__ import annotations
 import torch
 from tensordict import TensorDictBase
 from torchrl._utils import timeit
-from torchrl.envs import EnvBase
-from torchrl.envs.transforms import Transform
 
 from ssrs_torchrl.estimator import RewardEstimator
+from ssrs_torchrl.shaping.base import BufferTransform
 from ssrs_torchrl.shaping.ssrs import SSRSShaping
 
 
@@ -25,7 +24,7 @@ def potential(estimator: RewardEstimator, states: torch.Tensor, scale: float = 1
     return scale * (z.expectation(estimator.net.log_rv(states).exp()) - z.base_reward)
 
 
-class PotentialShaping(Transform):
+class PotentialShaping(BufferTransform):
     """Replay-buffer transform: adds F = γΦ(s') − Φ(s) (Φ(s') = 0 where ``terminated``) to the sampled reward.
 
     Keys mean what :class:`~ssrs_torchrl.relabel.SSRSRelabel`'s do: the env reward is read at ``reward_key``
@@ -87,14 +86,6 @@ class PotentialShaping(Transform):
         tensordict.set(self.bonus_key, f)
         tensordict.set(self.shaped_reward_key, reward + f)
         return tensordict
-
-    def _call(self, next_tensordict: TensorDictBase) -> TensorDictBase:
-        raise ValueError(self.ENV_ERR)
-
-    def set_container(self, container) -> None:
-        if isinstance(container, EnvBase) or getattr(container, "parent", None) is not None:
-            raise ValueError(self.ENV_ERR)
-        super().set_container(container)
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}(gamma={self.gamma}, scale={self.scale}, shaped_reward_key={self.shaped_reward_key})"
