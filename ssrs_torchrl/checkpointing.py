@@ -262,7 +262,7 @@ def truncate_csv_logs(metrics_dir: Path, last_step: int, history: list[dict] | N
     """
     scalars = Path(metrics_dir) / "scalars"
     evaluated = defaultdict(dict)  # csv path -> {step: value} the checkpoint vouches for
-    for entry in history if scalars.is_dir() else ():  # a CSV logger's run (tensorboard / wandb keep their own)
+    for entry in (history or ()) if scalars.is_dir() else ():  # a CSV logger's run (tensorboard / wandb keep their own)
         if entry["env_steps"] <= last_step:
             for key, value in entry.items():
                 if key != "env_steps":

@@ -115,7 +115,7 @@ def test_restore_skips_an_unreadable_checkpoint_without_renaming_it(tiny_run, tm
 
 def test_bad_arguments_are_refused_before_anything_loads(tiny_run, tmp_path):
     assert parse_args([str(tiny_run)])[1] == {"checkpoint": "latest", "video_format": "pt", "video": False,
-                                              "video_episodes": 1}
+                                              "video_episodes": 1, "out": None}
     assert parse_args([str(tiny_run), "episodes=7", "video=true"])[1]["episodes"] == 7
     for bad, text in [("epsiodes=3", "epsiodes=3"), ("episodes=0", "episodes"), ("video=maybe", "video"),
                       ("video_format=gif", "video_format"), ("best", "key=value")]:

@@ -44,7 +44,7 @@ def test_state_is_rebuilt_from_the_relabelled_goal(setup):
 
 
 def test_her_needs_a_goal_conditioned_env():
-    with pytest.raises(ConfigError, match="shaping=her needs an env of the fetch family.*relabels goals"):
+    with pytest.raises(ConfigError, match="shaping=her needs an env of the fetch or maze family.*relabels goals"):
         validate_config(make_cfg("shaping=her", "env=venture", "algo=c51"))
     with pytest.raises(ConfigError, match="shaping.her_ratio"):
         validate_config(make_cfg("shaping=her", "shaping.her_ratio=1.5"))

@@ -152,15 +152,15 @@ def test_a_finished_run_is_left_as_it_is(tmp_path):
     first = run(tmp_path, *TINY, f"hydra.run.dir={run_dir}")
     assert first.returncode == 0, first.stderr[-3000:]
 
-    def files():  # Hydra's own records of each session (train.log, .hydra/<time>/) aside
+    def files():  # each session's own records (train.log, .hydra/<time>/, the lock's holder) aside
         return {p: (p.stat().st_mtime_ns, p.read_bytes()) for p in run_dir.rglob("*")
-                if p.is_file() and p.name != "train.log" and ".hydra" not in p.relative_to(run_dir).parts}
+                if p.is_file() and p.name not in ("train.log", ".lock") and ".hydra" not in p.relative_to(run_dir).parts}
 
     before = files()
     assert run_dir / "summary.json" in before and any("checkpoint-" in str(p) for p in before)
     again = run(tmp_path, f"resume={run_dir}")
     assert again.returncode == 0, again.stderr[-3000:]
-    assert "already finished at env step 400" in again.stderr + again.stdout
+    assert "already finished (400 env steps" in again.stderr + again.stdout
     assert files() == before
 
 
