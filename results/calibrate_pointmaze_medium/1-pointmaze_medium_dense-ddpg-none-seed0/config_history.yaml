@@ -1,0 +1,7 @@
+- time: '2026-12-17T20:44:11'
+  session: start
+  overrides:
+  - seed=0
+  - env=pointmaze_medium_dense
+  - +experiment=calibrate_pointmaze_medium
+  env_steps: 0
