@@ -24,7 +24,7 @@ class _Unbreakable:
         if not self._broken:
             try:
                 return self._stream.write(text)
-            except (BrokenPipeError, OSError):
+            except OSError:  # BrokenPipeError (EPIPE), EIO
                 self._broken = True
         return len(text)
 
@@ -32,7 +32,7 @@ class _Unbreakable:
         if not self._broken:
             try:
                 self._stream.flush()
-            except (BrokenPipeError, OSError):
+            except OSError:  # BrokenPipeError (EPIPE), EIO
                 self._broken = True
 
     def __getattr__(self, name):

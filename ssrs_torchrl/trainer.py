@@ -202,6 +202,8 @@ def _restore(cfg: DictConfig, run_dir: Path, run: Run) -> tuple[Run, Path | None
     fresh = [run]
 
     def rebuild():
+        for env in (fresh[0].env, fresh[0].eval_env):  # the attempt's components go: close their simulators
+            env.close()
         fresh[0] = make_run(cfg, run_dir)
         return fresh[0].checkpoint
 

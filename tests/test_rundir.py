@@ -143,9 +143,8 @@ def test_refusals_are_messages_not_tracebacks_and_leave_no_directory(tmp_path):
     assert "Traceback" not in proc.stderr and not (tmp_path / "runs").exists()  # no empty run directory left
     proc = cli("shaping.threshold=1.5", cwd=tmp_path)
     assert proc.returncode == 2 and "shaping.threshold=1.5" in proc.stderr and not (tmp_path / "runs").exists()
-    assert "read-only" in refusal(OSError(errno.EROFS, os.strerror(errno.EROFS), "/runs/x/config.yaml")) or \
-        "Read-only" in refusal(OSError(errno.EROFS, os.strerror(errno.EROFS), "/runs/x/config.yaml"))
-    assert "hydra.run.dir" in refusal(OSError(errno.EROFS, os.strerror(errno.EROFS), "/runs/x/config.yaml"))
+    read_only = refusal(OSError(errno.EROFS, os.strerror(errno.EROFS), "/runs/x/config.yaml"))
+    assert read_only.startswith("cannot write /runs/x/config.yaml (Read-only file system)") and "hydra.run.dir" in read_only
 
 
 def test_a_full_disk_keeps_the_last_checkpoint_and_names_the_disk(reference, tmp_path, monkeypatch):
