@@ -41,4 +41,7 @@ hydra:
     dir: multirun/${now:%Y%m%d-%H%M%S}
     subdir: ${hydra.job.num}-${env.name}-${algo.name}-${shaping.name}-seed${seed}  # short; job num keeps it unique
   job:
+    name: train         # train.log, whichever entry point runs (train.py, ssrs-train, python -m ssrs_torchrl)
     chdir: false
+  help:
+    app_name: "ssrs-train (train.py in a checkout)"

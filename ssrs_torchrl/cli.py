@@ -1,14 +1,68 @@
-"""What the command line needs before and around Hydra: a refusal for each kind of bad input (exit 2, a
-message that names the fix), streams that a closed pipe cannot break, no empty run directory left behind."""
+"""The training command and what it needs before and around Hydra: a refusal for each kind of bad input
+(exit 2, a message that names the fix), streams that a closed pipe cannot break, no empty run directory
+left behind. ``ssrs-train``, ``python -m ssrs_torchrl`` and the checkout's ``train.py`` all run :func:`run`;
+they differ only in where Hydra finds ``conf/`` (installed in the package, or beside ``train.py``)."""
 from __future__ import annotations
 
 import errno
+import logging
 import os
 import shutil
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
+import hydra
+from hydra.core.hydra_config import HydraConfig
+from hydra.types import RunMode
+from omegaconf import DictConfig
+
+from ssrs_torchrl.config import prepare_run, validate_config  # no torch: fast
 from ssrs_torchrl.errors import ConfigError
+
+log = logging.getLogger(__name__)
+INSTALLED_CONFIG = "pkg://ssrs_torchrl.conf"  # the top-level conf/, which pyproject.toml installs as this package
+HYDRA_ONLY = {".hydra", "train.log", ".lock"}  # what Hydra (and the lock) write before a run starts
+
+
+def run(cfg: DictConfig) -> None:
+    """One training run in Hydra's output directory (the task of every entry point), or a refusal: exit 2
+    and no empty run directory in a single run; in a sweep only that job fails, the others go on."""
+    hydra_cfg = HydraConfig.get()
+    multirun = hydra_cfg.mode == RunMode.MULTIRUN
+    output_dir = hydra_cfg.runtime.output_dir
+    try:
+        # resume= / auto-resume / extending a run: which config, which directory, what the history records
+        cfg, run_dir, history = prepare_run(cfg, output_dir, overrides=hydra_cfg.overrides.task, multirun=multirun)
+        validate_config(cfg)  # bad input is refused before torch, envs or networks load
+        if not cfg.verbose:
+            from ssrs_torchrl.quiet import quiet_libraries
+
+            quiet_libraries()
+        from ssrs_torchrl.trainer import train
+
+        train(cfg, run_dir, history=history)
+    except (ConfigError, OSError) as err:
+        message = refusal(err)
+        if multirun:  # SystemExit would end the whole sweep (Hydra's run_job catches Exception): fail this job only
+            log.error("error: %s", message)
+            raise
+        remove_if_untouched(output_dir)
+        print(f"error: {message}", file=sys.stderr)
+        sys.exit(2)
+
+
+def launch(hydra_main: Callable[[], None]) -> None:
+    """Start a ``@hydra.main`` command: streams guarded and ``resume=`` checked before Hydra starts."""
+    guard_streams()  # a closed pipe (`| tee` gone after Ctrl-C) must never cost the checkpoint
+    check_resume_argument(sys.argv[1:])  # before Hydra creates (or fails to log into) that directory
+    hydra_main()
+
+
+def main() -> None:
+    """``ssrs-train`` and ``python -m ssrs_torchrl``: ``train.py``'s command on the installed configs (a user's
+    own config directories still join through ``hydra.searchpath``)."""
+    launch(hydra.main(config_path=INSTALLED_CONFIG, config_name="config", version_base="1.3")(run))
 
 HYDRA_ONLY = {".hydra", "train.log", ".lock"}  # what Hydra (and the lock) write before a run starts
 

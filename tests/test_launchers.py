@@ -3,6 +3,7 @@ auto-resume and the W&B logger's settings."""
 import csv
 import json
 import os
+import shlex
 import signal
 import subprocess
 import sys
@@ -80,6 +81,19 @@ def test_submitit_local_sweep_of_two_cells(tmp_path):
     found = summaries(sweep)
     assert sorted(found) == ["0-fetch_reach-ddpg-none-seed0", "1-fetch_reach-ddpg-none-seed1"], sorted(found)
     assert all(s["env_steps"] == 400 and len(s["eval_history"]) == 2 for s in found.values())
+
+
+def test_the_readme_slurm_sweep_composes_to_a_requeueing_slurm_launcher():
+    # no SLURM here: the README's command, composed as Hydra would launch it
+    readme = (ROOT / "README.md").read_text()
+    line = next(x for x in readme.splitlines() if x.startswith("python train.py -m hydra/launcher=slurm "))
+    overrides = [a.split(",")[0] for a in shlex.split(line)[3:] if not a.startswith("hydra.sweep")]  # one cell of it
+    with initialize_config_dir(str(CONF), version_base="1.3"):
+        cfg = compose("config", overrides=overrides, return_hydra_config=True)
+    launcher = cfg.hydra.launcher
+    assert launcher._target_ == "hydra_plugins.hydra_submitit_launcher.submitit_launcher.SlurmLauncher"
+    assert (launcher.partition, launcher.max_num_timeout, launcher.signal_delay_s) == ("cpu", 5, 120)
+    assert cfg.checkpoint.auto_resume in (None, True)  # a requeued job resumes (null: on in a sweep)
 
 
 def _task_pids(sweep: Path) -> list[int]:
