@@ -19,4 +19,4 @@ hydra:
   sweeper:
     params:
       seed: 0,1,2
-      +arm: her,sors,ssrs,ssrs_target_0.02,supervised,ssrs_potential
+      +arm: ssrs,ssrs_potential,ssrs_target_0.02,sors,her,supervised  # the SSRS arms first: a partial grid answers first what the test bed asks
