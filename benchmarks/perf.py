@@ -44,6 +44,13 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 README_BEGIN, README_END = "<!-- perf:begin (python benchmarks/perf.py --readme) -->", "<!-- perf:end -->"
 
+#: evaluation as the presets run it: (name, overrides)
+EVAL = {
+    "venture_dsac_paper": ["+experiment=paper_venture"],
+    "pointmaze_medium": ["+experiment=testbed_pointmaze_medium"],
+    "fetch_ddpg": ["env=fetch_reach", "algo=ddpg"],
+}
+
 #: (name, env, algo, overrides at issue 10's settings / at the project defaults)
 ISSUE = {
     "fetch_ddpg": ["env=fetch_reach", "algo=ddpg", "utd=1", "batch_size=256", "frames_per_batch=50"],
@@ -184,6 +191,29 @@ def job_components(tree: str, overrides: list[str], n: int) -> dict:
             "backbone_update": _ms(lambda: backbone.update(batch), n),
             "estimator_update": _ms(lambda: shaping.update(est_batch, 0), n),  # step 0 is on every cadence
             "update_every": int(cfg.shaping.update_every)}
+
+
+def job_eval(tree: str, overrides: list[str], repeats: int) -> dict:
+    """One evaluation as the training loop runs it (the run's eval env, its ``eval_episodes`` episodes of up to
+    ``env.eval_max_steps`` steps, the deterministic policy of a fresh run): wall seconds and env steps."""
+    import inspect
+
+    from ssrs_torchrl import trainer
+
+    cfg = _compose(tree, [*overrides, "shaping=none"])
+    with tempfile.TemporaryDirectory() as run_dir:
+        run = trainer.make_run(cfg, run_dir)
+        seeded = "seed" in inspect.signature(trainer.evaluate).parameters  # a tree from before batched evaluation
+        kwargs = {"seed": int(cfg.seed)} if seeded else {}
+        walls, steps = [], []
+        for _ in range(repeats):
+            start = time.perf_counter()
+            _, rollout = trainer.evaluate(run.eval_env, run.backbone.eval_policy, int(cfg.eval_episodes),
+                                          int(cfg.env.eval_max_steps), **kwargs)
+            walls.append(time.perf_counter() - start)
+            steps.append(rollout.numel())
+    return {"eval_s": min(walls), "eval_steps": steps[walls.index(min(walls))], "episodes": int(cfg.eval_episodes),
+            "at_once": int(run.eval_env.batch_size[0]) if run.eval_env.batch_size else 1}
 
 
 # ---- the floor: raw env + bare-PyTorch updates ------------------------------------------------------------
@@ -359,7 +389,7 @@ def _torchrl_collect_ms(cfg, steps: int) -> float:
     return (time.process_time() - start) / n * 1e3
 
 
-JOBS = {"train": job_train, "components": job_components, "floor": job_floor}
+JOBS = {"train": job_train, "components": job_components, "floor": job_floor, "eval": job_eval}
 
 
 def worker(tree: str) -> None:
@@ -500,7 +530,8 @@ def main() -> None:
     parser.add_argument("--tree", action="append", default=[], help="another checkout to measure beside this one")
     parser.add_argument("--only", default=None, help="comma-separated configurations (fetch_ddpg, venture_c51, venture_dsac)")
     parser.add_argument("--settings", default="issue,defaults", help="issue, defaults or both")
-    parser.add_argument("--skip", default="", help="comma-separated parts to skip: train, floor, components, startup, checkpoint")
+    parser.add_argument("--skip", default="",
+                        help="parts to skip (comma-separated): train, floor, components, eval, startup, checkpoint")
     parser.add_argument("--markdown", action="store_true", help="print the README section")
     parser.add_argument("--readme", action="store_true", help="rewrite the README section between its markers")
     parser.add_argument("--json", default=None, help="write every figure to this file")
@@ -534,7 +565,7 @@ def main() -> None:
     say(f"# perf: {len(trees)} tree(s), {rounds} round(s), learning phase {learn} env steps "
         f"(x4 on Venture at utd 0.25), load {loadavg()}")
 
-    workers = {t: Worker(t) for t in trees} if not {"train", "floor", "components"} <= skip else {}
+    workers = {t: Worker(t) for t in trees} if not {"train", "floor", "components", "eval"} <= skip else {}
     try:
         def floor(r):
             for setting, name, ov in configs:
@@ -572,6 +603,16 @@ def main() -> None:
                         Path(args.json).write_text(json.dumps(results, indent=1))
                     say(f"round {r} {setting:<8} {name:<13} {shaping:<4} {res['tree']:<14} train_fps "
                         f"{res['train_fps']:6.1f} (per CPU second {res['train_fps_cpu']:6.1f})   load {res['load']}")
+        if "eval" not in skip:
+            for r in range(rounds):
+                for name, ov in (list(EVAL.items())[:1] if args.smoke else EVAL.items()):
+                    for t in (trees if r % 2 == 0 else trees[::-1]):
+                        e = workers[t](kind="eval", overrides=ov, repeats=1 if args.smoke else 2)
+                        e.update(round=r, config=name, tree=label(t, trees), load=loadavg())
+                        results.setdefault("eval", []).append(e)
+                        say(f"round {r} eval {name:<19} {e['tree']:<14} {e['eval_s']:6.2f} s per evaluation: "
+                            f"{e['episodes']} episodes ({e['at_once']} at once), {e['eval_steps']} env steps, "
+                            f"{1e3 * e['eval_s'] / e['eval_steps']:.2f} ms/step   load {e['load']}")
         for t, w in workers.items():
             results["rss"][label(t, trees)] = w.close().get("peak_rss_mb")
         workers = {}

@@ -17,7 +17,8 @@ utd: 0.5                # backbone gradient updates per collected env step (25 p
 batch_size: 256         # replay-buffer sample size
 buffer_size: 100000     # replay-buffer capacity (transitions)
 eval_every: 2000        # env steps between deterministic evaluations
-eval_episodes: 10       # episodes per evaluation
+eval_episodes: 10       # episodes per evaluation; episode i is seeded from (seed, "eval/<i>"), the same each evaluation
+eval_envs: 10           # of them played side by side (one SerialEnv, one policy call per step); no effect on the numbers
 reward_scale: ${env.reward_scale}  # backbone reward after shaping: clip (sign) | scale | none; Z keeps raw rewards
 reward_scale_factor: 0.01  # multiplier for reward_scale=scale
 threads: 1              # torch CPU threads; 1 is fastest for these small MLPs

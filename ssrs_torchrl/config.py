@@ -34,7 +34,8 @@ def validate_config(cfg: DictConfig) -> None:
 
 #: what may change when a run is continued: its budget and what is only logged, evaluated or checkpointed
 #: (``checkpoint`` and ``logger`` with everything under them); anything else would change the run itself
-MAY_CHANGE_ON_RESUME = ("total_frames", "eval_every", "eval_episodes", "checkpoint", "logger", "progress", "verbose")
+MAY_CHANGE_ON_RESUME = ("total_frames", "eval_every", "eval_episodes", "eval_envs", "checkpoint", "logger", "progress",
+                        "verbose")
 HISTORY = "config_history.yaml"
 
 
@@ -65,7 +66,7 @@ def _refuse(where: str, keys: list[str]) -> None:
 #: the top-level keys and config groups added to the project after its first runs were saved: a saved config
 #: may lack only these (each is filled with a default that does what the code did without it, and recorded);
 #: any other missing key means a damaged file, which is refused rather than filled from today's defaults
-ADDED_SINCE_FIRST_RUNS = ("model", "checkpoint", "verbose", "reward_scale", "reward_scale_factor")
+ADDED_SINCE_FIRST_RUNS = ("model", "checkpoint", "verbose", "reward_scale", "reward_scale_factor", "eval_envs")
 #: the config groups: a command-line ``env=<name>`` names the option, compared with the saved section's name
 GROUPS = ("env", "algo", "shaping", "augment", "model", "logger")
 

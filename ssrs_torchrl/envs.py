@@ -24,6 +24,7 @@ from torchrl.envs import (
     GymEnv,
     ObservationNorm,
     RewardSum,
+    SerialEnv,
     StepCounter,
     TransformedEnv,
 )
@@ -144,6 +145,48 @@ def make_env(cfg, *, seed: int | None = None, device: str = "cpu", obs_stats: di
             obs_stats = random_obs_stats(cfg, seed=seed, device=device)
         env.append_transform(ObservationNorm(**obs_stats, in_keys=[STATE_KEY], standard_normal=True))
     return env
+
+
+def make_eval_env(cfg, *, envs: int, device: str = "cpu", obs_stats: dict | None = None) -> TransformedEnv:
+    """The evaluation env: ``envs`` copies of the env side by side in a :class:`~torchrl.envs.SerialEnv`, so
+    the policy is called once per step for all of them, with :func:`make_env`'s counters and normaliser on
+    the batch (``obs_stats``: the training env's, see :func:`obs_norm_stats`). It needs no seed of its own:
+    :func:`seed_episodes` seeds each episode before it starts."""
+    env = TransformedEnv(SerialEnv(int(envs), _EnvFactory(cfg, device)), Compose(StepCounter(), RewardSum()))
+    if cfg.get("normalize_obs", False):
+        if obs_stats is None:
+            raise ValueError("make_eval_env: normalize_obs needs the training env's obs_stats")
+        env.append_transform(ObservationNorm(**obs_stats, in_keys=[STATE_KEY], standard_normal=True))
+    return env
+
+
+@dataclass
+class _EnvFactory:
+    """What :class:`~torchrl.envs.SerialEnv` calls to build each copy (a picklable callable)."""
+
+    cfg: object
+    device: str
+
+    def __call__(self) -> TransformedEnv:
+        return _build_env(self.cfg, self.device)
+
+
+def sub_envs(env: EnvBase) -> list[EnvBase]:
+    """The single envs of an eval env: the copies inside its :class:`~torchrl.envs.SerialEnv`, or the env
+    itself when it is not batched (``make_env``'s, as the video recording uses)."""
+    base = env.base_env if isinstance(env, TransformedEnv) else env
+    if isinstance(base, SerialEnv):
+        if base.is_closed:
+            base.start()  # SerialEnv builds its copies lazily
+        return list(base._envs)  # torchrl has no public accessor for them
+    return [env]
+
+
+def seed_episodes(env: EnvBase, seeds: list[int]) -> None:
+    """Seed the next episode of each copy of ``env`` (the first ``len(seeds)``): episode ``i`` of a run's
+    evaluation is the same whichever copy plays it and however many play at once."""
+    for sub, seed in zip(sub_envs(env), seeds):
+        sub.set_seed(int(seed), static_seed=True)
 
 
 def _build_env(cfg, device: str) -> TransformedEnv:

@@ -104,13 +104,11 @@ def half_resolution(frame):
     return np.ascontiguousarray(frame[::2, ::2])
 
 
-def attach_recorder(run, log_dir: Path, exp_name: str, video_format: str):
+def attach_recorder(env, log_dir: Path, exp_name: str, video_format: str):
     """Append a render transform and a :class:`~torchrl.record.VideoRecorder` (writing through a
-    :class:`~torchrl.record.loggers.csv.CSVLogger`) to the eval env; returns (render switch, recorder)."""
+    :class:`~torchrl.record.loggers.csv.CSVLogger`) to a single env; returns (render switch, recorder)."""
     from torchrl.record import PixelRenderTransform, VideoRecorder
     from torchrl.record.loggers.csv import CSVLogger
-
-    from ssrs_torchrl.checkpointing import EnvRNGState
 
     if video_format == "mp4":
         from torchrl.record.loggers.common import _has_torchcodec
@@ -118,17 +116,13 @@ def attach_recorder(run, log_dir: Path, exp_name: str, video_format: str):
         if not _has_torchcodec:
             raise VideoError("video_format=mp4 needs torchcodec (pip install 'torchcodec>=0.10') and the FFmpeg "
                                "shared libraries; video_format=pt needs neither")
-    enable_rendering(run.eval_env)
+    enable_rendering(env)
     logger = CSVLogger(exp_name=exp_name, log_dir=str(log_dir), video_format=video_format)
     render = PixelRenderTransform(preproc=half_resolution)
     recorder = VideoRecorder(logger, tag="episode", skip=2)
     recorder.set_missing_tolerance(True)  # frames stop once the render transform is switched off
-    env_rng = EnvRNGState([run.eval_env])
-    saved = env_rng.state_dict()
-    run.eval_env.append_transform(render)
-    run.eval_env.append_transform(recorder)
-    _ = run.eval_env.observation_spec  # the render transform resets the env once to build its spec...
-    env_rng.load_state_dict(saved)  # ...so the evaluated episodes are the same with and without video
+    env.append_transform(render)
+    env.append_transform(recorder)  # (each episode is seeded before it starts: the same ones as without video)
     return render, recorder
 
 
@@ -137,29 +131,33 @@ def evaluate_run(run_dir: str | Path, *, episodes: int | None = None, checkpoint
     """Evaluate a run's saved policy deterministically; write and return the result."""
     from torch import cat
 
+    from ssrs_torchrl.envs import make_env, obs_norm_stats
     from ssrs_torchrl.runs import restore_run
-    from ssrs_torchrl.trainer import evaluate
+    from ssrs_torchrl.trainer import episode_returns, episode_successes, evaluate
 
     run = restore_run(run_dir, checkpoint=checkpoint, buffer=False)
     cfg = run.cfg
     episodes = int(episodes or cfg.eval_episodes)
     out_dir = Path(out) if out else Path(run_dir) / "evaluate"
     name = run.checkpoint_path.name
-    render = recorder = None
-    if video:
-        render, recorder = attach_recorder(run, out_dir, name, video_format)
-    returns, successes, rollouts, videos = [], [], [], []
-    for i in range(episodes):  # one call per episode: per-episode numbers, same episodes as one call
-        if render is not None and i == video_episodes:
-            render.switch(False)
-        metrics, rollout = evaluate(run.eval_env, run.backbone.eval_policy, 1, int(cfg.env.eval_max_steps))
-        returns.append(metrics["eval/return"])
-        if "eval/success_rate" in metrics:
-            successes.append(metrics["eval/success_rate"])
-        rollouts.append(rollout.exclude("pixels", ("next", "pixels")))
-        if recorder is not None and i < video_episodes:
-            recorder.dump(suffix=str(i), step=int(run.state.env_steps))
-            videos.extend(str(p) for p in sorted((out_dir / name / "videos").glob(f"episode_{i}_{run.state.env_steps}.*")))
+    policy, max_steps, seed = run.backbone.eval_policy, int(cfg.env.eval_max_steps), int(cfg.seed)
+    videos = []
+    if video:  # one episode at a time on a single env that renders; the same episodes as the batched eval env
+        single = make_env(cfg.env, device=str(cfg.device), obs_stats=obs_norm_stats(run.env))
+        render, recorder = attach_recorder(single, out_dir, name, video_format)
+        rollouts = []
+        for i in range(episodes):
+            if i == video_episodes:
+                render.switch(False)
+            rollouts.append(evaluate(single, policy, 1, max_steps, seed=seed, first=i)[1].exclude("pixels", ("next", "pixels")))
+            if i < video_episodes:
+                recorder.dump(suffix=str(i), step=int(run.state.env_steps))
+                videos.extend(str(p) for p in sorted((out_dir / name / "videos").glob(f"episode_{i}_{run.state.env_steps}.*")))
+        rollout = cat(rollouts)
+    else:  # the run's eval env: its copies play the episodes side by side
+        rollout = evaluate(run.eval_env, policy, episodes, max_steps, seed=seed)[1]
+    returns = episode_returns(rollout)
+    successes = episode_successes(rollout)
     result = {
         "run_dir": str(run_dir), "checkpoint": name, "checkpoint_path": str(run.checkpoint_path),
         "requested": str(checkpoint), "env": cfg.env.name, "algo": cfg.algo.name, "shaping": cfg.shaping.name,
@@ -168,7 +166,7 @@ def evaluate_run(run_dir: str | Path, *, episodes: int | None = None, checkpoint
     }
     if successes:
         result.update(success_rate=sum(successes) / episodes, successes=successes)
-    heldout = run.shaping.evaluate(cat(rollouts))  # the estimator on these episodes (SSRS only)
+    heldout = run.shaping.evaluate(rollout)  # the estimator on these episodes (SSRS only)
     result["shaping_metrics"] = {k: float(v) for k, v in heldout.items()}
     if videos:
         result["videos"] = videos

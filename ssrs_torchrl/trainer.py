@@ -36,7 +36,16 @@ from ssrs_torchrl.checkpointing import (
     truncate_csv_logs,
 )
 from ssrs_torchrl.config import append_config_history, validate_config
-from ssrs_torchrl.envs import EnvInfo, check_base_reward, describe_env, make_env, obs_norm_stats
+from ssrs_torchrl.envs import (
+    EnvInfo,
+    check_base_reward,
+    describe_env,
+    make_env,
+    make_eval_env,
+    obs_norm_stats,
+    seed_episodes,
+    sub_envs,
+)
 from ssrs_torchrl.models import make_network_factory
 from ssrs_torchrl.seeding import PrivateRNG, seed_everything, stream_seed
 from ssrs_torchrl.shaping import Shaping, make_replay_buffer, make_shaping  # noqa: F401 (re-exported)
@@ -96,23 +105,56 @@ def make_logger(cfg: DictConfig, run_dir: Path):
 
 
 @torch.no_grad()
-def evaluate(env: EnvBase, policy, episodes: int, max_steps: int = 100_000) -> tuple[dict, TensorDictBase]:
-    """Deterministic evaluation: mean episode return and, where reported, the final-step success rate."""
+def evaluate(env: EnvBase, policy, episodes: int, max_steps: int = 100_000, *, seed: int,
+             first: int = 0) -> tuple[dict, TensorDictBase]:
+    """Deterministic evaluation of episodes ``first … first + episodes − 1``: mean episode return and, where
+    reported, the success rate at each episode's last step.
+
+    ``env`` is an eval env of :func:`~ssrs_torchrl.envs.make_eval_env` (its copies play that many episodes
+    side by side, one policy call per step for all) or a single env. Episode ``i`` is seeded from
+    ``(seed, "eval/<i>")``, so the numbers do not depend on how many play at once. A copy whose episode
+    ended is not stepped again (torchrl's partial steps): its rows after the end repeat its last one and do
+    not count. Returns the metrics and the episodes' transitions, episode after episode, with
+    ``("next", "episode_end")`` marking each one's last step (also where ``max_steps`` cut it short).
+    """
+    batched = bool(env.batch_size)
+    at_once = env.batch_size[0] if batched else 1
     returns, successes, rollouts = [], [], []
-    with set_exploration_type(ExplorationType.DETERMINISTIC):
-        for _ in range(episodes):
-            rollout = env.rollout(max_steps, policy, break_when_any_done=True)
-            end = torch.zeros_like(rollout["next", "done"])
-            end[-1] = True  # also where max_steps cut the episode short
-            rollout["next", "episode_end"] = end
-            returns.append(rollout["next", "reward"].sum().item())
+    with set_exploration_type(ExplorationType.DETERMINISTIC), torch.no_grad():
+        for start in range(first, first + episodes, at_once):
+            n = min(at_once, first + episodes - start)
+            seed_episodes(env, [stream_seed(seed, f"eval/{i}") for i in range(start, start + at_once)])
+            rollout = env.rollout(max_steps, policy, break_when_any_done=not batched, break_when_all_done=batched)
+            if not batched:
+                rollout = rollout.unsqueeze(0)
+            rollout = rollout[:n]
+            done = rollout["next", "done"].reshape(n, -1)
+            counted = (done.cumsum(1) - done.long()) == 0  # up to and including each copy's first end
+            end = torch.arange(done.shape[1]) == counted.sum(1, keepdim=True) - 1
+            rollout["next", "episode_end"] = end.reshape(rollout["next", "done"].shape)
+            returns += (rollout["next", "reward"].reshape(n, -1) * counted).sum(1).tolist()
             if ("next", "is_success") in rollout.keys(True):
-                successes.append(float(rollout["next", "is_success"][-1]))
-            rollouts.append(rollout)
+                successes += rollout["next", "is_success"].reshape(n, -1)[end].tolist()
+            rollouts.append(rollout[counted])  # row-major: episode after episode
     metrics = {"eval/return": float(np.mean(returns))}
     if successes:
         metrics["eval/success_rate"] = float(np.mean(successes))
     return metrics, torch.cat(rollouts)
+
+
+def episode_successes(rollout: TensorDictBase) -> list[float]:
+    """Each episode's success at its last step in the transitions :func:`evaluate` returns (``[]`` where the
+    env reports none)."""
+    if ("next", "is_success") not in rollout.keys(True):
+        return []
+    return rollout["next", "is_success"].reshape(-1)[rollout["next", "episode_end"].reshape(-1)].float().tolist()
+
+
+def episode_returns(rollout: TensorDictBase) -> list[float]:
+    """Each episode's return in the transitions :func:`evaluate` returns."""
+    end = rollout["next", "episode_end"].reshape(-1)
+    ids = torch.cat([torch.zeros(1, dtype=torch.long), end.long().cumsum(0)[:-1]])
+    return torch.zeros(int(end.sum())).index_add_(0, ids, rollout["next", "reward"].reshape(-1).float()).tolist()
 
 
 def _episode_metrics(data: TensorDictBase) -> dict:
@@ -158,10 +200,11 @@ def make_run(cfg: DictConfig, run_dir: str | Path) -> Run:
     seed = int(cfg.seed)
     seed_everything(seed)
     env = make_env(cfg.env, seed=stream_seed(seed, "env"), device=cfg.device)
-    eval_env = make_env(cfg.env, seed=stream_seed(seed, "eval_env"), device=cfg.device, obs_stats=obs_norm_stats(env))
+    eval_env = make_eval_env(cfg.env, envs=min(int(cfg.eval_envs), int(cfg.eval_episodes)), device=cfg.device,
+                             obs_stats=obs_norm_stats(env))
     base_reward = cfg.env.base_reward  # None on a dense twin (what needs r0 refuses such an env in validation)
-    if base_reward is not None:
-        check_base_reward(eval_env, float(base_reward))
+    if base_reward is not None:  # on one copy: the same random actions from the global stream as a single env's
+        check_base_reward(sub_envs(eval_env)[0], float(base_reward))
     frame_skip = int(cfg.env.get("frame_skip", 1))
     info = describe_env(env, frame_skip)
 
@@ -179,7 +222,7 @@ def make_run(cfg: DictConfig, run_dir: str | Path) -> Run:
 
     state = RunState()
     state.next_eval = int(cfg.eval_every)
-    checkpoint = make_checkpoint(backbone=backbone, shaping=shaping, rb=rb, envs=[env, eval_env], state=state,
+    checkpoint = make_checkpoint(backbone=backbone, shaping=shaping, rb=rb, envs=[env], state=state,
                                  save_buffer=bool(cfg.checkpoint.save_buffer), shaping_rng=shaping_rng.generator)
     rotation = CheckpointRotation(run_dir / "checkpoints", keep_last=int(cfg.checkpoint.keep_last),
                                   keep_best=("best_eval_return", "max"))
@@ -301,7 +344,7 @@ def _train(cfg: DictConfig, run_dir: Path, history: dict | None) -> dict:
                 state.next_eval += eval_every
                 with timeit("eval"):
                     eval_metrics = _evaluate(eval_env, backbone, shaping, shaping_rng, eval_episodes, eval_max_steps,
-                                             state)
+                                             state, seed=int(cfg.seed))
                 metrics.update(eval_metrics)
                 metrics.update(timeit.todict(prefix="time"))  # seconds per call of each phase so far
                 pbar.set_postfix(_postfix(metrics))
@@ -358,8 +401,8 @@ def _batches(rb, shaping: Shaping, shaping_rng: PrivateRNG, n: int, batch_size: 
         done += k
 
 
-def _evaluate(eval_env, backbone, shaping, shaping_rng, episodes, max_steps, state: RunState) -> dict:
-    metrics, rollout = evaluate(eval_env, backbone.eval_policy, episodes, max_steps)
+def _evaluate(eval_env, backbone, shaping, shaping_rng, episodes, max_steps, state: RunState, *, seed: int) -> dict:
+    metrics, rollout = evaluate(eval_env, backbone.eval_policy, episodes, max_steps, seed=seed)
     with shaping_rng:
         metrics.update({k: float(v) for k, v in shaping.evaluate(rollout).items()})
     for key in ("eval/return", "eval/success_rate"):

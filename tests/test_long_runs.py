@@ -170,7 +170,7 @@ def run_streams(seed):
     shaping = ssrs(seed=seed)
     sors = make_shaping(make_cfg("shaping=sors").shaping, None, INFO, -1.0, seed=seed)
     seeds = [g.initial_seed() for g in shaping.generators() + sors.generators()]
-    return seeds + [stream_seed(seed, name) for name in ("global", "env", "eval_env")]
+    return seeds + [stream_seed(seed, name) for name in ("global", "env", "eval/0", "eval/1")]
 
 
 def test_seed_streams_are_distinct_within_and_across_runs():

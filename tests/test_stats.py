@@ -356,3 +356,18 @@ def test_a_task_that_does_not_separate_gets_no_gain_row(tmp_path):
     assert not task.separates
     assert "does not separate" in oracle.calibration_table([task], 3, REPS)
     assert oracle.gain_table([task], scores, 3, REPS).startswith("_No task separates")
+
+
+def test_a_borderline_task_is_used_and_marked(tmp_path):
+    from ssrs_torchrl.analysis import oracle
+
+    scores = _testbed(tmp_path, (0.5, 0.6, 0.7))
+    (task,) = oracle.find_tasks(scores)
+    task.floor.final[:] = [0.3, 0.35, 0.4]  # above the 0.3 line, but well below the oracle's 0.9-1.0 interval
+    assert not task.separates and task.verdict(REPS) == "borderline"
+    assert "borderline: misses 0.8 / 0.3" in oracle.calibration_table([task], 3, REPS)
+    table = oracle.gain_table([task], scores, 3, REPS)
+    assert "| maze (borderline) | ddpg | 5,000 | her | 3 |" in table
+    assert f"{(0.6 - 0.35) / (2.9 / 3 - 0.35):.3g} [" in table  # G against the floor that is
+    task.floor.final[:] = [0.3, 0.9, 1.0]  # overlapping intervals: still no gain row
+    assert task.verdict(REPS) == "no" and oracle.gain_table([task], scores, 3, REPS).startswith("_No task separates")

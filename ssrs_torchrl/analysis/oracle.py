@@ -26,15 +26,17 @@ NOTE = (
     "Each sparse task with a dense twin (`env.dense_twin`): the plain backbone (`shaping=none`) on the sparse task "
     "is the *floor*, on the dense twin (`env=<task>_dense`, same maze or arm, episodes and success rule) the "
     "*oracle*. Both are scored by the same success rate (the goal reached on the episode's last step). A task "
-    f"*separates* when the oracle's final-k success IQM is ≥ {ORACLE_MIN} and the floor's ≤ {FLOOR_MAX}; one that "
-    "does not cannot judge a shaping, whatever it does. *first separated* is the first evaluation at which the "
+    f"*separates* when the oracle's final-k success IQM is ≥ {ORACLE_MIN} and the floor's ≤ {FLOOR_MAX}. One that "
+    "misses those lines but whose two 95 % intervals do not overlap is *borderline*: the gain table uses it, "
+    "marked, since G still has a gap to measure against, but its G is noisier. One whose intervals overlap cannot "
+    "judge a shaping, whatever it does. *first separated* is the first evaluation at which the "
     "seed-mean success curves (each a running mean over k evaluations) meet both conditions. *AUC*: the mean "
     "success over a run's evaluations (the normalised area under its success curve).")
 GAIN_NOTE = (
     "*G* = (S − S_floor) / (S_oracle − S_floor): 0 = no help over the plain sparse run, 1 = as good as the designer's "
     "dense reward, above 1 possible. IQM over seeds with a 95 % stratified-bootstrap interval that resamples the "
     "arm's seeds and both references' (so the references' own spread widens it). Rows only for tasks that "
-    "separate, at the references' budget. *oracle ρ*: Spearman rank correlation, on held-out evaluation "
+    "separate or are borderline (marked), at the references' budget. *oracle ρ*: Spearman rank correlation, on held-out evaluation "
     "transitions of the sparse task, between what the shaping learned (SSRS: P(rewarded) = 1 − q_0; SORS: its "
     "learned reward) and the dense twin's reward for the same transitions (`*/oracle_rank_corr`, each run's last "
     "evaluation, mean over seeds): it says whether the learned reward ranks states as a designer's does, "
@@ -64,6 +66,14 @@ class Task:
     def separates(self) -> bool:
         return stats.iqm(self.oracle.final) >= ORACLE_MIN and stats.iqm(self.floor.final) <= FLOOR_MAX
 
+    def verdict(self, reps: int) -> str:
+        """``separates``, ``borderline`` (the lines missed, the two final-k intervals disjoint) or ``no``."""
+        if self.separates:
+            return "separates"
+        floor_hi = stats.interval_estimate(self.floor.final, reps=reps)[2]
+        oracle_lo = stats.interval_estimate(self.oracle.final, reps=reps)[1]
+        return "borderline" if oracle_lo > floor_hi else "no"
+
 
 def find_tasks(scores: dict[tuple, GroupScores]) -> list[Task]:
     """Every (sparse env, algo, budget) with plain runs on both the sparse task and its dense twin."""
@@ -89,6 +99,11 @@ def first_separated(task: Task, k: int = stats.DEFAULT_K) -> int | None:
     return hits[0] if hits else None
 
 
+VERDICTS = {"separates": "separates",
+            "borderline": f"borderline: misses {ORACLE_MIN} / {FLOOR_MAX}, intervals disjoint; used, marked",
+            "no": "does not separate: cannot judge shaping"}
+
+
 def calibration_table(tasks: list[Task], k: int, reps: int) -> str:
     if not tasks:
         return "_No sparse task has plain runs on both it and its dense twin yet._"
@@ -98,8 +113,7 @@ def calibration_table(tasks: list[Task], k: int, reps: int) -> str:
         rows.append([t.env, t.algo, f"{t.budget:,}", f"{len(t.floor.runs)} / {len(t.oracle.runs)}",
                      stats.iqm_ci(t.floor.final, reps), stats.iqm_ci(t.oracle.final, reps),
                      fmt(float(np.mean(t.scores(t.floor, "auc")))), fmt(float(np.mean(t.scores(t.oracle, "auc")))),
-                     f"{first:,}" if first is not None else "never",
-                     "separates" if t.separates else "does not separate: cannot judge shaping"])
+                     f"{first:,}" if first is not None else "never", VERDICTS[t.verdict(reps)]])
     return _table(["task", "algo", "budget", "seeds floor / oracle", f"floor final-{k} IQM [95% CI]",
                    f"oracle final-{k} IQM [95% CI]", "floor AUC", "oracle AUC", "first separated", "verdict"], rows)
 
@@ -132,14 +146,15 @@ def oracle_rank_corr(runs: list[Run]) -> float:
 
 def gain_table(tasks: list[Task], scores: dict[tuple, GroupScores], k: int, reps: int) -> str:
     rows = []
-    for t in (t for t in tasks if t.separates):
+    for t in (t for t in tasks if t.verdict(reps) != "no"):
+        task = t.env if t.separates else f"{t.env} (borderline)"
         for key, g in scores.items():
             if key[0] != t.env or key[1] != t.algo or key[4] != t.budget or g.metric != SUCCESS or g is t.floor:
                 continue
             gains = [gain_recovered(t.scores(g, kind), t.scores(t.floor, kind), t.scores(t.oracle, kind), reps)
                      for kind in ("final", "auc")]
             arm = f"{key[2]} ({key[3]})" if key[3] else key[2]
-            rows.append([t.env, t.algo, f"{t.budget:,}", arm, str(len(g.runs)), stats.iqm_ci(g.final, reps),
+            rows.append([task, t.algo, f"{t.budget:,}", arm, str(len(g.runs)), stats.iqm_ci(g.final, reps),
                          *(f"{fmt(p)} [{fmt(lo)}, {fmt(hi)}]" for p, lo, hi in gains), fmt(oracle_rank_corr(g.runs))])
     if not rows:
         return "_No task separates yet: no gain can be measured._"

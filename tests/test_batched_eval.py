@@ -1,0 +1,75 @@
+"""Evaluation with the episodes side by side: the same episodes, returns and transitions as one at a time,
+whichever number of copies plays them, with the episodes that end early no longer counted."""
+from pathlib import Path
+
+import pytest
+import torch
+from hydra import compose, initialize_config_dir
+from omegaconf import OmegaConf
+from tensordict.nn import TensorDictModule
+from torchrl.envs import GymEnv, RenameTransform, TransformedEnv
+
+from ssrs_torchrl.envs import make_env, make_eval_env
+from ssrs_torchrl.trainer import episode_returns, episode_successes, evaluate
+
+CONF = Path(__file__).resolve().parents[1] / "conf"
+EPISODES, MAX_STEPS = 5, 120
+
+
+def make_cartpole(cfg, *, device="cpu"):
+    """A builder for env._registry_.builder: CartPole, whose episodes end at different steps."""
+    return TransformedEnv(GymEnv("CartPole-v1", device=device), RenameTransform(["observation"], ["state"]))
+
+
+CARTPOLE = OmegaConf.create({"name": "cartpole", "family": "test", "id": "CartPole-v1", "normalize_obs": False,
+                             "_registry_": {"builder": f"{__name__}:make_cartpole"}})
+
+
+def lean(state):  # a fixed deterministic policy that keeps the pole up for a while: varied episode lengths
+    push = (state[..., 2] > 0).long()
+    return torch.nn.functional.one_hot(push, 2)
+
+
+POLICY = TensorDictModule(lean, in_keys=["state"], out_keys=["action"])
+
+
+def run_eval(env, **kwargs):
+    metrics, rollout = evaluate(env, POLICY, EPISODES, MAX_STEPS, seed=7, **kwargs)
+    return metrics, rollout
+
+
+def test_the_episodes_are_the_same_whichever_number_plays_at_once():
+    single = run_eval(make_env(CARTPOLE))
+    batched = {n: run_eval(make_eval_env(CARTPOLE, envs=n)) for n in (1, 2, 5)}  # 2: a last chunk of one
+    returns = episode_returns(single[1])
+    assert len(returns) == EPISODES and len(set(returns)) > 1  # varied lengths ...
+    assert min(returns) < MAX_STEPS  # ... and some end before the step limit: the rows after it must not count
+    for n, (metrics, rollout) in batched.items():
+        assert episode_returns(rollout) == returns, n
+        assert metrics["eval/return"] == pytest.approx(sum(returns) / EPISODES)
+        assert rollout.batch_size == single[1].batch_size == torch.Size([int(sum(returns))])  # one row per counted step
+        assert torch.equal(rollout["state"], single[1]["state"]) and torch.equal(rollout["action"], single[1]["action"])
+        assert int(rollout["next", "episode_end"].sum()) == EPISODES
+
+
+def test_episode_i_is_seeded_from_its_index_alone():
+    env = make_eval_env(CARTPOLE, envs=2)
+    whole = episode_returns(run_eval(env)[1])
+    assert episode_returns(evaluate(env, POLICY, 2, MAX_STEPS, seed=7, first=3)[1]) == whole[3:5]
+    other_seed = episode_returns(evaluate(env, POLICY, EPISODES, MAX_STEPS, seed=8)[1])
+    assert other_seed != whole
+
+
+def test_a_fetch_policy_scores_the_same_batched_and_one_at_a_time():
+    with initialize_config_dir(str(CONF), version_base="1.3"):
+        cfg = compose("config", overrides=["env.normalize_obs=false"]).env
+
+    def reach(state):  # a deterministic controller: the gripper (state[:3]) towards the goal (the last 3)
+        move = torch.clamp(10 * (state[..., -3:] - state[..., :3]), -1, 1)
+        return torch.cat([move, torch.zeros_like(move[..., :1])], -1)
+
+    policy = TensorDictModule(reach, in_keys=["state"], out_keys=["action"])
+    one_at_a_time = evaluate(make_env(cfg), policy, 4, 50, seed=0)[1]
+    side_by_side = evaluate(make_eval_env(cfg, envs=3), policy, 4, 50, seed=0)[1]
+    assert episode_successes(one_at_a_time) == episode_successes(side_by_side) == [1.0] * 4
+    assert torch.equal(one_at_a_time["state"], side_by_side["state"])
