@@ -191,7 +191,7 @@ def test_resume_refuses_overrides_that_change_the_run(tmp_path):
     proc = run(tmp_path, f"resume={run_dir}", "algo=sac", "seed=3", "total_frames=800")
     assert proc.returncode == 2
     assert "algo=sac, seed=3 cannot change when a run is continued" in proc.stderr
-    assert "total_frames, eval_every, eval_episodes, checkpoint.*, logger.*, progress" in proc.stderr
+    assert "total_frames, eval_every, eval_episodes, eval_envs, checkpoint.*, logger.*, progress" in proc.stderr
     assert (run_dir / "config.yaml").read_text() == before
     assert time.perf_counter() - start < 30  # refused before torch loads (~3 s when idle)
 
