@@ -64,8 +64,6 @@ def main() -> None:
     own config directories still join through ``hydra.searchpath``)."""
     launch(hydra.main(config_path=INSTALLED_CONFIG, config_name="config", version_base="1.3")(run))
 
-HYDRA_ONLY = {".hydra", "train.log", ".lock"}  # what Hydra (and the lock) write before a run starts
-
 
 class _Unbreakable:
     """A text stream whose writes and flushes stop, silently, once its reader has gone (EPIPE, EIO): the

@@ -119,7 +119,7 @@ def evaluate(env: EnvBase, policy, episodes: int, max_steps: int = 100_000, *, s
     """
     batched = bool(env.batch_size)
     at_once = env.batch_size[0] if batched else 1
-    returns, successes, rollouts = [], [], []
+    rollouts = []
     with set_exploration_type(ExplorationType.DETERMINISTIC), torch.no_grad():
         for start in range(first, first + episodes, at_once):
             n = min(at_once, first + episodes - start)
@@ -132,14 +132,13 @@ def evaluate(env: EnvBase, policy, episodes: int, max_steps: int = 100_000, *, s
             counted = (done.cumsum(1) - done.long()) == 0  # up to and including each copy's first end
             end = torch.arange(done.shape[1]) == counted.sum(1, keepdim=True) - 1
             rollout["next", "episode_end"] = end.reshape(rollout["next", "done"].shape)
-            returns += (rollout["next", "reward"].reshape(n, -1) * counted).sum(1).tolist()
-            if ("next", "is_success") in rollout.keys(True):
-                successes += rollout["next", "is_success"].reshape(n, -1)[end].tolist()
             rollouts.append(rollout[counted])  # row-major: episode after episode
-    metrics = {"eval/return": float(np.mean(returns))}
+    transitions = torch.cat(rollouts)
+    metrics = {"eval/return": float(np.mean(episode_returns(transitions)))}
+    successes = episode_successes(transitions)
     if successes:
         metrics["eval/success_rate"] = float(np.mean(successes))
-    return metrics, torch.cat(rollouts)
+    return metrics, transitions
 
 
 def episode_successes(rollout: TensorDictBase) -> list[float]:
