@@ -10,6 +10,7 @@ import json
 import os
 import warnings
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -152,23 +153,12 @@ def make_eval_env(cfg, *, envs: int, device: str = "cpu", obs_stats: dict | None
     the policy is called once per step for all of them, with :func:`make_env`'s counters and normaliser on
     the batch (``obs_stats``: the training env's, see :func:`obs_norm_stats`). It needs no seed of its own:
     :func:`seed_episodes` seeds each episode before it starts."""
-    env = TransformedEnv(SerialEnv(int(envs), _EnvFactory(cfg, device)), Compose(StepCounter(), RewardSum()))
+    env = TransformedEnv(SerialEnv(int(envs), partial(_build_env, cfg, device)), Compose(StepCounter(), RewardSum()))
     if cfg.get("normalize_obs", False):
         if obs_stats is None:
             raise ValueError("make_eval_env: normalize_obs needs the training env's obs_stats")
         env.append_transform(ObservationNorm(**obs_stats, in_keys=[STATE_KEY], standard_normal=True))
     return env
-
-
-@dataclass
-class _EnvFactory:
-    """What :class:`~torchrl.envs.SerialEnv` calls to build each copy (a picklable callable)."""
-
-    cfg: object
-    device: str
-
-    def __call__(self) -> TransformedEnv:
-        return _build_env(self.cfg, self.device)
 
 
 def sub_envs(env: EnvBase) -> list[EnvBase]:
