@@ -218,3 +218,54 @@ def test_lean_c51_loss_gives_torchrls_distributional_loss_and_gradients(venture,
             ours.loss.load_state_dict({key: v + 0.01 if key.startswith("target_") else v
                                        for key, v in ours.loss.state_dict().items()})
     assert ours.loss._lean_parts() is not None
+
+
+def test_lean_discrete_sac_loss_gives_torchrls_discrete_sac_losses_and_gradients(venture, venture_batch):
+    """LeanDiscreteSACLoss against torchrl's DiscreteSACLoss on the same weights: equal loss terms, alpha,
+    entropy, gradients (actor, both Q networks, temperature) and priorities, with lagging targets, terminal steps
+    and importance weights, also after updates and an in-place checkpoint load; its first call under no_grad
+    (an evaluation before any update) still binds Q networks that carry gradients."""
+    from torchrl.objectives import DiscreteSACLoss, ValueEstimators
+
+    from ssrs_torchrl.algos.discrete_sac import LeanDiscreteSACLoss
+
+    torch.manual_seed(0)
+    cfg = make_cfg("env=venture", "algo=discrete_sac", "algo.hidden_sizes=[32]", "algo.tau=0.3").algo
+    ours = make_backbone(venture, cfg)
+    assert isinstance(ours.loss, LeanDiscreteSACLoss)
+    spec = venture.action_spec_unbatched
+    theirs = DiscreteSACLoss(ours.loss.actor_network, ours.loss.qvalue_network, action_space=spec,
+                             num_actions=spec.space.n, num_qvalue_nets=2, loss_function=cfg.loss_function,
+                             target_entropy_weight=float(cfg.target_entropy_weight), delay_qvalue=True)
+    theirs.make_value_estimator(ValueEstimators.TD0, gamma=float(cfg.gamma))
+    assert theirs.state_dict().keys() == ours.loss.state_dict().keys()
+    data = venture_batch.exclude("logits").clone()
+    data["next", "reward"] = torch.randn(data.shape[0], 1)
+    data["next", "terminated"][::7] = True
+    with torch.no_grad():
+        ours.loss(data.clone())
+
+    def step(loss, batch):
+        for p in loss.parameters():
+            p.grad = None
+        out = loss(batch)
+        sum(v for k, v in out.items() if k.startswith("loss")).backward()
+        return out, [None if p.grad is None else p.grad.clone() for p in loss.parameters()], batch["td_error"]
+
+    for k in range(4):
+        theirs.load_state_dict(ours.loss.state_dict())
+        batch = data.clone()
+        if k % 2:
+            batch["priority_weight"] = torch.rand(batch.shape)
+        (o1, g1, e1), (o2, g2, e2) = step(ours.loss, batch.clone()), step(theirs, batch.clone())
+        assert set(o1.keys()) == set(o2.keys()) == {"loss_actor", "loss_qvalue", "loss_alpha", "alpha", "entropy"}
+        for term in o2.keys():
+            assert torch.allclose(o1[term], o2[term], rtol=1e-5, atol=1e-6), (k, term, o1[term], o2[term])
+        assert [g is None for g in g1] == [g is None for g in g2] and all(g is not None for g in g1)
+        assert all(torch.allclose(a, b, rtol=1e-4, atol=1e-6) for a, b in zip(g1, g2)), k
+        assert torch.allclose(e1, e2, atol=1e-5)
+        ours.update(data.clone())  # moves the weights and, by τ = 0.3, the targets the lean path is bound to
+        if k == 1:  # a checkpoint restored in place, mid-run, with targets unlike the online nets
+            ours.loss.load_state_dict({key: v + 0.01 if key.startswith("target_") else v
+                                       for key, v in ours.loss.state_dict().items()})
+    assert ours.loss._lean_parts() is not None
