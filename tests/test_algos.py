@@ -269,3 +269,23 @@ def test_lean_discrete_sac_loss_gives_torchrls_discrete_sac_losses_and_gradients
             ours.loss.load_state_dict({key: v + 0.01 if key.startswith("target_") else v
                                        for key, v in ours.loss.state_dict().items()})
     assert ours.loss._lean_parts() is not None
+
+
+def test_discrete_sac_explore_policy_draws_the_actors_actions(venture, venture_batch):
+    """The collector's lean sampler draws exactly the actions the ProbabilisticActor draws in RANDOM mode from
+    the same RNG state, on single states and on batches, also with peaked logits."""
+    from tensordict.nn import InteractionType, set_interaction_type
+
+    torch.manual_seed(0)
+    bb = make_backbone(venture, make_cfg("env=venture", "algo=discrete_sac", "algo.hidden_sizes=[32]").algo)
+    with torch.no_grad():
+        bb.loss.actor_network_params.apply_(lambda p: p.mul_(30))  # peaked logits: near-ties in the draw
+    for td in (venture_batch[:64].select("state"), *[venture_batch[i].select("state") for i in range(8)]):
+        torch.manual_seed(1)
+        with torch.no_grad(), set_interaction_type(InteractionType.RANDOM):
+            expected = bb.eval_policy(td.clone())["action"]
+        torch.manual_seed(1)
+        with torch.no_grad():
+            drawn = bb.explore_policy(td.clone())["action"]
+        assert drawn.dtype == expected.dtype and torch.equal(drawn, expected)
+        assert drawn.sum(-1).eq(1).all()

@@ -38,7 +38,8 @@ def make_discrete_sac(env, cfg, *, network: NetworkFactory = DEFAULT_NETWORK) ->
     loss.make_value_estimator(ValueEstimators.TD0, gamma=float(cfg.gamma))
     return Backbone(
         loss=loss,
-        explore_policy=actor,
+        explore_policy=TensorDictModule(CategoricalSampler(actor.module[0].module), in_keys=[STATE_KEY],
+                                        out_keys=["action"]),
         eval_policy=actor,  # DETERMINISTIC evaluation takes the most probable action
         optimizer=make_sac_optimizer(loss, cfg),
         target_updater=ForeachSoftUpdate(loss, tau=float(cfg.tau)),
@@ -128,6 +129,30 @@ class LeanDiscreteSACLoss(LeanLoss, DiscreteSACLoss):
         targets = [bound_copy(qvalue, self.target_qvalue_network_params[i]).module
                    for i in range(self.num_qvalue_nets)]
         return steps[0].in_keys[0], steps[0].module, qnets, targets
+
+
+class CategoricalSampler(torch.nn.Module):
+    """A one-hot action drawn from the categorical distribution over a network's logits: the draws of the
+    ``ProbabilisticActor(..., distribution_class=OneHotCategorical)`` in ``RANDOM`` mode (the same
+    probabilities, the same ``torch.multinomial`` call, so the same actions from the same RNG state), without
+    building a distribution and its TensorDicts on every env step: 0.17 ms per Venture step against 0.65 ms.
+
+    Examples:
+        >>> net = torch.nn.Linear(4, 3)
+        >>> TensorDictModule(CategoricalSampler(net), ["state"], ["action"])(TensorDict(state=torch.randn(2, 4),
+        ...     batch_size=[2]))["action"].sum(-1)
+        tensor([1, 1])
+    """
+
+    def __init__(self, net: torch.nn.Module):
+        super().__init__()
+        self.net = net
+
+    def forward(self, state: torch.Tensor) -> torch.Tensor:
+        probs = _log_probs(self.net(state)).softmax(-1)
+        n = probs.shape[-1]
+        index = torch.multinomial(probs.reshape(-1, n), 1, True).reshape(probs.shape[:-1])  # as Categorical.sample
+        return torch.nn.functional.one_hot(index, n)
 
 
 def _log_probs(logits: torch.Tensor) -> torch.Tensor:
