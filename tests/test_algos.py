@@ -289,3 +289,25 @@ def test_discrete_sac_explore_policy_draws_the_actors_actions(venture, venture_b
             drawn = bb.explore_policy(td.clone())["action"]
         assert drawn.dtype == expected.dtype and torch.equal(drawn, expected)
         assert drawn.sum(-1).eq(1).all()
+
+
+def test_a_copy_bound_to_detached_parameters_computes_no_weight_gradients():
+    """bound_copy of detached parameters shares their storage and passes gradients to its input only: no weight
+    gradient is computed or accumulated (DDPG's frozen critic, the targets); a copy bound to live tensors keeps
+    theirs."""
+    from tensordict import TensorDict
+
+    from ssrs_torchrl.algos.base import bound_copy
+
+    net = torch.nn.Sequential(torch.nn.Linear(3, 4), torch.nn.ReLU(), torch.nn.Linear(4, 1))
+    params = TensorDict.from_module(net)
+    frozen = bound_copy(net, params.detach())
+    x = torch.randn(5, 3, requires_grad=True)
+    frozen(x).sum().backward()
+    assert x.grad is not None and all(p.grad is None and not p.requires_grad for p in frozen.parameters())
+    with torch.no_grad():
+        net[0].weight.add_(1.0)  # the copy sees its source move
+    assert torch.equal(frozen[0].weight, net[0].weight)
+    live = bound_copy(net, params)
+    live(x).sum().backward()
+    assert net[0].weight.grad is not None

@@ -175,6 +175,10 @@ def bound_copy(module: torch.nn.Module, params: TensorDictBase) -> torch.nn.Modu
     """
     module = copy.deepcopy(module)
     params.to_module(module)
+    if not any(t.requires_grad for t in params.values(True, True)):
+        # to_module wraps detached tensors as Parameters that require grad: every backward through the copy
+        # would then also compute (and pile up) weight gradients nobody reads, 3 of DDPG's 16 matmuls
+        module.requires_grad_(False)
     return module
 
 
