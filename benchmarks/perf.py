@@ -379,7 +379,8 @@ def _torchrl_collect_ms(cfg, steps: int) -> float:
     env = make_env(cfg.env, seed=0)
     backbone = make_backbone(env, cfg.algo, make_network_factory(cfg.model))
     per_batch = int(cfg.frames_per_batch)
-    collector = make_collector(cfg, env, backbone.explore_policy, per_batch * (1 + max(2, steps // per_batch)), 0)
+    policy = getattr(backbone, "collect_policy", backbone.explore_policy)  # a tree from before collect_policy
+    collector = make_collector(cfg, env, policy, per_batch * (1 + max(2, steps // per_batch)), 0)
     batches = iter(collector)
     next(batches)  # warm-up
     start, n = time.process_time(), 0

@@ -286,7 +286,7 @@ def _train(cfg: DictConfig, run_dir: Path, history: dict | None) -> dict:
     init_random, eval_every, eval_episodes = int(cfg.init_random_frames), int(cfg.eval_every), int(cfg.eval_episodes)
     eval_max_steps, ckpt_every = int(cfg.env.eval_max_steps), int(cfg.checkpoint.every)
     next_ckpt = (state.env_steps // ckpt_every + 1) * ckpt_every if ckpt_every else None
-    collector = make_collector(cfg, env, backbone.explore_policy, total - state.env_steps,
+    collector = make_collector(cfg, env, backbone.collect_policy, total - state.env_steps,
                                max(0, init_random - state.env_steps))
     start, steps_at_start, elapsed_before = time.perf_counter(), state.env_steps, state.elapsed
     pbar = tqdm(total=total, initial=state.env_steps, unit="step", disable=not cfg.progress, dynamic_ncols=True)

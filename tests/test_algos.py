@@ -286,7 +286,7 @@ def test_discrete_sac_explore_policy_draws_the_actors_actions(venture, venture_b
             expected = bb.eval_policy(td.clone())["action"]
         torch.manual_seed(1)
         with torch.no_grad():
-            drawn = bb.explore_policy(td.clone())["action"]
+            drawn = bb.collect_policy(td.clone())["action"]
         assert drawn.dtype == expected.dtype and torch.equal(drawn, expected)
         assert drawn.sum(-1).eq(1).all()
 
@@ -311,3 +311,27 @@ def test_a_copy_bound_to_detached_parameters_computes_no_weight_gradients():
     live = bound_copy(net, params)
     live(x).sum().backward()
     assert net[0].weight.grad is not None
+
+
+@pytest.mark.parametrize("std", [0.2, 3.0])  # 3.0: most actions land outside the box and are clamped
+def test_ddpg_collect_policy_draws_the_explore_policys_actions(std):
+    """DDPG's collector policy (GaussianExplorer) gives exactly the actions of TensorDictSequential(actor,
+    AdditiveGaussianModule) from the same RNG state, clamping included, and follows the module's sigma."""
+    torch.manual_seed(0)
+    env = make_env(make_cfg("env.norm_init_steps=50").env, seed=0)
+    bb = make_backbone(env, make_cfg("algo=ddpg", f"algo.exploration_noise={std}").algo)
+    assert bb.collect_policy is not bb.explore_policy
+    with torch.no_grad():
+        states = env.rollout(32, break_when_any_done=False).select("state")
+    for sigma in (1.0, 0.5):
+        bb.exploration_module.sigma.fill_(sigma)
+        for td in (states, states[0]):
+            torch.manual_seed(3)
+            with torch.no_grad():
+                expected = bb.explore_policy(td.clone())["action"]
+            torch.manual_seed(3)
+            with torch.no_grad():
+                drawn = bb.collect_policy(td.clone())["action"]
+            assert torch.equal(drawn, expected), (std, sigma)
+    low, high = env.action_spec_unbatched.space.low, env.action_spec_unbatched.space.high
+    assert (drawn >= low).all() and (drawn <= high).all()

@@ -40,6 +40,14 @@ class Backbone:
     #: what the exploration policy writes besides the action and the loss recomputes from the state (Q values,
     #: distribution parameters): left out of the replay buffer, where it would only cost memory and copies
     derived_keys: tuple = ()
+    #: what the collector runs: the explore policy's very draws, computed without its TensorDict passes
+    #: (``CategoricalSampler``, ``GaussianExplorer``); checkpoints hold ``explore_policy``, whose state it shares.
+    #: Defaults to ``explore_policy``.
+    collect_policy: TensorDictModuleBase | None = None
+
+    def __post_init__(self) -> None:
+        if self.collect_policy is None:
+            self.collect_policy = self.explore_policy
 
     def update(self, batch: TensorDictBase) -> dict[str, torch.Tensor]:
         if self.reward_bounds is not None:

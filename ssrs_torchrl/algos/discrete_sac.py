@@ -38,7 +38,8 @@ def make_discrete_sac(env, cfg, *, network: NetworkFactory = DEFAULT_NETWORK) ->
     loss.make_value_estimator(ValueEstimators.TD0, gamma=float(cfg.gamma))
     return Backbone(
         loss=loss,
-        explore_policy=TensorDictModule(CategoricalSampler(actor.module[0].module), in_keys=[STATE_KEY],
+        explore_policy=actor,
+        collect_policy=TensorDictModule(CategoricalSampler(actor.module[0].module), in_keys=[STATE_KEY],
                                         out_keys=["action"]),
         eval_policy=actor,  # DETERMINISTIC evaluation takes the most probable action
         optimizer=make_sac_optimizer(loss, cfg),
