@@ -216,6 +216,87 @@ def job_eval(tree: str, overrides: list[str], repeats: int) -> dict:
             "at_once": int(run.eval_env.batch_size[0]) if run.eval_env.batch_size else 1}
 
 
+def job_sb3(tree: str, init: int, learn: int) -> dict:
+    """Stable-Baselines3's DDPG on FetchReach-v4 at the ``issue`` settings of ``fetch_ddpg`` (256² networks, batch
+    256, 50 env steps then 50 updates, γ 0.98, τ 0.005, lr 1e-3, Gaussian noise 0.2, ``MultiInputPolicy`` on the
+    dict observation): env steps per second of its learning phase, wall and CPU, as ``job_train`` measures ours."""
+    import gymnasium as gym
+    import gymnasium_robotics
+    import numpy as np
+    import stable_baselines3
+    import torch
+    from stable_baselines3 import DDPG
+    from stable_baselines3.common.callbacks import BaseCallback
+    from stable_baselines3.common.noise import NormalActionNoise
+
+    torch.set_num_threads(1)
+    gym.register_envs(gymnasium_robotics)
+    env = gym.make("FetchReach-v4")
+    n = env.action_space.shape[0]
+    marks: dict = {}
+
+    class Clock(BaseCallback):
+        def _on_step(self) -> bool:
+            if self.num_timesteps == init:  # the learning phase starts with the next step
+                marks["start"] = (time.perf_counter(), time.process_time())
+            return True
+
+    model = DDPG("MultiInputPolicy", env, learning_rate=1e-3, learning_starts=init, batch_size=256, tau=0.005,
+                 gamma=0.98, train_freq=(50, "step"), gradient_steps=50, seed=0, device="cpu",
+                 action_noise=NormalActionNoise(np.zeros(n), 0.2 * np.ones(n)), policy_kwargs={"net_arch": [256, 256]})
+    model.learn(init + learn, callback=Clock())
+    wall, cpu = time.perf_counter() - marks["start"][0], time.process_time() - marks["start"][1]
+    return {"train_fps": learn / wall, "train_fps_cpu": learn / cpu, "version": stable_baselines3.__version__}
+
+
+#: the paper's Atari run the projection is for
+PROJECT = {"preset": "+experiment=paper_venture", "total": 250_000}
+
+
+def job_project(tree: str, steps: int) -> dict:
+    """The paper's Venture run (discrete SAC + SSRS, ``paper_venture``) for its first ``steps`` env steps, as the
+    training loop runs it (evaluations, checkpoints, loggers off): wall time and the loop's ``time/*`` phases,
+    which :func:`project` scales to the full run."""
+    import torch
+    from torchrl._utils import timeit
+
+    from ssrs_torchrl import trainer
+
+    timeit.erase()
+    cfg = _compose(tree, [PROJECT["preset"], f"total_frames={steps}", "progress=false", "logger=none"])
+    with tempfile.TemporaryDirectory() as run_dir:
+        torch.manual_seed(0)
+        start = time.perf_counter()
+        summary = trainer.train(cfg, run_dir)
+        wall = time.perf_counter() - start
+    phases = {k: {"ms": v[0] * 1e3, "calls": v[2], "total_s": v[1]} for k, v in timeit._REG.items() if v[2]}
+    return {"steps": steps, "wall_s": wall, "updates": summary["updates"], "phases": phases,
+            "init": int(cfg.init_random_frames), "utd": float(cfg.utd), "frames_per_batch": int(cfg.frames_per_batch),
+            "eval_every": int(cfg.eval_every), "checkpoint_every": int(cfg.checkpoint.every),
+            "update_every": int(cfg.shaping.update_every)}
+
+
+def project(r: dict, total: int = PROJECT["total"]) -> dict:
+    """Scale a measured :func:`job_project` run to ``total`` env steps: the phases per collected batch (collect,
+    extend) by the batches, those per update (backbone update, sample, estimator update) by the updates, the
+    evaluations and checkpoints by their count, what no timer covers pro rata to env steps. ``sample`` includes
+    ``relabel``. Evaluations at a short run's early policy may end sooner than a trained one's."""
+    ph = {k.replace(" ", "_"): v for k, v in r["phases"].items()}
+    updates = (total - r["init"]) * r["utd"]
+    per_call = {"collect": total / r["frames_per_batch"], "extend": total / r["frames_per_batch"],
+                "eval": -(-total // r["eval_every"]),
+                "checkpoint": total // r["checkpoint_every"] if r["checkpoint_every"] else 0}
+    out = {name: ph[name]["ms"] / 1e3 * n for name, n in per_call.items() if name in ph}
+    for name in ("backbone_update", "sample", "estimator_update"):
+        if name in ph:
+            out[name] = ph[name]["total_s"] * updates / max(r["updates"], 1)
+    timed = sum(ph[name]["total_s"] for name in out)
+    out["other"] = max(r["wall_s"] - timed, 0.0) * total / r["steps"]
+    out["total"] = sum(out.values())
+    out["eval_share"] = out.get("eval", 0.0) / out["total"]
+    return out
+
+
 # ---- the floor: raw env + bare-PyTorch updates ------------------------------------------------------------
 
 def _mlp(i, hidden, o):
@@ -390,7 +471,8 @@ def _torchrl_collect_ms(cfg, steps: int) -> float:
     return (time.process_time() - start) / n * 1e3
 
 
-JOBS = {"train": job_train, "components": job_components, "floor": job_floor, "eval": job_eval}
+JOBS = {"train": job_train, "components": job_components, "floor": job_floor, "eval": job_eval, "sb3": job_sb3,
+        "project": job_project}
 
 
 def worker(tree: str) -> None:
@@ -533,6 +615,13 @@ def main() -> None:
     parser.add_argument("--settings", default="issue,defaults", help="issue, defaults or both")
     parser.add_argument("--skip", default="",
                         help="parts to skip (comma-separated): train, floor, components, eval, startup, checkpoint")
+    parser.add_argument("--sb3", default=None, metavar="PATH",
+                        help="also time Stable-Baselines3's DDPG at fetch_ddpg's issue settings, every round "
+                             "(PATH: where stable_baselines3 is installed, e.g. pip install --target PATH "
+                             "--no-deps stable-baselines3; '' if it is importable already)")
+    parser.add_argument("--project", type=int, default=None, metavar="STEPS",
+                        help="only project the paper's 250k Venture run from STEPS env steps of it, two runs side "
+                             "by side (this tree and the first --tree, or two of this tree), swapped each round")
     parser.add_argument("--markdown", action="store_true", help="print the README section")
     parser.add_argument("--readme", action="store_true", help="rewrite the README section between its markers")
     parser.add_argument("--json", default=None, help="write every figure to this file")
@@ -550,6 +639,10 @@ def main() -> None:
     if args.from_json:
         return report(json.loads(Path(args.from_json).read_text()), args)
     trees = [str(ROOT)] + [str(Path(t).resolve()) for t in args.tree]
+    if args.sb3:
+        os.environ["PYTHONPATH"] = os.pathsep.join(filter(None, [args.sb3, os.environ.get("PYTHONPATH", "")]))
+    if args.project:
+        return project_side_by_side(trees, args.project, args.rounds or 1, args)
     rounds = args.rounds or (1 if args.smoke else 2)
     learn = args.learn or (100 if args.smoke else 1000)
     init = 300 if args.smoke else 1000  # >= every batch_size: learning starts right after
@@ -604,6 +697,12 @@ def main() -> None:
                         Path(args.json).write_text(json.dumps(results, indent=1))
                     say(f"round {r} {setting:<8} {name:<13} {shaping:<4} {res['tree']:<14} train_fps "
                         f"{res['train_fps']:6.1f} (per CPU second {res['train_fps_cpu']:6.1f})   load {res['load']}")
+                if args.sb3 is not None and (setting, name) == ("issue", "fetch_ddpg"):
+                    res = workers[trees[0]](kind="sb3", init=init, learn=learn)
+                    res.update(round=r, load=loadavg())
+                    results.setdefault("sb3", []).append(res)
+                    say(f"round {r} {setting:<8} {name:<13} SB3 {res['version']:<10} train_fps {res['train_fps']:6.1f} "
+                        f"(per CPU second {res['train_fps_cpu']:6.1f})   load {res['load']}")
         if "eval" not in skip:
             for r in range(rounds):
                 for name, ov in (list(EVAL.items())[:1] if args.smoke else EVAL.items()):
@@ -655,6 +754,34 @@ def main() -> None:
     if args.json:
         Path(args.json).write_text(json.dumps(results, indent=1))
     report(results, args)
+
+
+def project_side_by_side(trees: list[str], steps: int, rounds: int, args) -> None:
+    """The ``--project`` mode: per round, two paper-Venture runs of ``steps`` env steps at once on the two cores
+    (the pair of trees, swapped every round), each projected to the full 250k run by :func:`project`."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    pair = (trees + trees)[:2]
+    results = {"trees": trees, "steps": steps, "project": []}
+    for r in range(rounds):
+        order = pair if r % 2 == 0 else pair[::-1]
+        workers = [Worker(t) for t in order]
+        try:
+            with ThreadPoolExecutor(2) as pool:
+                runs = list(pool.map(lambda w: w(kind="project", steps=steps), workers))
+        finally:
+            for w in workers:
+                w.close()
+        for t, run in zip(order, runs):
+            proj = project(run)
+            results["project"].append({"round": r, "tree": label(t, trees), "run": run, "projection": proj,
+                                       "load": loadavg()})
+            phases = ", ".join(f"{k} {v:.0f} s" for k, v in proj.items() if k not in ("total", "eval_share"))
+            print(f"round {r} {label(t, trees):<14} {steps} steps in {run['wall_s']:.0f} s -> 250k run "
+                  f"{proj['total'] / 60:.1f} min, evaluation {100 * proj['eval_share']:.1f} % ({phases})   "
+                  f"load {loadavg()}", flush=True)
+    if args.json:
+        Path(args.json).write_text(json.dumps(results, indent=1))
 
 
 def report(results: dict, args) -> None:
@@ -730,6 +857,15 @@ def markdown(res: dict) -> str:
                   "collected by torchrl's `Collector` with the exploration policy (the updates still bare), i.e. "
                   "the best `none / floor` a torchrl loop could reach; load: `uptime`'s 1-minute averages seen "
                   "after the runs."]
+    if res.get("sb3"):
+        ours = [r for r in res["train"] if (r["setting"], r["config"], r["shaping"], r["tree"])
+                == ("issue", "fetch_ddpg", "none", "this tree")]
+        sb3 = _median([r["train_fps"] for r in res["sb3"]])
+        mine = _median([r["train_fps"] for r in ours])
+        per_round = _median([o["train_fps"] / b["train_fps"] for o in ours for b in res["sb3"] if o["round"] == b["round"]])
+        lines += ["", "| DDPG / FetchReach (issue settings), wall env steps/s | SB3 " + res["sb3"][0]["version"]
+                  + " | ours, plain | ours / SB3 (median of rounds) |", "|---|---|---|---|",
+                  f"| learning phase | {sb3:.1f} | {mine:.1f} | {per_round:.2f} |"]
     phase_rows = [r for r in res["train"] if r["phases"] and r["tree"] == "this tree"]
     if phase_rows:
         lines += ["", "| setting | config | shaping | " + " | ".join(PHASES) + " |", "|---|---|---|" + "---|" * len(PHASES)]
