@@ -784,6 +784,20 @@ def project_side_by_side(trees: list[str], steps: int, rounds: int, args) -> Non
         Path(args.json).write_text(json.dumps(results, indent=1))
 
 
+def markdown_projection(res: dict) -> str:
+    """The ``--project`` sitting as a table: per run, the measured steps and wall time and the projected phases."""
+    names = [k for k in res["project"][0]["projection"] if k not in ("total", "eval_share")]
+    lines = [f"`perf.py --project {res['steps']}`: two runs side by side, projected to 250k env steps (seconds).", "",
+             "| round | tree | measured | " + " | ".join(names) + " | total | evaluation share |",
+             "|---|---|---|" + "---|" * (len(names) + 2)]
+    for x in res["project"]:
+        p = x["projection"]
+        lines.append(f"| {x['round']} | {x['tree']} | {x['run']['steps']} steps, {x['run']['wall_s']:.0f} s | "
+                     + " | ".join(f"{p.get(k, 0):.0f}" for k in names)
+                     + f" | {p['total']:.0f} ({p['total'] / 60:.1f} min) | {100 * p['eval_share']:.1f} % |")
+    return "\n".join(lines)
+
+
 def report(results: dict, args) -> None:
     md = markdown(results)
     if args.markdown or args.readme:
@@ -813,6 +827,8 @@ def _median(xs):
 
 
 def markdown(res: dict) -> str:
+    if "project" in res:
+        return markdown_projection(res)
     trees = sorted({r["tree"] for r in res["train"] + res["startup"] + res["checkpoint"]},
                    key=lambda t: t != "this tree")
     lines = [f"Measured by `python benchmarks/perf.py` ({res['rounds']} interleaved rounds, 1 torch thread, "
