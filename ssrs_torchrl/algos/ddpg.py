@@ -135,7 +135,8 @@ class GaussianExplorer(torch.nn.Module):
     """DDPG's exploration policy as one module: the actor's action plus the ``AdditiveGaussianModule``'s noise,
     clamped onto the action box. The same draws as ``TensorDictSequential(actor, noise)`` in ``RANDOM`` mode
     (one ``torch.normal`` on the module's own mean, std and annealed sigma, then ``Bounded.project``'s clamp),
-    without its TensorDict passes and spec checks on every env step: 0.15 ms per PointMaze step against 0.52 ms.
+    without its TensorDict passes and spec checks on every env step: 0.31 ms per PointMaze step against 0.46 ms
+    (as the collector calls it, wrapped in a ``TensorDictModule``; the module itself 0.22 ms).
 
     Examples:
         >>> from torchrl.data import Bounded

@@ -136,7 +136,8 @@ class CategoricalSampler(torch.nn.Module):
     """A one-hot action drawn from the categorical distribution over a network's logits: the draws of the
     ``ProbabilisticActor(..., distribution_class=OneHotCategorical)`` in ``RANDOM`` mode (the same
     probabilities, the same ``torch.multinomial`` call, so the same actions from the same RNG state), without
-    building a distribution and its TensorDicts on every env step: 0.17 ms per Venture step against 0.65 ms.
+    building a distribution and its TensorDicts on every env step: 0.35 ms per Venture step against 0.51 ms
+    (as the collector calls it, wrapped in a ``TensorDictModule``; the module itself 0.17 ms).
 
     Examples:
         >>> net = torch.nn.Linear(4, 3)
