@@ -5,6 +5,8 @@
     python benchmarks/perf.py --markdown      # also print the README's performance section
     python benchmarks/perf.py --readme        # ... and rewrite it between the README's perf markers
     python benchmarks/perf.py --tree /path/to/other/checkout   # the same figures for another tree, interleaved
+    python benchmarks/perf.py --only fetch_ddpg --settings issue --sb3 DIR    # ... and Stable-Baselines3's DDPG
+    python benchmarks/perf.py --project 25000 [--tree OTHER]  # the paper's 250k Venture run, projected (two at once)
 
 What it measures, each in the same sitting and in interleaved rounds (every configuration once per round,
 every tree once per configuration, so a change in machine load hits all of them alike):
