@@ -55,12 +55,12 @@ class LeanDiscreteSACLoss(LeanLoss, DiscreteSACLoss):
 
     ``DiscreteSACLoss`` runs its Q ensemble through ``vmap`` over a TensorDict, swaps the actor's parameters
     in with ``to_module`` for each of its two passes, clones the batch, and evaluates the Q networks on
-    ``s`` twice (live parameters for the Q term, detached ones for the actor's term): ~27 ms per update on
-    the paper's Venture preset against ~20 ms for the same algorithm in bare PyTorch (``benchmarks/perf.py``).
-    Here each Q network (live and target) is a copy bound once to its slice of the loss's stacked parameters
-    (:func:`~ssrs_torchrl.algos.base.bound_copy`: optimiser steps, target updates and in-place checkpoint
-    loads reach it), and the actor's term reads the Q term's values detached: the same numbers, and no
-    gradient reaches the Q networks through it either way.
+    ``s`` twice (live parameters for the Q term, detached ones for the actor's term): 25 ms per update on the
+    paper's Venture preset, 18 ms for the same algorithm in bare PyTorch, 17 ms here (``benchmarks/perf.py``'s
+    components, one sitting). Here each Q network (live and target) is a copy bound once to its slice of the
+    loss's stacked parameters (:func:`~ssrs_torchrl.algos.base.bound_copy`: optimiser steps, target updates and
+    in-place checkpoint loads reach it), and the actor's term reads the Q term's values detached: the same
+    numbers, and no gradient reaches the Q networks through it either way.
 
     The lean path needs what :func:`make_discrete_sac` builds: a ``ProbabilisticActor`` over
     ``TensorDictModule(net, [state] → [logits])`` with a ``OneHotCategorical``, a Q network reading the same
