@@ -48,3 +48,22 @@ def test_her_needs_a_goal_conditioned_env():
         validate_config(make_cfg("shaping=her", "env=venture", "algo=c51"))
     with pytest.raises(ConfigError, match="shaping.her_ratio"):
         validate_config(make_cfg("shaping=her", "shaping.her_ratio=1.5"))
+
+
+def test_her_samples_after_its_buffer_wrapped_around():
+    """torchrl 0.14.1's HERReplayBuffer raised on the first sample after a second wrapping write (its episode
+    cache key compares tensor cursors with !=): a HER run died just past buffer_size env steps. Ours samples
+    on, and its relabelled goals still come from the rows the buffer holds now."""
+    cfg = make_cfg("shaping=her", "env.norm_init_steps=200", "shaping.her_ratio=1.0", "batch_size=64",
+                   "buffer_size=120")
+    env = make_env(cfg.env, seed=0)
+    her = HERShaping(cfg.shaping, ShapingContext(describe_env(env), base_reward=-1.0, env=env))
+    rb = her.make_replay_buffer(cfg, [])
+    torch.manual_seed(0)
+    data = env.rollout(400, break_when_any_done=False)
+    for start in range(0, 400, 50):  # the collector's 50-step batches: the buffer wraps from the third on
+        rb.extend(data[start:start + 50])
+        batch = rb.sample()
+    held = set(map(tuple, rb[:]["next", "achieved_goal"].tolist()))
+    assert len(rb) == 120 and batch.shape == (64,)
+    assert all(tuple(g) in held for g in batch["desired_goal"].tolist())  # goals achieved in the stored rows

@@ -33,6 +33,37 @@ class FetchGoalReward:
         return torch.as_tensor(reward, dtype=achieved.dtype).reshape(*achieved.shape[:-1], 1)
 
 
+class WrappingHERReplayBuffer(HERReplayBuffer):
+    """torchrl's :class:`~torchrl.data.HERReplayBuffer`, able to sample once its storage has wrapped around.
+
+    torchrl 0.14.1 decides whether to rebuild its episode cache by comparing ``(len, storage._last_cursor,
+    is_full)`` with ``!=``; once the buffer is full an extend's cursor is a tensor of indices, the tuple
+    comparison asks a multi-element tensor for its truth value, and the first sample after a second wrapping
+    write raises ("Boolean value of Tensor with more than one value is ambiguous"): a PointMaze HER run died
+    just past ``buffer_size`` env steps.
+    Here the cursor enters the key as a tuple of ints.
+
+    Examples:
+        >>> from tensordict import TensorDict
+        >>> rb = WrappingHERReplayBuffer(lambda td: torch.zeros(td.shape[0], 1), storage=LazyTensorStorage(4),
+        ...                              batch_size=2)
+        >>> td = TensorDict({"achieved_goal": torch.zeros(3, 2), "desired_goal": torch.zeros(3, 2),
+        ...                  "next": {"achieved_goal": torch.zeros(3, 2), "reward": torch.zeros(3, 1),
+        ...                           "done": torch.ones(3, 1, dtype=torch.bool)}}, [3])
+        >>> for _ in range(3):  # 9 rows into 4: the second and third writes wrap; torchrl's buffer raised on the third
+        ...     _ = rb.extend(td)
+        ...     batch = rb.sample()
+        >>> batch.shape
+        torch.Size([2])
+    """
+
+    def _storage_cache_key(self, storage) -> tuple:
+        length, cursor, full = super()._storage_cache_key(storage)
+        if isinstance(cursor, torch.Tensor):
+            cursor = tuple(cursor.reshape(-1).tolist())
+        return length, cursor, full
+
+
 class HERShaping(Shaping):
     """``shaping=her``: hindsight goal relabelling in the replay buffer."""
 
@@ -50,7 +81,7 @@ class HERShaping(Shaping):
         self.register_buffer("scale", stats["scale"] if stats else torch.ones(()))
 
     def make_replay_buffer(self, cfg, transforms):
-        return HERReplayBuffer(
+        return WrappingHERReplayBuffer(
             self.reward_fn, her_ratio=self.her_ratio, strategy=self.strategy,
             storage=LazyTensorStorage(int(cfg.buffer_size)), batch_size=int(cfg.batch_size),
             transform=Compose(*transforms) if transforms else None,
