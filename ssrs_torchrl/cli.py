@@ -50,6 +50,10 @@ def run(cfg: DictConfig) -> None:
         remove_if_untouched(output_dir)
         print(f"error: {message}", file=sys.stderr)
         sys.exit(2)
+    except Exception:
+        if multirun:  # Hydra holds a failed job's exception until the whole sweep ends: its own train.log says it now
+            log.exception("this job failed; the sweep's other jobs go on")
+        raise
 
 
 def launch(hydra_main: Callable[[], None]) -> None:

@@ -139,3 +139,19 @@ def test_unknown_env_lists_the_choices(tmp_path):
     proc = run_train(tmp_path / "run", "env=fetch_reech", *TINY)
     assert proc.returncode != 0
     assert "fetch_reach" in proc.stderr  # Hydra names the available options
+
+
+def test_a_sweep_job_that_fails_says_so_in_its_own_train_log(tmp_path):
+    """Hydra keeps a failed sweep job's exception until the sweep ends (the joblib launcher's other jobs go on
+    meanwhile): the job's train.log must hold the traceback, or a week-long sweep's dead job leaves no trace
+    where its user looks. The failure here: an env builder that cannot be called with the builder's arguments."""
+    env = {**os.environ, "RL_LOGGING_LEVEL": "WARNING"}
+    proc = subprocess.run(
+        [sys.executable, str(ROOT / "train.py"), "-m", "seed=0", "env._registry_.builder=builtins:ZeroDivisionError",
+         *TINY, f"hydra.sweep.dir={tmp_path}/sweep"],
+        cwd=tmp_path, capture_output=True, text=True, env=env, timeout=600,
+    )
+    assert proc.returncode != 0 and "ZeroDivisionError() takes no keyword arguments" in proc.stderr
+    (log,) = (tmp_path / "sweep").glob("*/train.log")
+    text = log.read_text()
+    assert "this job failed" in text and "Traceback" in text and "takes no keyword arguments" in text
