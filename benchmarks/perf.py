@@ -112,6 +112,11 @@ class _TimedCollector:
         return getattr(self.inner, name)
 
 
+def _phases(timeit) -> dict:
+    """The loop's ``time/*`` timers so far: per-call ms, calls and total seconds of every phase that ran."""
+    return {k: {"ms": v[0] * 1e3, "calls": v[2], "total_s": v[1]} for k, v in timeit._REG.items() if v[2]}
+
+
 def job_train(tree: str, overrides: list[str], init: int, learn: int) -> dict:
     import torch
 
@@ -149,7 +154,7 @@ def job_train(tree: str, overrides: list[str], init: int, learn: int) -> dict:
     cpu = batches[last][1] - batches[first][1]
     phases = {}
     if timeit is not None:
-        phases = {k: {"ms": v[0] * 1e3, "calls": v[2], "total_s": v[1]} for k, v in timeit._REG.items() if v[2]}
+        phases = _phases(timeit)
     return {"train_fps": learn_steps / wall, "train_fps_cpu": learn_steps / cpu, "learn_steps": learn_steps,
             "updates": summary["updates"],
             "phases": phases}
@@ -271,7 +276,7 @@ def job_project(tree: str, steps: int) -> dict:
         start = time.perf_counter()
         summary = trainer.train(cfg, run_dir)
         wall = time.perf_counter() - start
-    phases = {k: {"ms": v[0] * 1e3, "calls": v[2], "total_s": v[1]} for k, v in timeit._REG.items() if v[2]}
+    phases = _phases(timeit)
     return {"steps": steps, "wall_s": wall, "updates": summary["updates"], "phases": phases,
             "init": int(cfg.init_random_frames), "utd": float(cfg.utd), "frames_per_batch": int(cfg.frames_per_batch),
             "eval_every": int(cfg.eval_every), "checkpoint_every": int(cfg.checkpoint.every),
