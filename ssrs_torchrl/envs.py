@@ -6,6 +6,7 @@ rewards and, where the task reports it, carries ``is_success``.
 from __future__ import annotations
 
 import hashlib
+import inspect
 import json
 import os
 import warnings
@@ -23,6 +24,7 @@ from torchrl.envs import (
     DoubleToFloat,
     EnvBase,
     GymEnv,
+    GymWrapper,
     ObservationNorm,
     RewardSum,
     SerialEnv,
@@ -34,7 +36,7 @@ from torchrl.envs.transforms import Transform
 
 from ssrs_torchrl.errors import ConfigError
 from ssrs_torchrl.quiet import quiet_ale
-from ssrs_torchrl.registry import build
+from ssrs_torchrl.registry import build, entry, load
 from ssrs_torchrl.seeding import stream_seed
 
 STATE_KEY = "state"
@@ -80,12 +82,38 @@ def _register_fetch() -> None:
     gym.register_envs(gymnasium_robotics)
 
 
-def make_fetch_env(cfg, *, device: str = "cpu") -> TransformedEnv:
+def gym_base(env_id: str, *, copies: int | None = None, device: str = "cpu", frame_skip: int = 1, **kwargs):
+    """torchrl's :class:`~torchrl.envs.GymEnv` of ``env_id`` (``kwargs`` go to ``gym.make``), or, with
+    ``copies``, that many copies in one gymnasium ``SyncVectorEnv`` behind one :class:`~torchrl.envs.GymWrapper`:
+    a batched env whose step reaches torchrl once for all copies. (In a :class:`~torchrl.envs.SerialEnv`
+    each copy's step pays torchrl's per-step cost, as much as the Atari emulator's own.) The vector env's
+    auto-reset is off, so a copy restarts only when torchrl resets it, as a single env does; ``frame_skip``
+    is passed to ``gym.make`` as ``frameskip``, as GymEnv passes it.
+
+    Examples:
+        >>> env = gym_base("CartPole-v1", copies=3)
+        >>> env.batch_size, env.rollout(4).batch_size
+        (torch.Size([3]), torch.Size([3, 4]))
+    """
+    if copies is None:
+        return GymEnv(env_id, frame_skip=frame_skip, device=device, **kwargs)
+    import gymnasium as gym
+
+    if frame_skip != 1:
+        kwargs["frameskip"] = frame_skip
+    make = partial(gym.make, env_id, **kwargs)
+    vector = gym.vector.SyncVectorEnv([make] * int(copies), autoreset_mode=gym.vector.AutoresetMode.DISABLED)
+    return GymWrapper(vector, device=device)
+
+
+def make_fetch_env(cfg, *, device: str = "cpu", copies: int | None = None) -> TransformedEnv:
     """A gymnasium-robotics Fetch env: the dict observation flattened into ``state`` = [observation,
-    achieved_goal, desired_goal] (float32, the originals kept for HER), ``is_success`` read from info."""
+    achieved_goal, desired_goal] (float32, the originals kept for HER), ``is_success`` read from info.
+    ``copies``: that many side by side in one batched env (see :func:`gym_base`)."""
     _register_fetch()
-    base = GymEnv(cfg.id, device=device)
-    base.set_info_dict_reader(default_info_dict_reader(["is_success"]))
+    base = gym_base(cfg.id, copies=copies, device=device)
+    base.set_info_dict_reader(default_info_dict_reader(["is_success"]) if copies is None
+                           else SuccessInfoReader(batch_size=base.batch_size))
     return TransformedEnv(base, Compose(DoubleToFloat(), CatTensors(FETCH_KEYS, STATE_KEY, del_keys=False, sort=False)))
 
 
@@ -99,31 +127,41 @@ class SuccessInfoReader(default_info_dict_reader):
         tensor(1.)
     """
 
-    def __init__(self, source: str = "is_success"):
-        super().__init__(["is_success"], spec=[Unbounded((), dtype=torch.float32)])
+    def __init__(self, source: str = "is_success", batch_size: tuple = ()):
+        super().__init__(["is_success"], spec=[Unbounded(tuple(batch_size), dtype=torch.float32)])
         self.source = source
 
     def __call__(self, info_dict, tensordict):
-        tensordict.set("is_success", torch.tensor(float(info_dict.get(self.source, 0.0)), dtype=torch.float32))
+        # a vector env's info holds one entry per copy (a copy that did not report it reads 0)
+        success = np.asarray(info_dict.get(self.source, 0.0), dtype=np.float32)
+        tensordict.set("is_success", torch.as_tensor(success).expand(tensordict.batch_size).clone())
         return tensordict
 
 
-def make_maze_env(cfg, *, device: str = "cpu") -> TransformedEnv:
+def make_maze_env(cfg, *, device: str = "cpu", copies: int | None = None) -> TransformedEnv:
     """A gymnasium-robotics PointMaze env, flattened as Fetch is (``state`` = [observation (x, y, vx, vy),
     achieved_goal, desired_goal]). ``continuing_task`` and ``reset_target`` come from the config; the sparse
-    and the dense twin of a maze share the success rule (goal within 0.45), read from ``info["success"]``."""
+    and the dense twin of a maze share the success rule (goal within 0.45), read from ``info["success"]``.
+    ``copies``: that many side by side in one batched env (see :func:`gym_base`)."""
     _register_fetch()
-    base = GymEnv(cfg.id, continuing_task=bool(cfg.continuing_task), reset_target=bool(cfg.reset_target), device=device)
-    base.set_info_dict_reader(SuccessInfoReader("success"))
+    base = gym_base(cfg.id, copies=copies, device=device, continuing_task=bool(cfg.continuing_task),
+                    reset_target=bool(cfg.reset_target))
+    base.set_info_dict_reader(SuccessInfoReader("success", base.batch_size))
     return TransformedEnv(base, Compose(DoubleToFloat(), CatTensors(FETCH_KEYS, STATE_KEY, del_keys=False, sort=False)))
 
 
-def make_atari_env(cfg, *, device: str = "cpu") -> TransformedEnv:
+def make_atari_env(cfg, *, device: str = "cpu", copies: int | None = None) -> TransformedEnv:
     """``ALE/<Game>-v5`` RAM with ``frame_skip`` passed explicitly (torchrl's default of 1 would silently
-    replace v5's 4), sticky actions, RAM scaled to [0, 1] under ``state``."""
+    replace v5's 4), sticky actions, RAM scaled to [0, 1] under ``state``. ``copies``: that many side by
+    side in one batched env (see :func:`gym_base`)."""
     quiet_ale()
-    base = GymEnv(cfg.id, obs_type="ram", frame_skip=int(cfg.frame_skip),
-                  repeat_action_probability=float(cfg.sticky_actions), device=device)
+    if copies is not None:  # gym.make needs ALE's ids registered (GymEnv registers them itself)
+        import ale_py
+        import gymnasium as gym
+
+        gym.register_envs(ale_py)
+    base = gym_base(cfg.id, copies=copies, device=device, obs_type="ram", frame_skip=int(cfg.frame_skip),
+                    repeat_action_probability=float(cfg.sticky_actions))
     return TransformedEnv(base, ScaleRAM(in_keys=["observation"], out_keys=[STATE_KEY]))
 
 
@@ -136,7 +174,7 @@ def make_env(cfg, *, seed: int | None = None, device: str = "cpu", obs_stats: di
     come from ``norm_init_steps`` random steps (:func:`random_obs_stats`, cached), or from ``obs_stats``
     (see :func:`obs_norm_stats`) so that the evaluation env uses the training env's statistics.
     """
-    env = _build_env(cfg, device)
+    env = make_base_env(cfg, device)
     env.append_transform(StepCounter())
     env.append_transform(RewardSum())
     if seed is not None:
@@ -149,11 +187,18 @@ def make_env(cfg, *, seed: int | None = None, device: str = "cpu", obs_stats: di
 
 
 def make_eval_env(cfg, *, envs: int, device: str = "cpu", obs_stats: dict | None = None) -> TransformedEnv:
-    """The evaluation env: ``envs`` copies of the env side by side in a :class:`~torchrl.envs.SerialEnv`, so
-    the policy is called once per step for all of them, with :func:`make_env`'s counters and normaliser on
-    the batch (``obs_stats``: the training env's, see :func:`obs_norm_stats`). It needs no seed of its own:
-    :func:`seed_episodes` seeds each episode before it starts."""
-    env = TransformedEnv(SerialEnv(int(envs), partial(_build_env, cfg, device)), Compose(StepCounter(), RewardSum()))
+    """The evaluation env: ``envs`` copies of the env side by side, so that the policy is called once per
+    step for all of them, with :func:`make_env`'s counters and normaliser on the batch (``obs_stats``: the
+    training env's, see :func:`obs_norm_stats`). A family builder that takes ``copies`` (the project's all
+    do) puts them in one vector env (:func:`gym_base`); any other builder's envs go in a
+    :class:`~torchrl.envs.SerialEnv`. It needs no seed of its own: :func:`seed_episodes` seeds each episode
+    before it starts."""
+    if "copies" in inspect.signature(load(entry(cfg, "env").builder)).parameters:
+        env = make_base_env(cfg, device, copies=int(envs))
+    else:
+        env = TransformedEnv(SerialEnv(int(envs), partial(make_base_env, cfg, device)))
+    env.append_transform(StepCounter())
+    env.append_transform(RewardSum())
     if cfg.get("normalize_obs", False):
         if obs_stats is None:
             raise ValueError("make_eval_env: normalize_obs needs the training env's obs_stats")
@@ -161,30 +206,30 @@ def make_eval_env(cfg, *, envs: int, device: str = "cpu", obs_stats: dict | None
     return env
 
 
-def sub_envs(env: EnvBase) -> list[EnvBase]:
-    """The single envs of an eval env: the copies inside its :class:`~torchrl.envs.SerialEnv`, or the env
-    itself when it is not batched (``make_env``'s, as the video recording uses)."""
+def seed_episodes(env: EnvBase, seeds: list[int]) -> None:
+    """Seed the next episode of each copy of ``env`` (the first ``len(seeds)``; all of a vector env's): as a
+    single env's ``set_seed`` does, each copy's gym env is reset with its seed, and torchrl's next reset
+    starts the episode. Episode ``i`` of a run's evaluation is the same whichever copy plays it and however
+    many play at once."""
     base = env.base_env if isinstance(env, TransformedEnv) else env
     if isinstance(base, SerialEnv):
         if base.is_closed:
             base.start()  # SerialEnv builds its copies lazily
-        return list(base._envs)  # torchrl has no public accessor for them
-    return [env]
+        for sub, seed in zip(base._envs, seeds):  # torchrl has no public accessor for them
+            sub.set_seed(int(seed), static_seed=True)
+    elif env.batch_size:  # gym_base's vector env
+        base._env.reset(seed=[int(s) for s in seeds])
+    else:
+        env.set_seed(int(seeds[0]), static_seed=True)
 
 
-def seed_episodes(env: EnvBase, seeds: list[int]) -> None:
-    """Seed the next episode of each copy of ``env`` (the first ``len(seeds)``): episode ``i`` of a run's
-    evaluation is the same whichever copy plays it and however many play at once."""
-    for sub, seed in zip(sub_envs(env), seeds):
-        sub.set_seed(int(seed), static_seed=True)
-
-
-def _build_env(cfg, device: str) -> TransformedEnv:
-    """The family builder's env; an id gymnasium does not know is a :class:`ConfigError` naming env.id."""
+def make_base_env(cfg, device: str = "cpu", **kwargs) -> TransformedEnv:
+    """The family builder's env (``kwargs``: the builder's own, e.g. ``copies``), without :func:`make_env`'s
+    counters; an id gymnasium does not know is a :class:`ConfigError` naming env.id."""
     from gymnasium.error import Error as GymError
 
     try:
-        return build(cfg, "env", cfg, device=device)
+        return build(cfg, "env", cfg, device=device, **kwargs)
     except GymError as err:
         raise ConfigError(f"env.id={cfg.id!r} cannot be made: {err} Set env.id to a registered environment "
                           f"(or choose another env=).") from err
@@ -212,7 +257,7 @@ def random_obs_stats(cfg, *, seed: int | None, device: str = "cpu") -> dict:
     with torch.random.fork_rng(devices=[]):
         if seed is not None:
             torch.manual_seed(stats_seed)
-        env = _build_env(cfg, device)
+        env = make_base_env(cfg, device)
         states = _raw_random_states(env, steps, stats_seed)
         if states is not None:  # as ObservationNorm.init_stats computes them
             stats = {"loc": states.mean(0), "scale": states.std(0).clamp_min(1e-2)}

@@ -40,11 +40,11 @@ from ssrs_torchrl.envs import (
     EnvInfo,
     check_base_reward,
     describe_env,
+    make_base_env,
     make_env,
     make_eval_env,
     obs_norm_stats,
     seed_episodes,
-    sub_envs,
 )
 from ssrs_torchrl.models import make_network_factory
 from ssrs_torchrl.seeding import PrivateRNG, seed_everything, stream_seed
@@ -111,11 +111,11 @@ def evaluate(env: EnvBase, policy, episodes: int, max_steps: int = 100_000, *, s
     reported, the success rate at each episode's last step.
 
     ``env`` is an eval env of :func:`~ssrs_torchrl.envs.make_eval_env` (its copies play that many episodes
-    side by side, one policy call per step for all) or a single env. Episode ``i`` is seeded from
-    ``(seed, "eval/<i>")``, so the numbers do not depend on how many play at once. A copy whose episode
-    ended is not stepped again (torchrl's partial steps): its rows after the end repeat its last one and do
-    not count. Returns the metrics and the episodes' transitions, episode after episode, with
-    ``("next", "episode_end")`` marking each one's last step (also where ``max_steps`` cut it short).
+    side by side, one policy call per step for all: :func:`play_first_episodes`) or a single env. Episode
+    ``i`` is seeded from ``(seed, "eval/<i>")``, so the numbers do not depend on how many play at once. A
+    copy's rows after its first episode ended do not count. Returns the metrics and the episodes'
+    transitions, episode after episode, with ``("next", "episode_end")`` marking each one's last step (also
+    where ``max_steps`` cut it short).
     """
     batched = bool(env.batch_size)
     at_once = env.batch_size[0] if batched else 1
@@ -124,10 +124,10 @@ def evaluate(env: EnvBase, policy, episodes: int, max_steps: int = 100_000, *, s
         for start in range(first, first + episodes, at_once):
             n = min(at_once, first + episodes - start)
             seed_episodes(env, [stream_seed(seed, f"eval/{i}") for i in range(start, start + at_once)])
-            rollout = env.rollout(max_steps, policy, break_when_any_done=not batched, break_when_all_done=batched)
-            if not batched:
-                rollout = rollout.unsqueeze(0)
-            rollout = rollout[:n]
+            if batched:
+                rollout = play_first_episodes(env, policy, max_steps, copies=n)
+            else:
+                rollout = env.rollout(max_steps, policy, break_when_any_done=True).unsqueeze(0)
             done = rollout["next", "done"].reshape(n, -1)
             counted = (done.cumsum(1) - done.long()) == 0  # up to and including each copy's first end
             end = torch.arange(done.shape[1]) == counted.sum(1, keepdim=True) - 1
@@ -139,6 +139,24 @@ def evaluate(env: EnvBase, policy, episodes: int, max_steps: int = 100_000, *, s
     if successes:
         metrics["eval/success_rate"] = float(np.mean(successes))
     return metrics, transitions
+
+
+def play_first_episodes(env: EnvBase, policy, max_steps: int, copies: int | None = None) -> TensorDictBase:
+    """Step all copies of a batched env together, from a reset, until each of the first ``copies`` (all by
+    default) has ended an episode or ``max_steps`` have passed: their transitions, ``[copies, steps]``.
+    torchrl resets a copy whose episode ended, and it plays on uncounted (a vector env cannot leave one of
+    its copies standing still); :func:`evaluate` counts each copy's first episode."""
+    copies = env.batch_size[0] if copies is None else copies
+    td = env.reset()
+    steps, ended = [], torch.zeros(copies, dtype=torch.bool)
+    for _ in range(max_steps):
+        td, next_td = env.step_and_maybe_reset(policy(td))
+        steps.append(td[:copies])
+        ended |= td["next", "done"].reshape(-1)[:copies]
+        if ended.all():
+            break
+        td = next_td
+    return torch.stack(steps, dim=1)
 
 
 def episode_successes(rollout: TensorDictBase) -> list[float]:
@@ -202,8 +220,10 @@ def make_run(cfg: DictConfig, run_dir: str | Path) -> Run:
     eval_env = make_eval_env(cfg.env, envs=min(int(cfg.eval_envs), int(cfg.eval_episodes)), device=cfg.device,
                              obs_stats=obs_norm_stats(env))
     base_reward = cfg.env.base_reward  # None on a dense twin (what needs r0 refuses such an env in validation)
-    if base_reward is not None:  # on one copy: the same random actions from the global stream as a single env's
-        check_base_reward(sub_envs(eval_env)[0], float(base_reward))
+    if base_reward is not None:  # on a bare copy: the same random actions from the global stream as a single env's
+        probe = make_base_env(cfg.env, cfg.device)
+        check_base_reward(probe, float(base_reward))
+        probe.close()
     frame_skip = int(cfg.env.get("frame_skip", 1))
     info = describe_env(env, frame_skip)
 

@@ -9,20 +9,31 @@ from omegaconf import OmegaConf
 from tensordict.nn import TensorDictModule
 from torchrl.envs import GymEnv, RenameTransform, TransformedEnv
 
-from ssrs_torchrl.envs import make_env, make_eval_env
+from ssrs_torchrl.envs import gym_base, make_env, make_eval_env
 from ssrs_torchrl.trainer import episode_returns, episode_successes, evaluate
 
 CONF = Path(__file__).resolve().parents[1] / "conf"
 EPISODES, MAX_STEPS = 5, 120
 
 
-def make_cartpole(cfg, *, device="cpu"):
-    """A builder for env._registry_.builder: CartPole, whose episodes end at different steps."""
+def make_cartpole(cfg, *, device="cpu", copies=None):
+    """A builder for env._registry_.builder: CartPole, whose episodes end at different steps; with
+    ``copies``, in one vector env as the project's builders make them."""
+    return TransformedEnv(gym_base("CartPole-v1", copies=copies, device=device),
+                          RenameTransform(["observation"], ["state"]))
+
+
+def make_cartpole_singly(cfg, *, device="cpu"):
+    """A builder that knows nothing of copies, as a user's may: its eval env is a SerialEnv of them."""
     return TransformedEnv(GymEnv("CartPole-v1", device=device), RenameTransform(["observation"], ["state"]))
 
 
-CARTPOLE = OmegaConf.create({"name": "cartpole", "family": "test", "id": "CartPole-v1", "normalize_obs": False,
-                             "_registry_": {"builder": f"{__name__}:make_cartpole"}})
+def cartpole(builder):
+    return OmegaConf.create({"name": "cartpole", "family": "test", "id": "CartPole-v1", "normalize_obs": False,
+                             "_registry_": {"builder": f"{__name__}:{builder}"}})
+
+
+CARTPOLE = cartpole("make_cartpole")
 
 
 def lean(state):  # a fixed deterministic policy that keeps the pole up for a while: varied episode lengths
@@ -35,16 +46,20 @@ POLICY = TensorDictModule(lean, in_keys=["state"], out_keys=["action"])
 
 def run_eval(env, **kwargs):
     metrics, rollout = evaluate(env, POLICY, EPISODES, MAX_STEPS, seed=7, **kwargs)
-    return metrics, rollout
+    return metrics, rollout, env
 
 
-def test_the_episodes_are_the_same_whichever_number_plays_at_once():
-    single = run_eval(make_env(CARTPOLE))
-    batched = {n: run_eval(make_eval_env(CARTPOLE, envs=n)) for n in (1, 2, 5)}  # 2: a last chunk of one
+@pytest.mark.parametrize("builder", ["make_cartpole", "make_cartpole_singly"])
+def test_the_episodes_are_the_same_whichever_number_plays_at_once(builder):
+    cfg = cartpole(builder)
+    single = run_eval(make_env(cfg))
+    batched = {n: run_eval(make_eval_env(cfg, envs=n)) for n in (1, 2, 5)}  # 2: a last chunk of one
+    kind = type(batched[2][2].base_env).__name__
+    assert kind == {"make_cartpole": "GymWrapper", "make_cartpole_singly": "SerialEnv"}[builder]
     returns = episode_returns(single[1])
     assert len(returns) == EPISODES and len(set(returns)) > 1  # varied lengths ...
     assert min(returns) < MAX_STEPS  # ... and some end before the step limit: the rows after it must not count
-    for n, (metrics, rollout) in batched.items():
+    for n, (metrics, rollout, _) in batched.items():
         assert episode_returns(rollout) == returns, n
         assert metrics["eval/return"] == pytest.approx(sum(returns) / EPISODES)
         assert rollout.batch_size == single[1].batch_size == torch.Size([int(sum(returns))])  # one row per counted step
@@ -73,3 +88,37 @@ def test_a_fetch_policy_scores_the_same_batched_and_one_at_a_time():
     side_by_side = evaluate(make_eval_env(cfg, envs=3), policy, 4, 50, seed=0)[1]
     assert episode_successes(one_at_a_time) == episode_successes(side_by_side) == [1.0] * 4
     assert torch.equal(one_at_a_time["state"], side_by_side["state"])
+
+
+def _env_cfg(name, *overrides):
+    with initialize_config_dir(str(CONF), version_base="1.3"):
+        return compose("config", overrides=[f"env={name}", *overrides]).env
+
+
+def test_a_maze_policy_scores_the_same_batched_and_one_at_a_time():
+    cfg = _env_cfg("pointmaze_umaze", "env.normalize_obs=false")
+
+    def head_for_goal(state):  # x, y are state[:2], the desired goal the last 2: success on some episodes only
+        return torch.clamp(5 * (state[..., -2:] - state[..., :2]), -1, 1)
+
+    policy = TensorDictModule(head_for_goal, in_keys=["state"], out_keys=["action"])
+    one_at_a_time = evaluate(make_env(cfg), policy, 4, 150, seed=3)[1]
+    side_by_side = evaluate(make_eval_env(cfg, envs=3), policy, 4, 150, seed=3)[1]
+    successes = episode_successes(one_at_a_time)
+    assert successes == episode_successes(side_by_side) and 0 < sum(successes) < 4
+    assert torch.equal(one_at_a_time["state"], side_by_side["state"])
+
+
+def test_an_atari_policy_plays_the_same_batched_and_one_at_a_time():
+    """Sticky actions draw from each copy's own seeded generator: the same frames whichever copy plays."""
+    cfg = _env_cfg("venture")
+
+    def from_ram(state):  # deterministic, yet varied: the action follows a RAM byte
+        return torch.nn.functional.one_hot((state[..., 20] * 255).long() % 18, 18)
+
+    policy = TensorDictModule(from_ram, in_keys=["state"], out_keys=["action"])
+    one_at_a_time = evaluate(make_env(cfg), policy, 3, 200, seed=1)[1]
+    side_by_side = evaluate(make_eval_env(cfg, envs=2), policy, 3, 200, seed=1)[1]
+    assert one_at_a_time.batch_size == side_by_side.batch_size == torch.Size([600])
+    assert torch.equal(one_at_a_time["state"], side_by_side["state"])
+    assert not torch.equal(one_at_a_time["state"][:200], one_at_a_time["state"][200:400])  # seeded apart
