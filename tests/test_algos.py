@@ -283,12 +283,31 @@ def test_discrete_sac_explore_policy_draws_the_actors_actions(venture, venture_b
     for td in (venture_batch[:64].select("state"), *[venture_batch[i].select("state") for i in range(8)]):
         torch.manual_seed(1)
         with torch.no_grad(), set_interaction_type(InteractionType.RANDOM):
-            expected = bb.eval_policy(td.clone())["action"]
+            expected = bb.explore_policy(td.clone())["action"]
         torch.manual_seed(1)
         with torch.no_grad():
             drawn = bb.collect_policy(td.clone())["action"]
         assert drawn.dtype == expected.dtype and torch.equal(drawn, expected)
         assert drawn.sum(-1).eq(1).all()
+
+
+def test_discrete_sac_eval_policy_plays_the_actors_deterministic_actions(venture, venture_batch):
+    """The evaluation's lean greedy module plays the action the ProbabilisticActor takes in DETERMINISTIC mode,
+    with ordinary and peaked logits, on batches and single states."""
+    from tensordict.nn import InteractionType, set_interaction_type
+
+    torch.manual_seed(0)
+    bb = make_backbone(venture, make_cfg("env=venture", "algo=discrete_sac", "algo.hidden_sizes=[32]").algo)
+    assert bb.eval_policy is not bb.explore_policy
+    for scale in (1.0, 30.0):
+        with torch.no_grad():
+            bb.loss.actor_network_params.apply_(lambda p, s=scale: p.mul_(s))
+        for td in (venture_batch[:64].select("state"), venture_batch[3].select("state")):
+            with torch.no_grad(), set_interaction_type(InteractionType.DETERMINISTIC):
+                expected = bb.explore_policy(td.clone())["action"]
+                played = bb.eval_policy(td.clone())["action"]
+            assert played.dtype == expected.dtype and torch.equal(played, expected)
+            assert len(set(played.reshape(-1, played.shape[-1]).argmax(-1).tolist())) > (1 if td.ndim else 0)
 
 
 def test_a_copy_bound_to_detached_parameters_computes_no_weight_gradients():

@@ -41,7 +41,7 @@ def make_discrete_sac(env, cfg, *, network: NetworkFactory = DEFAULT_NETWORK) ->
         explore_policy=actor,
         collect_policy=TensorDictModule(CategoricalSampler(actor.module[0].module), in_keys=[STATE_KEY],
                                         out_keys=["action"]),
-        eval_policy=actor,  # DETERMINISTIC evaluation takes the most probable action
+        eval_policy=TensorDictModule(GreedyCategorical(actor.module[0].module), in_keys=[STATE_KEY], out_keys=["action"]),
         optimizer=make_sac_optimizer(loss, cfg),
         target_updater=ForeachSoftUpdate(loss, tau=float(cfg.tau)),
         max_grad_norm=float(cfg.max_grad_norm),
@@ -155,6 +155,27 @@ class CategoricalSampler(torch.nn.Module):
         n = probs.shape[-1]
         index = torch.multinomial(probs.reshape(-1, n), 1, True).reshape(probs.shape[:-1])  # as Categorical.sample
         return torch.nn.functional.one_hot(index, n)
+
+
+class GreedyCategorical(torch.nn.Module):
+    """The most probable action, one-hot: what the ``ProbabilisticActor`` above plays in ``DETERMINISTIC``
+    mode (the argmax of the same normalised logits; torchrl's mode is multi-hot on an exact tie, of which the
+    env plays the first, as here), without building a distribution and its TensorDicts on each evaluation step.
+
+    Examples:
+        >>> net = torch.nn.Linear(4, 3)
+        >>> TensorDictModule(GreedyCategorical(net), ["state"], ["action"])(TensorDict(state=torch.randn(2, 4),
+        ...     batch_size=[2]))["action"].sum(-1)
+        tensor([1, 1])
+    """
+
+    def __init__(self, net: torch.nn.Module):
+        super().__init__()
+        self.net = net
+
+    def forward(self, state: torch.Tensor) -> torch.Tensor:
+        log_probs = _log_probs(self.net(state))
+        return torch.nn.functional.one_hot(log_probs.argmax(-1), log_probs.shape[-1])
 
 
 def _log_probs(logits: torch.Tensor) -> torch.Tensor:
