@@ -277,7 +277,11 @@ def job_project(tree: str, steps: int) -> dict:
         summary = trainer.train(cfg, run_dir)
         wall = time.perf_counter() - start
     phases = _phases(timeit)
+    per_eval = [h["eval/episode_steps"] * int(cfg.eval_episodes) for h in summary["eval_history"]
+                if "eval/episode_steps" in h]  # (a tree from before it was logged has none)
     return {"steps": steps, "wall_s": wall, "updates": summary["updates"], "phases": phases,
+            "eval_env_steps": sum(per_eval) / len(per_eval) if per_eval else None,
+            "raw_env_step_ms": _raw_env_step_ms("venture", 3000),
             "init": int(cfg.init_random_frames), "utd": float(cfg.utd), "frames_per_batch": int(cfg.frames_per_batch),
             "eval_every": int(cfg.eval_every), "checkpoint_every": int(cfg.checkpoint.every),
             "update_every": int(cfg.shaping.update_every)}
@@ -784,9 +788,17 @@ def project_side_by_side(trees: list[str], steps: int, rounds: int, args) -> Non
             results["project"].append({"round": r, "tree": label(t, trees), "run": run, "projection": proj,
                                        "load": loadavg()})
             phases = ", ".join(f"{k} {v:.0f} s" for k, v in proj.items() if k not in ("total", "eval_share"))
+            floor = ""
+            if run.get("eval_env_steps"):  # the emulator's own share: what no evaluation code can take away
+                ms = run["phases"]["eval"]["ms"] / run["eval_env_steps"]
+                floor = (f"; an evaluation plays {run['eval_env_steps']:.0f} env steps, {ms:.2f} ms each, the raw "
+                         f"ALE step {run['raw_env_step_ms']:.2f} ms")
             print(f"round {r} {label(t, trees):<14} {steps} steps in {run['wall_s']:.0f} s -> 250k run "
-                  f"{proj['total'] / 60:.1f} min, evaluation {100 * proj['eval_share']:.1f} % ({phases})   "
+                  f"{proj['total'] / 60:.1f} min, evaluation {100 * proj['eval_share']:.1f} % ({phases}{floor})   "
                   f"load {loadavg()}", flush=True)
+            for every in {10_000, 25_000} - {run["eval_every"]}:  # the same measured costs, evaluated more or less often
+                alt = project({**run, "eval_every": every})
+                print(f"    with eval_every={every}: {alt['total'] / 60:.1f} min, evaluation {100 * alt['eval_share']:.1f} %")
     if args.json:
         Path(args.json).write_text(json.dumps(results, indent=1))
 

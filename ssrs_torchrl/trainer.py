@@ -134,7 +134,8 @@ def evaluate(env: EnvBase, policy, episodes: int, max_steps: int = 100_000, *, s
             rollout["next", "episode_end"] = end.reshape(rollout["next", "done"].shape)
             rollouts.append(rollout[counted])  # row-major: episode after episode
     transitions = torch.cat(rollouts)
-    metrics = {"eval/return": float(np.mean(episode_returns(transitions)))}
+    metrics = {"eval/return": float(np.mean(episode_returns(transitions))),
+               "eval/episode_steps": transitions.numel() / episodes}  # what an evaluation costs: its env steps
     successes = episode_successes(transitions)
     if successes:
         metrics["eval/success_rate"] = float(np.mean(successes))

@@ -62,6 +62,7 @@ def test_the_episodes_are_the_same_whichever_number_plays_at_once(builder):
     for n, (metrics, rollout, _) in batched.items():
         assert episode_returns(rollout) == returns, n
         assert metrics["eval/return"] == pytest.approx(sum(returns) / EPISODES)
+        assert metrics["eval/episode_steps"] == sum(returns) / EPISODES  # CartPole: one reward per step
         assert rollout.batch_size == single[1].batch_size == torch.Size([int(sum(returns))])  # one row per counted step
         assert torch.equal(rollout["state"], single[1]["state"]) and torch.equal(rollout["action"], single[1]["action"])
         assert int(rollout["next", "episode_end"].sum()) == EPISODES

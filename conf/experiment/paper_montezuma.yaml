@@ -12,5 +12,5 @@ total_frames: 250000    # env steps (x4 = 1M emulator frames)
 init_random_frames: 5000
 frames_per_batch: 100
 utd: 0.25
-eval_every: 10000
+eval_every: 25000       # 10 evaluations per run: at 10000 the 25 evaluations take ~17 % of a 250k run, at 25000 ~7 % (benchmarks/perf.py --project)
 eval_episodes: 5
