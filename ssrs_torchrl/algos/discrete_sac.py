@@ -157,21 +157,17 @@ class CategoricalSampler(torch.nn.Module):
         return torch.nn.functional.one_hot(index, n)
 
 
-class GreedyCategorical(torch.nn.Module):
+class GreedyCategorical(CategoricalSampler):
     """The most probable action, one-hot: what the ``ProbabilisticActor`` above plays in ``DETERMINISTIC``
     mode (the argmax of the same normalised logits; torchrl's mode is multi-hot on an exact tie, of which the
     env plays the first, as here), without building a distribution and its TensorDicts on each evaluation step.
 
     Examples:
         >>> net = torch.nn.Linear(4, 3)
-        >>> TensorDictModule(GreedyCategorical(net), ["state"], ["action"])(TensorDict(state=torch.randn(2, 4),
-        ...     batch_size=[2]))["action"].sum(-1)
-        tensor([1, 1])
+        >>> state = torch.randn(2, 4)
+        >>> torch.equal(GreedyCategorical(net)(state).argmax(-1), net(state).argmax(-1))
+        True
     """
-
-    def __init__(self, net: torch.nn.Module):
-        super().__init__()
-        self.net = net
 
     def forward(self, state: torch.Tensor) -> torch.Tensor:
         log_probs = _log_probs(self.net(state))
