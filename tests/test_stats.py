@@ -371,3 +371,17 @@ def test_a_borderline_task_is_used_and_marked(tmp_path):
     assert f"{(0.6 - 0.35) / (2.9 / 3 - 0.35):.3g} [" in table  # G against the floor that is
     task.floor.final[:] = [0.3, 0.9, 1.0]  # overlapping intervals: still no gain row
     assert task.verdict(REPS) == "no" and oracle.gain_table([task], scores, 3, REPS).startswith("_No task separates")
+
+
+def test_a_task_with_one_seed_per_reference_is_not_judged(tmp_path):
+    """One seed's interval is a point: floor 0.93 against oracle 1.0 would read as "disjoint", so borderline."""
+    from ssrs_torchrl.analysis import oracle
+
+    scores = _testbed(tmp_path, (0.5, 0.6, 0.7))
+    (task,) = oracle.find_tasks(scores)
+    task.floor.runs, task.oracle.runs = task.floor.runs[:1], task.oracle.runs[:1]
+    task.floor.final, task.oracle.final = task.floor.final[:1] * 0 + 0.933, task.oracle.final[:1] * 0 + 1.0
+    assert task.verdict(REPS) == "few_seeds"
+    assert "not judged: fewer than 3 seeds" in oracle.calibration_table([task], 3, REPS)
+    assert oracle.gain_table([task], scores, 3, REPS).startswith("_No task separates")
+

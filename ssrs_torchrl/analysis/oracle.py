@@ -20,6 +20,7 @@ from ssrs_torchrl.analysis.stats import GroupScores, Run, fmt
 SUCCESS = "eval/success_rate"
 #: a task separates when the oracle reaches this final success while the floor stays at or below FLOOR_MAX
 ORACLE_MIN, FLOOR_MAX = 0.8, 0.3
+MIN_SEEDS = 3  # per reference, as the calibration runs them
 ORACLE_CORR = ("ssrs/oracle_rank_corr", "sors/oracle_rank_corr")
 
 NOTE = (
@@ -68,7 +69,11 @@ class Task:
         return stats.iqm(self.oracle.final) >= ORACLE_MIN and stats.iqm(self.floor.final) <= FLOOR_MAX
 
     def verdict(self, reps: int) -> str:
-        """``separates``, ``borderline`` (the lines missed, the two final-k intervals disjoint) or ``no``."""
+        """``separates``, ``borderline`` (the lines missed, the two final-k intervals disjoint), ``no``, or
+        ``few_seeds`` while a reference has fewer than :data:`MIN_SEEDS` runs (one seed's interval is a point:
+        "disjoint" would say nothing)."""
+        if min(len(self.floor.runs), len(self.oracle.runs)) < MIN_SEEDS:
+            return "few_seeds"
         if self.separates:
             return "separates"
         floor_hi = stats.interval_estimate(self.floor.final, reps=reps)[2]
@@ -102,7 +107,8 @@ def first_separated(task: Task, k: int = stats.DEFAULT_K) -> int | None:
 
 VERDICTS = {"separates": "separates",
             "borderline": f"borderline: misses {ORACLE_MIN} / {FLOOR_MAX}, intervals disjoint; used, marked",
-            "no": "does not separate: cannot judge shaping"}
+            "no": "does not separate: cannot judge shaping",
+            "few_seeds": f"not judged: fewer than {MIN_SEEDS} seeds per reference"}
 
 
 def calibration_table(tasks: list[Task], k: int, reps: int) -> str:
@@ -147,7 +153,7 @@ def oracle_rank_corr(runs: list[Run]) -> float:
 
 def gain_table(tasks: list[Task], scores: dict[tuple, GroupScores], k: int, reps: int) -> str:
     rows = []
-    for t in (t for t in tasks if t.verdict(reps) != "no"):
+    for t in (t for t in tasks if t.verdict(reps) in ("separates", "borderline")):
         task = t.env if t.separates else f"{t.env} (borderline)"
         for key, g in scores.items():
             if key[0] != t.env or key[1] != t.algo or key[4] != t.budget or g.metric != SUCCESS or g is t.floor:
