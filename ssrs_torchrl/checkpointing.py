@@ -36,6 +36,7 @@ class RunState:
         self.env_steps = 0
         self.updates = 0
         self.next_eval = 0
+        self.eval_pending = False  # a stop signal came mid-evaluation: the resumed run plays it first
         self.elapsed = 0.0  # wall seconds spent in earlier sessions of this run
         self.history: list[dict] = []
         self.best = {"eval/return": -float("inf"), "eval/success_rate": -float("inf")}

@@ -106,7 +106,7 @@ def make_logger(cfg: DictConfig, run_dir: Path):
 
 @torch.no_grad()
 def evaluate(env: EnvBase, policy, episodes: int, max_steps: int = 100_000, *, seed: int,
-             first: int = 0) -> tuple[dict, TensorDictBase]:
+             first: int = 0, stop=None) -> tuple[dict, TensorDictBase]:
     """Deterministic evaluation of episodes ``first … first + episodes − 1``: mean episode return and, where
     reported, the success rate at each episode's last step.
 
@@ -115,7 +115,7 @@ def evaluate(env: EnvBase, policy, episodes: int, max_steps: int = 100_000, *, s
     ``i`` is seeded from ``(seed, "eval/<i>")``, so the numbers do not depend on how many play at once. A
     copy's rows after its first episode ended do not count. Returns the metrics and the episodes'
     transitions, episode after episode, with ``("next", "episode_end")`` marking each one's last step (also
-    where ``max_steps`` cut it short).
+    where ``max_steps`` cut it short). ``stop``: see :func:`play_first_episodes` (batched envs).
     """
     batched = bool(env.batch_size)
     at_once = env.batch_size[0] if batched else 1
@@ -125,7 +125,7 @@ def evaluate(env: EnvBase, policy, episodes: int, max_steps: int = 100_000, *, s
             n = min(at_once, first + episodes - start)
             seed_episodes(env, [stream_seed(seed, f"eval/{i}") for i in range(start, start + at_once)])
             if batched:
-                rollout = play_first_episodes(env, policy, max_steps, copies=n)
+                rollout = play_first_episodes(env, policy, max_steps, copies=n, stop=stop)
             else:
                 rollout = env.rollout(max_steps, policy, break_when_any_done=True).unsqueeze(0)
             done = rollout["next", "done"].reshape(n, -1)
@@ -142,15 +142,24 @@ def evaluate(env: EnvBase, policy, episodes: int, max_steps: int = 100_000, *, s
     return metrics, transitions
 
 
-def play_first_episodes(env: EnvBase, policy, max_steps: int, copies: int | None = None) -> TensorDictBase:
+class EvaluationInterrupted(Exception):
+    """A stop signal arrived while an evaluation played (see :func:`play_first_episodes`'s ``stop``)."""
+
+
+def play_first_episodes(env: EnvBase, policy, max_steps: int, copies: int | None = None, *,
+                        stop=None) -> TensorDictBase:
     """Step all copies of a batched env together, from a reset, until each of the first ``copies`` (all by
     default) has ended an episode or ``max_steps`` have passed: their transitions, ``[copies, steps]``.
     torchrl resets a copy whose episode ended, and it plays on uncounted (a vector env cannot leave one of
-    its copies standing still); :func:`evaluate` counts each copy's first episode."""
+    its copies standing still); :func:`evaluate` counts each copy's first episode. ``stop``: checked every
+    step (the training loop's :class:`~ssrs_torchrl.checkpointing.StopRequested`); once it is true this
+    raises :class:`EvaluationInterrupted`, so a signal never waits for a long evaluation to end."""
     copies = env.batch_size[0] if copies is None else copies
     td = env.reset()
     steps, ended = [], torch.zeros(copies, dtype=torch.bool)
     for _ in range(max_steps):
+        if stop:
+            raise EvaluationInterrupted
         td, next_td = env.step_and_maybe_reset(policy(td))
         steps.append(td[:copies])
         ended |= td["next", "done"].reshape(-1)[:copies]
@@ -325,6 +334,42 @@ def _train(cfg: DictConfig, run_dir: Path, history: dict | None) -> dict:
     timeit.erase()  # phase timers (time/*): per-call means since this session's start
     logged_counts: dict = {}  # the plug-in's counters as last logged
     with StopRequested() as stop:
+
+        def evaluate_due(metrics: dict) -> None:
+            """The evaluation due now, into ``metrics``. A stop signal mid-way leaves it pending in the state:
+            the checkpoint that follows holds the policy it was due for, and the resumed run plays it first."""
+            state.eval_pending = True
+            try:
+                with timeit("eval"):
+                    metrics.update(_evaluate(eval_env, backbone, shaping, shaping_rng, eval_episodes,
+                                             eval_max_steps, state, seed=int(cfg.seed), stop=stop))
+            except EvaluationInterrupted:
+                return
+            state.eval_pending = False
+            state.next_eval += eval_every
+            metrics.update(timeit.todict(prefix="time"))  # seconds per call of each phase so far
+            pbar.set_postfix(_postfix(metrics))
+            if not cfg.progress:  # no bar: a line per evaluation (train.log and a cluster job's output)
+                log.info("env step %d: %s", state.env_steps, ", ".join(f"{k} {v}" for k, v in _postfix(metrics).items()))
+
+        def log_metrics(metrics: dict) -> None:
+            if logger is not None:
+                for k, v in metrics.items():
+                    logger.log_scalar(k, v, step=state.env_steps)
+
+        def stop_here() -> None:
+            log.warning("signal %d: checkpoint saved at env step %d; resume with resume=%s",
+                        stop.signum, state.env_steps, run_dir)
+            collector.shutdown()
+            stop.hand_over()  # to the launcher's handler (submitit requeues), then exit 128 + signum
+
+        if state.eval_pending:  # resumed from a stop that came mid-evaluation: that evaluation, on its policy
+            metrics = {}
+            evaluate_due(metrics)
+            log_metrics(metrics)
+            if stop:
+                save()
+                stop_here()
         timeit.mark_start("collect")
         for data in (collector if state.env_steps < total else []):
             timeit.mark_end("collect")
@@ -361,28 +406,15 @@ def _train(cfg: DictConfig, run_dir: Path, history: dict | None) -> dict:
             metrics["time/fps"] = (state.env_steps - steps_at_start) / (time.perf_counter() - start)
             metrics["train/updates"] = state.updates
             if state.env_steps >= state.next_eval or state.env_steps >= total:
-                state.next_eval += eval_every
-                with timeit("eval"):
-                    eval_metrics = _evaluate(eval_env, backbone, shaping, shaping_rng, eval_episodes, eval_max_steps,
-                                             state, seed=int(cfg.seed))
-                metrics.update(eval_metrics)
-                metrics.update(timeit.todict(prefix="time"))  # seconds per call of each phase so far
-                pbar.set_postfix(_postfix(metrics))
-                if not cfg.progress:  # no bar: a line per evaluation (train.log and a cluster job's output)
-                    log.info("env step %d: %s", state.env_steps, ", ".join(f"{k} {v}" for k, v in _postfix(metrics).items()))
-            if logger is not None:
-                for k, v in metrics.items():
-                    logger.log_scalar(k, v, step=state.env_steps)
+                evaluate_due(metrics)
+            log_metrics(metrics)
             pbar.update(data.numel())
             if (next_ckpt and state.env_steps >= next_ckpt) or stop:
                 next_ckpt = next_ckpt and next_ckpt + ckpt_every
                 with timeit("checkpoint"):
                     save()
             if stop:
-                log.warning("signal %d: checkpoint saved at env step %d; resume with resume=%s",
-                            stop.signum, state.env_steps, run_dir)
-                collector.shutdown()
-                stop.hand_over()  # to the launcher's handler (submitit requeues), then exit 128 + signum
+                stop_here()
             timeit.mark_start("collect")
     pbar.close()
     collector.shutdown()
@@ -421,8 +453,9 @@ def _batches(rb, shaping: Shaping, shaping_rng: PrivateRNG, n: int, batch_size: 
         done += k
 
 
-def _evaluate(eval_env, backbone, shaping, shaping_rng, episodes, max_steps, state: RunState, *, seed: int) -> dict:
-    metrics, rollout = evaluate(eval_env, backbone.eval_policy, episodes, max_steps, seed=seed)
+def _evaluate(eval_env, backbone, shaping, shaping_rng, episodes, max_steps, state: RunState, *, seed: int,
+              stop=None) -> dict:
+    metrics, rollout = evaluate(eval_env, backbone.eval_policy, episodes, max_steps, seed=seed, stop=stop)
     with shaping_rng:
         metrics.update({k: float(v) for k, v in shaping.evaluate(rollout).items()})
     for key in ("eval/return", "eval/success_rate"):
@@ -434,7 +467,7 @@ def _evaluate(eval_env, backbone, shaping, shaping_rng, episodes, max_steps, sta
 
 
 def _postfix(metrics: dict) -> dict:
-    postfix = {"fps": f"{metrics['time/fps']:.0f}", "return": f"{metrics['eval/return']:.1f}"}
+    postfix = {"fps": f"{metrics.get('time/fps', 0.0):.0f}", "return": f"{metrics['eval/return']:.1f}"}
     if "eval/success_rate" in metrics:
         postfix["success"] = f"{metrics['eval/success_rate']:.2f}"
     return postfix

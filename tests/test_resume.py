@@ -228,3 +228,39 @@ def test_a_restored_c51_backbone_copies_its_target_at_the_same_updates():
     legacy = make_backbone(env, cfg.algo)  # a checkpoint from before the counter was saved: derived from the updates
     _Counter(legacy).load_state_dict({"updates": 7})
     assert legacy.target_updater.counter == saved["target_counter"] == 2
+
+
+@pytest.mark.slow
+def test_a_stop_mid_evaluation_saves_at_once_and_the_resumed_run_plays_that_evaluation_first(tmp_path, monkeypatch):
+    """A signal during an evaluation does not wait for it to end (a sweep's launcher may kill a job that is
+    slow to save): the evaluation stops, the checkpoint holds the policy it was due for, and the resumed run
+    plays it before collecting, so its evaluations fall on the same steps with the same scores."""
+    from test_config import make_cfg
+
+    from ssrs_torchrl import trainer
+
+    overrides = ["total_frames=400", "init_random_frames=100", "frames_per_batch=50", "eval_every=100",
+                 "eval_episodes=3", "eval_envs=2", "batch_size=32", "checkpoint.every=100", "progress=false",
+                 "logger=csv", "env.norm_init_steps=200"]
+    straight = trainer.train(make_cfg(*overrides), tmp_path / "straight")
+    real, calls = trainer.play_first_episodes, []
+
+    def signalled(*args, **kwargs):  # the 3rd chunk of episodes: the second evaluation's second chunk
+        calls.append(1)
+        if len(calls) == 3:
+            os.kill(os.getpid(), signal.SIGTERM)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(trainer, "play_first_episodes", signalled)
+    stopped = tmp_path / "stopped"
+    with pytest.raises(SystemExit) as stop:
+        trainer.train(make_cfg(*overrides), stopped)
+    assert stop.value.code == 128 + signal.SIGTERM and not (stopped / "summary.json").exists()
+    assert sorted(p.name for p in (stopped / "checkpoints").glob("checkpoint-*"))[-1] == "checkpoint-000000000200"
+    assert eval_steps(stopped) == [100]  # the evaluation due at 200 did not finish
+    monkeypatch.setattr(trainer, "play_first_episodes", real)
+    resumed = trainer.train(make_cfg(*overrides, f"resume={stopped}"), stopped)
+    a, b = straight["eval_history"], resumed["eval_history"]
+    assert [h["env_steps"] for h in b] == [h["env_steps"] for h in a] == [100, 200, 300, 400]
+    assert b[1] == a[1]  # the pending evaluation: the same policy and episodes as the uninterrupted run's
+    assert eval_steps(stopped) == [100, 200, 300, 400]
