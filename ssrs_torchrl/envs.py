@@ -99,6 +99,10 @@ def gym_base(env_id: str, *, copies: int | None = None, device: str = "cpu", fra
         return GymEnv(env_id, frame_skip=frame_skip, device=device, **kwargs)
     import gymnasium as gym
 
+    if env_id.startswith("ALE/"):  # gym.make needs ALE's ids registered (GymEnv registers them itself)
+        import ale_py
+
+        gym.register_envs(ale_py)
     if frame_skip != 1:
         kwargs["frameskip"] = frame_skip
     make = partial(gym.make, env_id, **kwargs)
@@ -155,11 +159,6 @@ def make_atari_env(cfg, *, device: str = "cpu", copies: int | None = None) -> Tr
     replace v5's 4), sticky actions, RAM scaled to [0, 1] under ``state``. ``copies``: that many side by
     side in one batched env (see :func:`gym_base`)."""
     quiet_ale()
-    if copies is not None:  # gym.make needs ALE's ids registered (GymEnv registers them itself)
-        import ale_py
-        import gymnasium as gym
-
-        gym.register_envs(ale_py)
     base = gym_base(cfg.id, copies=copies, device=device, obs_type="ram", frame_skip=int(cfg.frame_skip),
                     repeat_action_probability=float(cfg.sticky_actions))
     return TransformedEnv(base, ScaleRAM(in_keys=["observation"], out_keys=[STATE_KEY]))
