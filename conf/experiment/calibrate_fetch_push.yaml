@@ -19,4 +19,4 @@ hydra:
   sweeper:
     params:
       seed: 0,1,2
-      env: fetch_push,fetch_push_dense
+      env: fetch_push_dense,fetch_push  # the oracle first: whether it ever reaches 0.8 decides if the task can judge shaping
