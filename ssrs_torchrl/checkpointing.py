@@ -13,9 +13,7 @@ import json
 import logging
 import math
 import os
-import signal
 import sys
-import threading
 import warnings
 from collections import defaultdict
 from pathlib import Path
@@ -284,46 +282,3 @@ def truncate_csv_logs(metrics_dir: Path, last_step: int, history: list[dict] | N
         if rows or path.exists():
             path.parent.mkdir(parents=True, exist_ok=True)
             path.write_text("".join(rows[k] for k in sorted(rows)))
-
-
-class StopRequested:
-    """Turn SIGTERM, SIGINT and SIGUSR2 into a flag the loop checks, so it can checkpoint before exiting.
-
-    After the checkpoint, :meth:`hand_over` gives the signal to the handler that was installed before
-    (a launcher's: submitit requeues the job on SIGUSR2, its pre-emption and time-out signal) and then
-    exits with ``128 + signum`` if that handler returned. Signals can only be trapped in the main thread;
-    elsewhere the previous handlers stay in place.
-    """
-
-    SIGNALS = (signal.SIGTERM, signal.SIGINT, signal.SIGUSR2)
-
-    def __init__(self):
-        self.signum: int | None = None
-        self._previous = {}
-
-    def __enter__(self):
-        if threading.current_thread() is threading.main_thread():
-            for sig in self.SIGNALS:
-                self._previous[sig] = signal.signal(sig, self._handle)
-        return self
-
-    def _handle(self, signum, frame):
-        self.signum = signum
-
-    def __bool__(self) -> bool:
-        return self.signum is not None
-
-    def hand_over(self) -> None:
-        """Restore the previous handlers, call the one for the received signal, then exit ``128 + signum``."""
-        signum = self.signum
-        previous = self._previous.get(signum)
-        self.__exit__()
-        if callable(previous) and previous is not signal.default_int_handler:
-            previous(signum, None)  # submitit: requeue and exit; its SIGTERM handler only logs and returns
-        raise SystemExit(128 + signum)
-
-    def __exit__(self, *exc):
-        for sig, handler in self._previous.items():
-            signal.signal(sig, handler)
-        self._previous = {}
-        return False

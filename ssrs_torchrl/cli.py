@@ -19,6 +19,7 @@ from omegaconf import DictConfig
 
 from ssrs_torchrl.config import prepare_run, validate_config  # no torch: fast
 from ssrs_torchrl.errors import ConfigError
+from ssrs_torchrl.stopping import LocalSweep, local_sweep_job
 
 log = logging.getLogger(__name__)
 INSTALLED_CONFIG = "pkg://ssrs_torchrl.conf"  # the top-level conf/, which pyproject.toml installs as this package
@@ -27,9 +28,22 @@ HYDRA_ONLY = {".hydra", "train.log", ".lock"}  # what Hydra (and the lock) write
 
 def run(cfg: DictConfig) -> None:
     """One training run in Hydra's output directory (the task of every entry point), or a refusal: exit 2
-    and no empty run directory in a single run; in a sweep only that job fails, the others go on."""
+    and no empty run directory in a single run; in a sweep only that job fails, the others go on. A job of a
+    local sweep that a signal stopped saves and returns, and one that would start after it does not start."""
     hydra_cfg = HydraConfig.get()
     multirun = hydra_cfg.mode == RunMode.MULTIRUN
+    sweep = LocalSweep.from_env() if multirun else None
+    if sweep is None:
+        return _run(cfg, hydra_cfg, multirun)
+    if sweep.signum is not None:
+        log.warning("not started: the sweep was stopped (signal %d); rerun its command to run this job", sweep.signum)
+        remove_if_untouched(hydra_cfg.runtime.output_dir)
+        return
+    with local_sweep_job(sweep):
+        _run(cfg, hydra_cfg, multirun)
+
+
+def _run(cfg: DictConfig, hydra_cfg, multirun: bool) -> None:
     output_dir = hydra_cfg.runtime.output_dir
     try:
         # resume= / auto-resume / extending a run: which config, which directory, what the history records

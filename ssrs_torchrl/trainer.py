@@ -28,7 +28,6 @@ from ssrs_torchrl import rundir
 from ssrs_torchrl.algos import make_backbone
 from ssrs_torchrl.checkpointing import (
     RunState,
-    StopRequested,
     load_latest_good,
     make_checkpoint,
     retire_later_checkpoints,
@@ -49,6 +48,7 @@ from ssrs_torchrl.envs import (
 from ssrs_torchrl.models import make_network_factory
 from ssrs_torchrl.seeding import PrivateRNG, seed_everything, stream_seed
 from ssrs_torchrl.shaping import Shaping, make_replay_buffer, make_shaping  # noqa: F401 (re-exported)
+from ssrs_torchrl.stopping import StopRequested
 
 log = logging.getLogger(__name__)
 # the loop draws several batches in one rb.sample(k * batch_size) (see _batches): the size it asks for is meant
@@ -152,7 +152,7 @@ def play_first_episodes(env: EnvBase, policy, max_steps: int, copies: int | None
     default) has ended an episode or ``max_steps`` have passed: their transitions, ``[copies, steps]``.
     torchrl resets a copy whose episode ended, and it plays on uncounted (a vector env cannot leave one of
     its copies standing still); :func:`evaluate` counts each copy's first episode. ``stop``: checked every
-    step (the training loop's :class:`~ssrs_torchrl.checkpointing.StopRequested`); once it is true this
+    step (the training loop's :class:`~ssrs_torchrl.stopping.StopRequested`); once it is true this
     raises :class:`EvaluationInterrupted`, so a signal never waits for a long evaluation to end."""
     copies = env.batch_size[0] if copies is None else copies
     td = env.reset()

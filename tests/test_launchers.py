@@ -16,8 +16,9 @@ from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 from torchrl.checkpoint import CheckpointRotation
 
-from ssrs_torchrl.checkpointing import RunState, StopRequested, save_checkpoint, verify_integrity
+from ssrs_torchrl.checkpointing import RunState, save_checkpoint, verify_integrity
 from ssrs_torchrl.config import ConfigError, prepare_run
+from ssrs_torchrl.stopping import LocalSweep, StopRequested, local_sweep_job
 
 ROOT = Path(__file__).resolve().parents[1]
 CONF = ROOT / "conf"
@@ -94,6 +95,75 @@ def test_the_readme_slurm_sweep_composes_to_a_requeueing_slurm_launcher():
     assert launcher._target_ == "hydra_plugins.hydra_submitit_launcher.submitit_launcher.SlurmLauncher"
     assert (launcher.partition, launcher.max_num_timeout, launcher.signal_delay_s) == ("cpu", 5, 120)
     assert cfg.checkpoint.auto_resume in (None, True)  # a requeued job resumes (null: on in a sweep)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    return Path(f"/proc/{pid}").exists() and "Z" not in Path(f"/proc/{pid}/stat").read_text().split()[2]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("how", ["ctrl_c", "kill_sweep_process", "ctrl_c_one_job_at_a_time"])
+def test_a_signal_stops_a_local_sweep_as_a_whole(tmp_path, how):
+    # Ctrl-C reaches every process of the sweep; `kill <pid>` only the sweep's own, which must pass it on. Either
+    # way every running job saves and returns (before, the first to exit made joblib kill the others mid-save, and
+    # a kill of the sweep's process left its workers training on), no job starts after it, and the command exits
+    # 128 + signum; rerunning it continues the stopped jobs from the checkpoints the signal wrote.
+    sweep, total = tmp_path / "sweep", 3000
+    n_jobs = 1 if how == "ctrl_c_one_job_at_a_time" else 2
+    args = ["-m", "hydra/launcher=local", f"hydra.launcher.n_jobs={n_jobs}", "seed=0,1,2", *TINY,
+            f"total_frames={total}", "eval_every=1000", "checkpoint.every=500", f"hydra.sweep.dir={sweep}"]
+    proc = subprocess.Popen(train_cmd(*args), cwd=tmp_path, env=ENV, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, start_new_session=True)  # its own group, as a terminal gives it
+    running = [sweep / f"{k}-fetch_reach-ddpg-none-seed{k}" for k in range(n_jobs)]
+    deadline = time.time() + 300
+    while time.time() < deadline and proc.poll() is None and not all(
+            (d / "checkpoints").is_dir() and any((d / "checkpoints").iterdir()) for d in running):
+        time.sleep(0.1)
+    assert proc.poll() is None, "the sweep ended before it was signalled"
+    pids = [json.loads((d / ".lock").read_text())["pid"] for d in running]
+    signum = signal.SIGTERM if how == "kill_sweep_process" else signal.SIGINT
+    if how == "kill_sweep_process":
+        os.kill(proc.pid, signum)
+    else:
+        os.killpg(proc.pid, signum)
+    out = proc.communicate(timeout=300)[0].decode()
+    assert proc.returncode == 128 + signum, out[-3000:]
+    time.sleep(1)
+    assert not any(_alive(pid) for pid in pids), "a job of the stopped sweep is still running"
+    for d in running:
+        assert f"signal {signum}: checkpoint saved at env step" in (d / "train.log").read_text()
+        assert not (d / "summary.json").exists()
+    assert not (sweep / "2-fetch_reach-ddpg-none-seed2").exists()  # not started, and nothing left behind
+    assert "not started: the sweep was stopped" in out and "Traceback" not in out
+    if how != "kill_sweep_process":
+        return
+    proc = run(tmp_path, *args)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert all(s["env_steps"] == total for s in summaries(sweep).values()) and len(summaries(sweep)) == 3
+    for d in running:
+        history = OmegaConf.to_container(OmegaConf.load(d / "config_history.yaml"))
+        assert [h["session"] for h in history] == ["start", "auto-resume"] and history[1]["env_steps"] >= 500
+
+
+def test_a_stop_caught_while_a_sweep_job_starts_up_reaches_the_training_loop(tmp_path):
+    sweep = LocalSweep(tmp_path)
+    with local_sweep_job(sweep) as outer:
+        assert sweep.running_jobs() == [os.getpid()]
+        os.kill(os.getpid(), signal.SIGTERM)  # before the trainer's own StopRequested is installed
+        time.sleep(0.05)
+        with StopRequested() as inner:
+            assert inner.signum == signal.SIGTERM  # the loop saves at its first check
+            inner.hand_over()  # to the job's handler, then SystemExit(143): the job returns instead
+        raise AssertionError("hand_over must exit")  # pragma: no cover
+    assert outer.signum == signal.SIGTERM and sweep.signum == signal.SIGTERM and sweep.running_jobs() == []
+    (tmp_path / "other").mkdir()
+    with pytest.raises(SystemExit) as exit_info, local_sweep_job(LocalSweep(tmp_path / "other")):
+        raise SystemExit(2)  # a refusal's exit is not a stop: it goes through
+    assert exit_info.value.code == 2
 
 
 def _task_pids(sweep: Path) -> list[int]:
