@@ -119,6 +119,16 @@ def test_final_k_best_and_variants(tmp_path):
     assert runs["c"].variant == ""  # the none run has no siblings and no label
 
 
+def test_the_supervised_variant_is_named_in_its_label(tmp_path):
+    make_run(tmp_path, "ssrs", seed=0)
+    make_run(tmp_path, "sup", seed=0, shaping_cfg={"beta": 0.0, "monotonicity": False})
+    make_run(tmp_path, "nst", seed=0, shaping_cfg={"monotonicity": False})  # β = 0.5: an ablation, not supervised
+    runs = {r.path.name: r for r in stats.load_runs(tmp_path)}
+    assert runs["sup"].variant == "supervised (β=0, NST)"
+    assert runs["ssrs"].variant == "β=0.5, ST" and runs["nst"].variant == "β=0.5, NST"
+    assert stats.variant_label(runs["sup"].variant_items, without="shaping.beta") == "NST"
+
+
 def test_a_schedule_key_labels_only_runs_of_one_budget(tmp_path):
     # a short preset (2 evaluations, eval_every 1000) and a long one (4, eval_every 2000): two groups told apart by
     # their budget, eval_every not in the label

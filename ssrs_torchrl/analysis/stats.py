@@ -229,11 +229,33 @@ def label_variants(runs: list[Run]) -> None:
             r.variant_items = items
 
 
+# Variants with a name of their own (conf/variant/): where a label holds all of one's values, it is named, so the
+# reader sees the arm, not only its keys ("supervised (β=0, NST)").
+NAMED_VARIANTS = {"supervised": {"shaping.beta": 0.0, "shaping.monotonicity": False}}
+
+
+def _same_value(label_value: str, value) -> bool:
+    if isinstance(value, bool):
+        return label_value == str(value).lower()
+    try:
+        return float(label_value) == float(value)
+    except ValueError:
+        return False
+
+
 def variant_label(items: dict[str, str], without: str | None = None) -> str:
+    items = {k: v for k, v in items.items() if k != without}
+    for name, values in NAMED_VARIANTS.items():
+        if all(k in items and _same_value(items[k], v) for k, v in values.items()):
+            named = {k: items[k] for k in values}
+            rest = {k: v for k, v in items.items() if k not in values}
+            return ", ".join(p for p in (f"{name} ({_plain_label(named)})", _plain_label(rest)) if p)
+    return _plain_label(items)
+
+
+def _plain_label(items: dict[str, str]) -> str:
     parts = []
     for k, v in items.items():
-        if k == without:
-            continue
         if k == "shaping.monotonicity":
             parts.append({"true": "ST", "false": "NST"}.get(v, f"L_QV={v}"))
         elif k == "augment":
