@@ -383,6 +383,24 @@ def test_a_borderline_task_is_used_and_marked(tmp_path):
     assert task.verdict(REPS) == "no" and oracle.gain_table([task], scores, 3, REPS).startswith("_No task separates")
 
 
+def test_an_oracle_that_cannot_reach_the_line_rules_the_task_out_before_its_seeds_are_in(tmp_path):
+    """The calibration runs the oracle first: one oracle seed at 0.1 cannot make a 3-seed IQM of 0.8 (best case
+    (0.1 + 1 + 1) / 3 = 0.7), so the task does not separate, with or without its floor."""
+    from ssrs_torchrl.analysis import oracle
+
+    scores = _testbed(tmp_path, (0.5, 0.6, 0.7))
+    floorless = {k: g for k, g in scores.items() if k[0] != "maze"}  # only the oracle has run
+    (task,) = oracle.find_tasks(floorless)
+    assert task.env == "maze" and task.floor is None and task.verdict(REPS) == "few_seeds"  # 0.967: could still
+    task.oracle.runs, task.oracle.final = task.oracle.runs[:1], task.oracle.final[:1] * 0 + 0.1
+    assert task.oracle_best_case == pytest.approx(0.7) and task.verdict(REPS) == "unreachable"
+    table = oracle.calibration_table([task], 3, REPS)
+    assert "| maze | ddpg | 5,000 | 0 / 1 | – (not run) |" in table and "stays below 0.8" in table
+    task.oracle.final[:] = 0.5  # best case (0.5 + 2) / 3 = 0.83: the missing seeds decide
+    assert task.verdict(REPS) == "few_seeds"
+    assert oracle.gain_table([task], floorless, 3, REPS).startswith("_No task separates")
+
+
 def test_a_task_with_one_seed_per_reference_is_not_judged(tmp_path):
     """One seed's interval is a point: floor 0.93 against oracle 1.0 would read as "disjoint", so borderline."""
     from ssrs_torchrl.analysis import oracle

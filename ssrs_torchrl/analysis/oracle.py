@@ -53,12 +53,13 @@ def auc_score(run: Run, metric: str = SUCCESS) -> float:
 
 @dataclass
 class Task:
-    """A sparse task's references at one (algo, budget): the floor and oracle groups."""
+    """A sparse task's references at one (algo, budget): the floor and oracle groups (no floor where only the
+    oracle has run at this budget: a calibration that runs the oracle first)."""
 
     env: str
     algo: str
     budget: int
-    floor: GroupScores
+    floor: GroupScores | None
     oracle: GroupScores
 
     def scores(self, group: GroupScores, kind: str) -> np.ndarray:
@@ -66,14 +67,23 @@ class Task:
 
     @property
     def separates(self) -> bool:
-        return stats.iqm(self.oracle.final) >= ORACLE_MIN and stats.iqm(self.floor.final) <= FLOOR_MAX
+        return (self.floor is not None and stats.iqm(self.oracle.final) >= ORACLE_MIN
+                and stats.iqm(self.floor.final) <= FLOOR_MAX)
+
+    @property
+    def oracle_best_case(self) -> float:
+        """The oracle's final-k IQM if each of its missing seeds (up to :data:`MIN_SEEDS`) scored 1: below
+        :data:`ORACLE_MIN`, no seed still to come can make the task separate."""
+        final = self.oracle.final
+        return stats.iqm(np.concatenate([final, np.ones(max(0, MIN_SEEDS - len(final)))]))
 
     def verdict(self, reps: int) -> str:
-        """``separates``, ``borderline`` (the lines missed, the two final-k intervals disjoint), ``no``, or
-        ``few_seeds`` while a reference has fewer than :data:`MIN_SEEDS` runs (one seed's interval is a point:
-        "disjoint" would say nothing)."""
-        if min(len(self.floor.runs), len(self.oracle.runs)) < MIN_SEEDS:
-            return "few_seeds"
+        """``separates``, ``borderline`` (the lines missed, the two final-k intervals disjoint), ``no``, or, while
+        a reference has fewer than :data:`MIN_SEEDS` runs (one seed's interval is a point: "disjoint" would say
+        nothing), ``unreachable`` when even perfect missing oracle seeds stay below :data:`ORACLE_MIN`, else
+        ``few_seeds``."""
+        if self.floor is None or min(len(self.floor.runs), len(self.oracle.runs)) < MIN_SEEDS:
+            return "unreachable" if self.oracle_best_case < ORACLE_MIN else "few_seeds"
         if self.separates:
             return "separates"
         floor_hi = stats.interval_estimate(self.floor.final, reps=reps)[2]
@@ -82,14 +92,14 @@ class Task:
 
 
 def find_tasks(scores: dict[tuple, GroupScores]) -> list[Task]:
-    """Every (sparse env, algo, budget) with plain runs on both the sparse task and its dense twin."""
+    """Every (sparse env, algo, budget) with plain runs on its dense twin, and on the sparse task where it has them."""
     plain = {(k[0], k[1], k[4]): g for k, g in scores.items() if k[2] == "none" and g.metric == SUCCESS}
     tasks = []
-    for (env, algo, budget), floor in sorted(plain.items()):
-        twin = floor.runs[0].get("env.dense_twin")
-        if twin and (twin, algo, budget) in plain:
-            tasks.append(Task(env, algo, budget, floor, plain[(twin, algo, budget)]))
-    return tasks
+    for (_dense, algo, budget), oracle in plain.items():
+        sparse = oracle.runs[0].get("env.sparse_twin")
+        if sparse:
+            tasks.append(Task(sparse, algo, budget, plain.get((sparse, algo, budget)), oracle))
+    return sorted(tasks, key=lambda t: (t.env, t.algo, t.budget))
 
 
 def first_separated(task: Task, k: int = stats.DEFAULT_K) -> int | None:
@@ -108,7 +118,9 @@ def first_separated(task: Task, k: int = stats.DEFAULT_K) -> int | None:
 VERDICTS = {"separates": "separates",
             "borderline": f"borderline: misses {ORACLE_MIN} / {FLOOR_MAX}, intervals disjoint; used, marked",
             "no": "does not separate: cannot judge shaping",
-            "few_seeds": f"not judged: fewer than {MIN_SEEDS} seeds per reference"}
+            "few_seeds": f"not judged: fewer than {MIN_SEEDS} seeds per reference",
+            "unreachable": f"does not separate: the oracle's final-k IQM stays below {ORACLE_MIN} even if its "
+                           f"missing seeds (of {MIN_SEEDS}) all scored 1"}
 
 
 def calibration_table(tasks: list[Task], k: int, reps: int) -> str:
@@ -116,11 +128,13 @@ def calibration_table(tasks: list[Task], k: int, reps: int) -> str:
         return "_No sparse task has plain runs on both it and its dense twin yet._"
     rows = []
     for t in tasks:
-        first = first_separated(t, k)
-        rows.append([t.env, t.algo, f"{t.budget:,}", f"{len(t.floor.runs)} / {len(t.oracle.runs)}",
-                     stats.iqm_ci(t.floor.final, reps), stats.iqm_ci(t.oracle.final, reps),
-                     fmt(float(np.mean(t.scores(t.floor, "auc")))), fmt(float(np.mean(t.scores(t.oracle, "auc")))),
-                     f"{first:,}" if first is not None else "never", VERDICTS[t.verdict(reps)]])
+        floor = t.floor
+        first = first_separated(t, k) if floor is not None else None
+        rows.append([t.env, t.algo, f"{t.budget:,}", f"{len(floor.runs) if floor else 0} / {len(t.oracle.runs)}",
+                     stats.iqm_ci(floor.final, reps) if floor else "– (not run)", stats.iqm_ci(t.oracle.final, reps),
+                     fmt(float(np.mean(t.scores(floor, "auc")))) if floor else "–",
+                     fmt(float(np.mean(t.scores(t.oracle, "auc")))),
+                     f"{first:,}" if first is not None else "never" if floor else "–", VERDICTS[t.verdict(reps)]])
     return _table(["task", "algo", "budget", "seeds floor / oracle", f"floor final-{k} IQM [95% CI]",
                    f"oracle final-{k} IQM [95% CI]", "floor AUC", "oracle AUC", "first separated", "verdict"], rows)
 

@@ -403,7 +403,7 @@ def build(roots: list[str], out: str | Path, k: int = stats.DEFAULT_K, reps: int
                 if env_figure(env, scores, k, reps, path):
                     md.append(f"- `{_rel(path, out)}`: {env}: IQM learning curves with 95 % CIs, final-{k} IQM [CI] "
                               "per group, performance profile.")
-            for task in tasks:
+            for task in (t for t in tasks if t.floor is not None):
                 path = figures / f"testbed_{task.env}_{task.algo}_{task.budget}.png"
                 oracle.testbed_figure(task, scores, reps, path)
                 md.append(f"- `{_rel(path, out)}`: {task.env} ({task.algo}, {task.budget:,} steps): success curves of "
