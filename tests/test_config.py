@@ -59,6 +59,25 @@ def test_paper_presets_follow_the_paper():
         assert cfg.total_frames * cfg.env.frame_skip == 1_000_000
 
 
+def test_the_atari_grid_runs_each_game_on_its_paper_preset_with_seeds_outermost():
+    from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    with initialize_config_dir(str(CONF), version_base="1.3"):
+        params = compose("config", overrides=["+experiment=atari_grid"], return_hydra_config=True).hydra.sweeper.params
+    (cells,) = BasicSweeper.split_arguments(OverridesParser.create().parse_overrides(
+        [f"{k}={v}" for k, v in params.items()]), None)
+    assert len(cells) == 27 and [c[0] for c in cells[:9]] == ["seed=0"] * 9  # one seed of every cell first
+    for cell in cells[:9]:
+        cfg = make_cfg("+experiment=atari_grid", *cell)
+        game = cell[1].removeprefix("+game=")
+        preset = make_cfg(f"+experiment=paper_{game}", cell[2])  # the same cell from the game's own preset
+        assert OmegaConf.to_container(cfg.env) == OmegaConf.to_container(preset.env)
+        assert (cfg.algo, cfg.shaping, cfg.augment) == (preset.algo, preset.shaping, preset.augment)
+        assert (cfg.total_frames, cfg.eval_every, cfg.buffer_size) == (250_000, 25_000, 30_000)
+    assert {make_cfg("+experiment=atari_grid", *c).algo.name for c in cells[:9]} == {"c51", "discrete_sac"}
+
+
 def test_n_z_follows_the_env_unless_overridden():
     assert make_cfg().shaping.n_z == make_cfg().env.n_z
     assert make_cfg("shaping.n_z=5").shaping.n_z == 5

@@ -1,0 +1,20 @@
+# @package _global_
+# The paper's Atari games where rewards are met (Hero, Seaquest, Kangaroo), each on the paper's backbone for it
+# (conf/game/), at the paper's schedule (paper_atari: 250k env steps = 1M frames), 3 paired seeds, seeds outermost
+# so that a partial grid is balanced (one seed of every cell first). Arms: the plain backbone, SSRS at the paper's
+# defaults, and the test bed's best shaping variant (conf/arm/; φ* = 0.02 led the PointMaze Medium test bed).
+#   python train.py -m hydra/launcher=local hydra.launcher.n_jobs=2 +experiment=atari_grid \
+#     hydra.sweep.dir=multirun/atari_grid
+# Rerun the same command to continue an interrupted grid (sweep jobs auto-resume their directory).
+defaults:
+  - paper_atari
+
+progress: false
+checkpoint:
+  every: 25000
+hydra:
+  sweeper:
+    params:
+      seed: 0,1,2
+      +game: hero,seaquest,kangaroo
+      +arm: plain,ssrs,ssrs_target_0.02
