@@ -1,0 +1,15 @@
+- time: '2026-12-18T07:45:37'
+  session: start
+  overrides:
+  - seed=1
+  - +arm=her
+  - +experiment=testbed_pointmaze_medium
+  env_steps: 0
+- time: '2026-12-18T08:35:38'
+  session: auto-resume
+  overrides:
+  - seed=1
+  - +arm=her
+  - +experiment=testbed_pointmaze_medium
+  changed: {}
+  env_steps: 220000
