@@ -7,7 +7,8 @@ from omegaconf import OmegaConf
 
 from ssrs_torchrl.config import ConfigError, validate_config
 
-CONF = Path(__file__).resolve().parents[1] / "conf"
+ROOT = Path(__file__).resolve().parents[1]
+CONF = ROOT / "conf"
 GROUPS = {g: sorted(p.stem for p in (CONF / g).glob("*.yaml")) for g in ("env", "algo", "shaping", "augment", "logger")}
 
 
@@ -76,6 +77,39 @@ def test_the_atari_grid_runs_each_game_on_its_paper_preset_with_seeds_outermost(
         assert (cfg.algo, cfg.shaping, cfg.augment) == (preset.algo, preset.shaping, preset.augment)
         assert (cfg.total_frames, cfg.eval_every, cfg.buffer_size) == (250_000, 25_000, 30_000)
     assert {make_cfg("+experiment=atari_grid", *c).algo.name for c in cells[:9]} == {"c51", "discrete_sac"}
+
+
+def _flat(d: dict, prefix: str = "") -> dict:
+    out = {}
+    for k, v in d.items():
+        out.update(_flat(v, f"{prefix}{k}.") if isinstance(v, dict) else {f"{prefix}{k}": v})
+    return out
+
+
+COMMITTED = sorted((ROOT / "results").glob("*/*/config_history.yaml"))
+
+
+@pytest.mark.skipif(not COMMITTED, reason="no committed results in this checkout")
+def test_a_preset_still_composes_to_the_runs_committed_from_it():
+    # A new seed of a committed grid must pair with its runs: the preset they were started from, composed with
+    # the same overrides today, gives every value they ran with (keys added since aside; registry metadata,
+    # which says where code lives, aside). The paper presets' eval_every and the estimator period K changed
+    # after some grids ran: those grids' presets pin the old values.
+    import yaml
+
+    ignored = ("seed", "resume", "device", "threads", "progress", "logger", "checkpoint", "hydra")
+    checked = 0
+    for path in COMMITTED:
+        overrides = yaml.safe_load(path.read_text())[0]["overrides"]
+        if not any(o.startswith("+experiment=") for o in overrides):
+            continue
+        then = _flat(yaml.safe_load((path.parent / "config.yaml").read_text()))
+        now = _flat(OmegaConf.to_container(make_cfg(*overrides), resolve=True))
+        differ = {k: (then[k], now[k]) for k in then.keys() & now.keys()
+                  if then[k] != now[k] and k.split(".")[0] not in ignored and "_registry_" not in k}
+        assert not differ, f"{path.parent.relative_to(ROOT)}: {overrides} now composes {differ} (then, now)"
+        checked += 1
+    assert checked >= 50
 
 
 def test_n_z_follows_the_env_unless_overridden():

@@ -7,6 +7,8 @@ defaults:
   - override /shaping: ssrs
 total_frames: 10000
 eval_every: 2000
+shaping:
+  update_every: 2       # as its committed runs (results/), from before the default became once per episode (25)
 hydra:
   sweeper:
     params:

@@ -8,6 +8,8 @@ defaults:
 total_frames: 20000
 eval_every: 5000
 eval_episodes: 3
+shaping:
+  update_every: 2       # as its committed runs (results/), from before the default became once per episode (25)
 hydra:
   sweeper:
     params:

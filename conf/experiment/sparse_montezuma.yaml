@@ -6,11 +6,12 @@ defaults:
   - paper_montezuma
   - _self_
 
+eval_every: 10000       # as its committed runs did (the paper preset now evaluates every 25000): new seeds pair with them
 checkpoint:
   every: 25000
 progress: false
 hydra:
   sweeper:
     params:
+      seed: 0,1,2       # outermost: one seed of both arms at a time (seed=1,2 continues the committed seed 0)
       shaping: none,ssrs
-      seed: 0,1,2

@@ -8,6 +8,7 @@ defaults:
   - paper_venture
   - _self_
 
+eval_every: 10000       # as its committed runs did (the paper preset now evaluates every 25000): new seeds pair with them
 checkpoint:
   every: 25000
 progress: false
