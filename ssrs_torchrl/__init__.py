@@ -8,6 +8,7 @@ __version__ = "0.1.0"
 COMMANDS = (
     "ssrs_torchrl",  # training: the same as ssrs-train
     "ssrs_torchrl.evaluate",
+    "ssrs_torchrl.status",
     "ssrs_torchrl.analysis.aggregate",
     "ssrs_torchrl.analysis.consensus",
     "ssrs_torchrl.analysis.inference",

@@ -18,6 +18,7 @@ from torchrl.checkpoint import CheckpointRotation
 
 from ssrs_torchrl.checkpointing import RunState, save_checkpoint, verify_integrity
 from ssrs_torchrl.config import ConfigError, prepare_run
+from ssrs_torchrl.status import format_status, sweep_status
 from ssrs_torchrl.stopping import LocalSweep, StopRequested, local_sweep_job
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -139,14 +140,50 @@ def test_a_signal_stops_a_local_sweep_as_a_whole(tmp_path, how):
         assert not (d / "summary.json").exists()
     assert not (sweep / "2-fetch_reach-ddpg-none-seed2").exists()  # not started, and nothing left behind
     assert "not started: the sweep was stopped" in out and "Traceback" not in out
+    states = [s.state for s in sweep_status(sweep)]
+    assert states == ["stopped"] * n_jobs + ["not started"] * (3 - n_jobs), states
     if how != "kill_sweep_process":
         return
     proc = run(tmp_path, *args)
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert all(s["env_steps"] == total for s in summaries(sweep).values()) and len(summaries(sweep)) == 3
+    assert [(s.state, s.env_steps) for s in sweep_status(sweep)] == [("finished", total)] * 3
     for d in running:
         history = OmegaConf.to_container(OmegaConf.load(d / "config_history.yaml"))
         assert [h["session"] for h in history] == ["start", "auto-resume"] and history[1]["env_steps"] >= 500
+
+
+def test_the_status_of_a_sweep_names_each_jobs_state(tmp_path):
+    # a sweep of four jobs as multirun.yaml records it: one finished, one running (its .lock names this live
+    # process), one failed, one never started
+    (tmp_path / "multirun.yaml").write_text(
+        "hydra:\n  sweeper:\n    params:\n      seed: 0,1\n  overrides:\n    task:\n    - shaping=none,ssrs\n")
+    def job(name, total=1000, steps=None, summary=False, lock=None, log=""):
+        d = tmp_path / name
+        (d / "metrics" / "scalars" / "time").mkdir(parents=True)
+        (d / "config.yaml").write_text(f"total_frames: {total}\n")
+        if steps:
+            (d / "metrics" / "scalars" / "time" / "fps.csv").write_text(f"{steps},100.0\n")
+        if summary:
+            (d / "summary.json").write_text(json.dumps({"env_steps": total}))
+        if lock:
+            (d / ".lock").write_text(json.dumps(lock))
+        (d / "train.log").write_text(log)
+
+    import socket
+
+    job("0-x-ddpg-none-seed0", steps=1000, summary=True)
+    job("1-x-ddpg-ssrs-seed0", steps=400, lock={"pid": os.getpid(), "host": socket.gethostname(), "since": "now"})
+    job("2-x-ddpg-none-seed1", steps=200, log="... this job failed; the sweep's other jobs go on\n")
+    statuses = sweep_status(tmp_path)
+    assert [s.overrides for s in statuses] == [["seed=0", "shaping=none"], ["seed=0", "shaping=ssrs"],
+                                               ["seed=1", "shaping=none"], ["seed=1", "shaping=ssrs"]]
+    assert [s.state for s in statuses] == ["finished", "running", "failed", "not started"]
+    assert statuses[1].env_steps == 400 and statuses[1].left_s == pytest.approx(6.0)  # 600 steps at 100 fps
+    text = format_status(statuses)
+    assert "1 finished, 1 running, 1 failed, 1 not started of 4 jobs" in text and "<1 min left" in text
+    (tmp_path / "1-x-ddpg-ssrs-seed0" / ".lock").write_text(json.dumps({"pid": 2 ** 22 + 7, "host": socket.gethostname()}))
+    assert sweep_status(tmp_path)[1].state == "stopped"  # its process has gone: the rerun resumes it
 
 
 def test_a_stop_caught_while_a_sweep_job_starts_up_reaches_the_training_loop(tmp_path):

@@ -1,0 +1,142 @@
+"""Where a sweep stands: each job finished, running, stopped (resumes when the sweep's command is rerun),
+failed or not started, with its env steps, its latest evaluation and, while it runs, the time it has left.
+
+    python -m ssrs_torchrl.status multirun/testbed_pointmaze_medium
+
+Read-only and lock-free: a job is *running* when the process named in its ``.lock`` is alive on this host, so
+looking never blocks a job that starts at that moment. The jobs a sweep has are those of its ``multirun.yaml``
+(its sweeper's parameters and the command line's overrides, as Hydra's basic sweeper expands them); a job's
+directory is found by its job number, the start of the default ``hydra.sweep.subdir``.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import os
+import socket
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+import yaml
+
+STATES = ("finished", "running", "stopped", "failed", "not started")
+
+
+@dataclass
+class JobStatus:
+    num: int
+    overrides: list[str]
+    path: Path | None
+    state: str
+    env_steps: int = 0
+    total: int | None = None
+    eval: str = ""
+    left_s: float | None = None  # while running: (total − steps) / the latest fps
+
+
+def sweep_jobs(sweep_dir: Path) -> list[list[str]]:
+    """Every job's overrides, in job-number order, from the sweep's ``multirun.yaml``."""
+    from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    path = sweep_dir / "multirun.yaml"
+    if not path.exists():
+        raise SystemExit(f"error: {path} does not exist: give the directory a sweep wrote (its hydra.sweep.dir)")
+    hydra = yaml.safe_load(path.read_text())["hydra"]
+    params = [f"{k}={v}" for k, v in (hydra.get("sweeper", {}).get("params") or {}).items()]
+    overrides = OverridesParser.create().parse_overrides(params + list(hydra["overrides"]["task"]))
+    return [job for batch in BasicSweeper.split_arguments(overrides, None) for job in batch]
+
+
+def _last_row(path: Path) -> tuple[float, float] | None:
+    try:
+        rows = [r for r in csv.reader(path.open()) if r]
+    except OSError:
+        return None
+    return (float(rows[-1][0]), float(rows[-1][1])) if rows else None
+
+
+def _holder_alive(run_dir: Path) -> bool:
+    try:
+        holder = json.loads((run_dir / ".lock").read_text() or "{}")
+        if holder.get("host") != socket.gethostname():
+            return False  # another machine's: not checkable from here, and not this host's to resume
+        os.kill(int(holder["pid"]), 0)
+        return True
+    except (OSError, ValueError, KeyError, ProcessLookupError):
+        return False
+
+
+def job_status(num: int, overrides: list[str], run_dir: Path | None) -> JobStatus:
+    if run_dir is None:
+        return JobStatus(num, overrides, None, "not started")
+    config = yaml.safe_load((run_dir / "config.yaml").read_text()) if (run_dir / "config.yaml").exists() else {}
+    total = int(config["total_frames"]) if config.get("total_frames") is not None else None
+    scalars = run_dir / "metrics" / "scalars"
+    steps = _last_row(scalars / "time" / "fps.csv")
+    env_steps = int(steps[0]) if steps else 0
+    summary = json.loads((run_dir / "summary.json").read_text()) if (run_dir / "summary.json").exists() else None
+    for name in ("success_rate", "return"):
+        last = _last_row(scalars / "eval" / f"{name}.csv")
+        if last:
+            evaluated = f"{name.replace('_rate', '')} {last[1]:.3g} at {int(last[0]):,}"
+            break
+    else:
+        evaluated = ""
+    status = JobStatus(num, overrides, run_dir, "stopped", env_steps, total, evaluated)
+    if summary is not None and (total is None or int(summary.get("env_steps", 0)) >= total):
+        status.state, status.env_steps = "finished", int(summary["env_steps"])
+    elif _holder_alive(run_dir):
+        status.state = "running"
+        if steps and steps[1] > 0 and total:
+            status.left_s = max(0.0, total - steps[0]) / steps[1]
+    elif (run_dir / "train.log").exists() and "this job failed" in (run_dir / "train.log").read_text():
+        status.state = "failed"
+    return status
+
+
+def sweep_status(sweep_dir: str | Path) -> list[JobStatus]:
+    sweep_dir = Path(sweep_dir)
+    jobs = sweep_jobs(sweep_dir)
+    dirs = {}
+    for d in sweep_dir.iterdir():
+        head = d.name.split("-", 1)[0]
+        if d.is_dir() and head.isdigit():
+            dirs[int(head)] = d
+    return [job_status(num, overrides, dirs.get(num)) for num, overrides in enumerate(jobs)]
+
+
+def _fmt_left(seconds: float | None) -> str:
+    if seconds is None:
+        return ""
+    if seconds < 60:
+        return "<1 min left"
+    return f"~{seconds / 3600:.1f} h left" if seconds >= 5400 else f"~{seconds / 60:.0f} min left"
+
+
+def format_status(statuses: list[JobStatus]) -> str:
+    lines = []
+    for s in statuses:
+        name = s.path.name if s.path else " ".join(s.overrides)
+        steps = f"{s.env_steps:,}/{s.total:,}" if s.total else (f"{s.env_steps:,}" if s.path else "")
+        extra = ", ".join(x for x in (s.eval, _fmt_left(s.left_s)) if x)
+        lines.append(f"{s.num:>4}  {s.state:<11}  {steps:>17}  {name}" + (f"  ({extra})" if extra else ""))
+    counts = {state: sum(s.state == state for s in statuses) for state in STATES}
+    hint = ("" if not (counts["stopped"] or counts["not started"])
+            else "; the sweep runs: its jobs not started yet start as it goes on" if counts["running"]
+            else "; rerun the sweep's command to continue the stopped and unstarted ones")
+    lines.append(", ".join(f"{n} {state}" for state, n in counts.items() if n) + f" of {len(statuses)} jobs" + hint)
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(prog="python -m ssrs_torchrl.status", description=__doc__.split("\n\n")[0])
+    parser.add_argument("sweep_dir", type=Path, help="the directory a sweep wrote (its hydra.sweep.dir)")
+    args = parser.parse_args(argv)
+    print(format_status(sweep_status(args.sweep_dir)))
+
+
+if __name__ == "__main__":
+    sys.exit(main())
