@@ -36,6 +36,27 @@ def test_the_sparse_and_dense_twin_report_the_same_success_on_the_same_trajector
     assert all(0 < r <= 1 for _, r, _ in dense)  # dense: exp(-distance)
 
 
+def test_fetch_push_and_its_dense_twin_report_the_same_success_on_the_same_trajectory():
+    def play(env_name):
+        env = make_env(make_cfg(f"env={env_name}", "env.normalize_obs=false").env, seed=26)
+        actions = torch.Generator().manual_seed(0)
+        td, seen = env.reset(), []
+        for _ in range(50):  # one episode of random pushes
+            td["action"] = torch.rand(env.action_spec.shape, generator=actions) * 2 - 1
+            nxt = env.step(td)["next"]
+            seen.append((float(nxt["is_success"]), float(nxt["reward"]), nxt["achieved_goal"], nxt["desired_goal"]))
+            td = nxt
+        return seen
+
+    sparse, dense = play("fetch_push"), play("fetch_push_dense")
+    assert all(torch.equal(a[2], b[2]) for a, b in zip(sparse, dense))  # the same trajectory...
+    assert [s for s, *_ in sparse] == [s for s, *_ in dense]  # ... scored alike
+    assert 0 < sum(s for s, *_ in sparse) < 50  # precondition: the block starts at the goal, then is pushed off
+    assert all(r == s - 1 for s, r, *_ in sparse)  # sparse: 0 where successful, else -1
+    for _, r, achieved, desired in dense:  # dense: -distance(block, goal)
+        assert r == pytest.approx(-float((achieved - desired).norm()), abs=1e-5)
+
+
 def test_a_dense_twin_is_refused_by_ssrs_naming_its_sparse_task():
     with pytest.raises(ConfigError, match=r"env=pointmaze_medium_dense is dense.*use env=pointmaze_medium"):
         validate_config(make_cfg("env=pointmaze_medium_dense", "shaping=ssrs"))
