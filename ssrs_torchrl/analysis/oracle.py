@@ -128,13 +128,16 @@ def calibration_table(tasks: list[Task], k: int, reps: int) -> str:
         return "_No sparse task has plain runs on both it and its dense twin yet._"
     rows = []
     for t in tasks:
-        floor = t.floor
-        first = first_separated(t, k) if floor is not None else None
-        rows.append([t.env, t.algo, f"{t.budget:,}", f"{len(floor.runs) if floor else 0} / {len(t.oracle.runs)}",
-                     stats.iqm_ci(floor.final, reps) if floor else "– (not run)", stats.iqm_ci(t.oracle.final, reps),
-                     fmt(float(np.mean(t.scores(floor, "auc")))) if floor else "–",
-                     fmt(float(np.mean(t.scores(t.oracle, "auc")))),
-                     f"{first:,}" if first is not None else "never" if floor else "–", VERDICTS[t.verdict(reps)]])
+        oracle_auc = fmt(float(np.mean(t.scores(t.oracle, "auc"))))
+        if t.floor is None:  # the oracle ran first: its columns only
+            floor_cells = ["0", "– (not run)", "–", "–"]
+        else:
+            first = first_separated(t, k)
+            floor_cells = [str(len(t.floor.runs)), stats.iqm_ci(t.floor.final, reps),
+                           fmt(float(np.mean(t.scores(t.floor, "auc")))), f"{first:,}" if first is not None else "never"]
+        n_floor, floor_final, floor_auc, first_cell = floor_cells
+        rows.append([t.env, t.algo, f"{t.budget:,}", f"{n_floor} / {len(t.oracle.runs)}", floor_final,
+                     stats.iqm_ci(t.oracle.final, reps), floor_auc, oracle_auc, first_cell, VERDICTS[t.verdict(reps)]])
     return _table(["task", "algo", "budget", "seeds floor / oracle", f"floor final-{k} IQM [95% CI]",
                    f"oracle final-{k} IQM [95% CI]", "floor AUC", "oracle AUC", "first separated", "verdict"], rows)
 
