@@ -45,12 +45,39 @@ def hold(run_dir: str | Path):
         os.close(fd)  # releases the lock (the file stays: its last holder is a record)
 
 
+def _record(raw: bytes) -> dict | None:
+    """A ``.lock``'s record of its last holder (pid, host, since), ``None`` where it is empty or unreadable."""
+    try:
+        info = json.loads(raw or b"{}")
+        return info if {"pid", "host"} <= info.keys() else None
+    except (ValueError, AttributeError):
+        return None
+
+
 def _holder(fd: int) -> str:
     try:
-        info = json.loads(os.pread(fd, 4096, 0) or b"{}")
-        return f"pid {info['pid']} on {info['host']} since {info['since']}"
-    except (OSError, ValueError, KeyError):
-        return "another process"
+        info = _record(os.pread(fd, 4096, 0))
+    except OSError:
+        info = None
+    return f"pid {info['pid']} on {info['host']} since {info.get('since', '?')}" if info else "another process"
+
+
+def held_now(run_dir: str | Path) -> bool:
+    """Whether the process its ``.lock`` names is alive on this host, read without taking the lock (so looking
+    never makes a run that starts at that moment refused). Another host's holder is not checkable: ``False``."""
+    try:
+        info = _record((Path(run_dir) / LOCK).read_bytes())
+    except OSError:
+        return False
+    if info is None or info["host"] != socket.gethostname():
+        return False
+    try:
+        os.kill(int(info["pid"]), 0)
+    except (ProcessLookupError, ValueError):
+        return False
+    except PermissionError:  # alive, another user's
+        return True
+    return True
 
 
 def set_aside(run_dir: Path, names=("metrics", "summary.json")) -> Path | None:

@@ -13,13 +13,13 @@ from __future__ import annotations
 import argparse
 import csv
 import json
-import os
-import socket
 import sys
 from dataclasses import dataclass
 from pathlib import Path
 
 import yaml
+
+from ssrs_torchrl import rundir
 
 STATES = ("finished", "running", "stopped", "failed", "not started")
 
@@ -58,17 +58,6 @@ def _last_row(path: Path) -> tuple[float, float] | None:
     return (float(rows[-1][0]), float(rows[-1][1])) if rows else None
 
 
-def _holder_alive(run_dir: Path) -> bool:
-    try:
-        holder = json.loads((run_dir / ".lock").read_text() or "{}")
-        if holder.get("host") != socket.gethostname():
-            return False  # another machine's: not checkable from here, and not this host's to resume
-        os.kill(int(holder["pid"]), 0)
-        return True
-    except (OSError, ValueError, KeyError, ProcessLookupError):
-        return False
-
-
 def job_status(num: int, overrides: list[str], run_dir: Path | None) -> JobStatus:
     if run_dir is None:
         return JobStatus(num, overrides, None, "not started")
@@ -88,7 +77,7 @@ def job_status(num: int, overrides: list[str], run_dir: Path | None) -> JobStatu
     status = JobStatus(num, overrides, run_dir, "stopped", env_steps, total, evaluated)
     if summary is not None and (total is None or int(summary.get("env_steps", 0)) >= total):
         status.state, status.env_steps = "finished", int(summary["env_steps"])
-    elif _holder_alive(run_dir):
+    elif rundir.held_now(run_dir):
         status.state = "running"
         if steps and steps[1] > 0 and total:
             status.left_s = max(0.0, total - steps[0]) / steps[1]

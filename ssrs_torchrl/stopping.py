@@ -35,6 +35,11 @@ STOP_SIGNALS = (signal.SIGTERM, signal.SIGINT, signal.SIGUSR2)
 CONTROL = "SSRS_LOCAL_SWEEP"  # the sweep's control directory; its loky workers inherit the variable
 
 
+def _restore(previous: dict) -> None:
+    for sig, handler in previous.items():
+        signal.signal(sig, handler)
+
+
 class StopRequested:
     """Turn SIGTERM, SIGINT and SIGUSR2 into a flag the loop checks, so it can checkpoint before exiting.
 
@@ -85,8 +90,7 @@ class StopRequested:
         raise SystemExit(128 + signum)
 
     def __exit__(self, *exc):
-        for sig, handler in self._previous.items():
-            signal.signal(sig, handler)
+        _restore(self._previous)
         self._previous = {}
         return False
 
@@ -177,7 +181,7 @@ class StopLocalSweep(Callback):
 
     def _handle(self, signum, frame) -> None:
         if self._signalled:  # the second signal: stop at once
-            self._restore()
+            _restore(self._previous)
             signal.raise_signal(signum)
             return
         self._signalled = True
@@ -189,16 +193,11 @@ class StopLocalSweep(Callback):
                 with contextlib.suppress(ProcessLookupError):
                     os.kill(pid, signum)
 
-    def _restore(self) -> None:
-        for sig, handler in self._previous.items():
-            signal.signal(sig, handler)
-        self._previous = {}
-
     def on_multirun_end(self, config, **kwargs) -> None:
         if self._sweep is None:
             return
         signum = self._sweep.signum
-        self._restore()
+        _restore(self._previous)
         os.environ.pop(CONTROL, None)
         shutil.rmtree(self._sweep.path, ignore_errors=True)
         if signum is not None:

@@ -182,7 +182,8 @@ def test_the_status_of_a_sweep_names_each_jobs_state(tmp_path):
     assert statuses[1].env_steps == 400 and statuses[1].left_s == pytest.approx(6.0)  # 600 steps at 100 fps
     text = format_status(statuses)
     assert "1 finished, 1 running, 1 failed, 1 not started of 4 jobs" in text and "<1 min left" in text
-    (tmp_path / "1-x-ddpg-ssrs-seed0" / ".lock").write_text(json.dumps({"pid": 2 ** 22 + 7, "host": socket.gethostname()}))
+    gone = {"pid": 2 ** 22 + 7, "host": socket.gethostname(), "since": "then"}  # above Linux's pid_max default
+    (tmp_path / "1-x-ddpg-ssrs-seed0" / ".lock").write_text(json.dumps(gone))
     assert sweep_status(tmp_path)[1].state == "stopped"  # its process has gone: the rerun resumes it
 
 
