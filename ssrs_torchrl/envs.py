@@ -24,7 +24,6 @@ from torchrl.envs import (
     DoubleToFloat,
     EnvBase,
     GymEnv,
-    GymWrapper,
     ObservationNorm,
     RewardSum,
     SerialEnv,
@@ -87,7 +86,8 @@ def gym_base(env_id: str, *, copies: int | None = None, device: str = "cpu", fra
     ``copies``, that many copies in one gymnasium ``SyncVectorEnv`` behind one :class:`~torchrl.envs.GymWrapper`:
     a batched env whose step reaches torchrl once for all copies. (In a :class:`~torchrl.envs.SerialEnv`
     each copy's step pays torchrl's per-step cost, as much as the Atari emulator's own.) The vector env's
-    auto-reset is off, so a copy restarts only when torchrl resets it, as a single env does; ``frame_skip``
+    auto-reset is off, so a copy restarts only when torchrl resets it, as a single env does, and a partial
+    step (torchrl's ``"_step"`` mask) steps only the copies it names (:mod:`ssrs_torchrl.vector`); ``frame_skip``
     is passed to ``gym.make`` as ``frameskip``, as GymEnv passes it.
 
     Examples:
@@ -105,9 +105,10 @@ def gym_base(env_id: str, *, copies: int | None = None, device: str = "cpu", fra
         gym.register_envs(ale_py)
     if frame_skip != 1:
         kwargs["frameskip"] = frame_skip
+    from ssrs_torchrl.vector import PartialStepGymWrapper, PartialStepVectorEnv
+
     make = partial(gym.make, env_id, **kwargs)
-    vector = gym.vector.SyncVectorEnv([make] * int(copies), autoreset_mode=gym.vector.AutoresetMode.DISABLED)
-    return GymWrapper(vector, device=device)
+    return PartialStepGymWrapper(PartialStepVectorEnv([make] * int(copies)), device=device)
 
 
 def make_fetch_env(cfg, *, device: str = "cpu", copies: int | None = None) -> TransformedEnv:

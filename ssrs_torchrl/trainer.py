@@ -20,6 +20,7 @@ from torchrl.collectors import Collector
 from torchrl.data import TensorDictReplayBuffer
 from torchrl.envs import EnvBase, ExplorationType, set_exploration_type
 from torchrl.envs.transforms import RewardScaling, SignTransform
+from torchrl.envs.utils import step_mdp
 from torchrl.record.loggers import get_logger
 from tqdm.auto import tqdm
 
@@ -148,24 +149,29 @@ class EvaluationInterrupted(Exception):
 
 def play_first_episodes(env: EnvBase, policy, max_steps: int, copies: int | None = None, *,
                         stop=None) -> TensorDictBase:
-    """Step all copies of a batched env together, from a reset, until each of the first ``copies`` (all by
+    """Step the copies of a batched env together, from a reset, until each of the first ``copies`` (all by
     default) has ended an episode or ``max_steps`` have passed: their transitions, ``[copies, steps]``.
-    torchrl resets a copy whose episode ended, and it plays on uncounted (a vector env cannot leave one of
-    its copies standing still); :func:`evaluate` counts each copy's first episode. ``stop``: checked every
-    step (the training loop's :class:`~ssrs_torchrl.stopping.StopRequested`); once it is true this
-    raises :class:`EvaluationInterrupted`, so a signal never waits for a long evaluation to end."""
+    Each step is a partial one (torchrl's ``"_step"`` mask) for the copies still in their first episode: a
+    copy that ended, or has no episode to play, stands still and costs no env step (a
+    :class:`~torchrl.envs.SerialEnv` and :func:`~ssrs_torchrl.envs.gym_base`'s vector env honour the mask;
+    :func:`evaluate` counts each copy's rows up to its first end). ``stop``: checked every step (the
+    training loop's :class:`~ssrs_torchrl.stopping.StopRequested`); once it is true this raises
+    :class:`EvaluationInterrupted`, so a signal never waits for a long evaluation to end."""
     copies = env.batch_size[0] if copies is None else copies
     td = env.reset()
-    steps, ended = [], torch.zeros(copies, dtype=torch.bool)
+    playing = torch.arange(env.batch_size[0]) < copies
+    steps = []
     for _ in range(max_steps):
         if stop:
             raise EvaluationInterrupted
-        td, next_td = env.step_and_maybe_reset(policy(td))
+        td = policy(td)
+        td.set("_step", playing.clone().reshape(td.shape))
+        td = env.step(td)
         steps.append(td[:copies])
-        ended |= td["next", "done"].reshape(-1)[:copies]
-        if ended.all():
+        playing &= ~td["next", "done"].reshape(-1)
+        if not playing.any():
             break
-        td = next_td
+        td = step_mdp(td, exclude_action=False)  # as rollout moves on: no reset, the ended copies stand
     return torch.stack(steps, dim=1)
 
 

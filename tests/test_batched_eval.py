@@ -55,7 +55,7 @@ def test_the_episodes_are_the_same_whichever_number_plays_at_once(builder):
     single = run_eval(make_env(cfg))
     batched = {n: run_eval(make_eval_env(cfg, envs=n)) for n in (1, 2, 5)}  # 2: a last chunk of one
     kind = type(batched[2][2].base_env).__name__
-    assert kind == {"make_cartpole": "GymWrapper", "make_cartpole_singly": "SerialEnv"}[builder]
+    assert kind == {"make_cartpole": "PartialStepGymWrapper", "make_cartpole_singly": "SerialEnv"}[builder]
     returns = episode_returns(single[1])
     assert len(returns) == EPISODES and len(set(returns)) > 1  # varied lengths ...
     assert min(returns) < MAX_STEPS  # ... and some end before the step limit: the rows after it must not count
@@ -123,3 +123,29 @@ def test_an_atari_policy_plays_the_same_batched_and_one_at_a_time():
     assert one_at_a_time.batch_size == side_by_side.batch_size == torch.Size([600])
     assert torch.equal(one_at_a_time["state"], side_by_side["state"])
     assert not torch.equal(one_at_a_time["state"][:200], one_at_a_time["state"][200:400])  # seeded apart
+
+
+def _gym_envs(env):
+    """The gym env behind each copy of an eval env: its vector env's, or (a SerialEnv) each worker's."""
+    base = env.base_env
+    return base._env.envs if hasattr(base._env, "envs") else [worker._env for worker in base._envs]
+
+
+@pytest.mark.parametrize("builder", ["make_cartpole", "make_cartpole_singly"])
+def test_a_copy_whose_episode_is_over_takes_no_env_step(builder):
+    """Four copies play five episodes: the first chunk's copies stop stepping as each episode ends, and in
+    the second chunk three copies have no episode to play. Env steps = counted rows, and the rows are the
+    same as before (the test above)."""
+    env = make_eval_env(cartpole(builder), envs=4)
+    run_eval(env)  # a SerialEnv starts its workers on first use
+    calls = []
+    for i, gym_env in enumerate(_gym_envs(env)):
+        def counted(action, _step=gym_env.step, _i=i):
+            calls.append(_i)
+            return _step(action)
+        gym_env.step = counted
+    metrics, rollout, _ = run_eval(env)
+    returns = episode_returns(rollout)
+    assert len(calls) == rollout.numel() == int(sum(returns))  # CartPole: a reward per step
+    assert calls.count(0) == returns[0] + returns[4] and calls.count(3) == returns[3]  # copy 0 plays episodes 0 and 4
+    assert metrics["eval/return"] == pytest.approx(sum(returns) / EPISODES)
