@@ -46,9 +46,12 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 README_BEGIN, README_END = "<!-- perf:begin (python benchmarks/perf.py --readme) -->", "<!-- perf:end -->"
 
-#: evaluation as the presets run it: (name, overrides)
+#: evaluation as the presets run it: (name, overrides); the ``*_varied`` ones by a RAM-following policy
+#: (see ``_ram_policy``)
 EVAL = {
     "venture_dsac_paper": ["+experiment=paper_venture"],
+    "hero_dsac_paper_varied": ["+experiment=paper_hero"],
+    "seaquest_c51_paper_varied": ["+experiment=paper_seaquest"],
     "pointmaze_medium": ["+experiment=testbed_pointmaze_medium"],
     "fetch_ddpg": ["env=fetch_reach", "algo=ddpg"],
 }
@@ -200,9 +203,35 @@ def job_components(tree: str, overrides: list[str], n: int) -> dict:
             "update_every": int(cfg.shaping.update_every)}
 
 
-def job_eval(tree: str, overrides: list[str], repeats: int) -> dict:
+def _ram_policy(n_actions: int):
+    """A deterministic policy whose action follows the RAM: varied episode lengths, as a trained policy's are
+    (a fresh network's episodes on Atari all last alike, so copies that end early would not show)."""
+    import torch
+    from tensordict.nn import TensorDictModule
+
+    def act(state):
+        return torch.nn.functional.one_hot((state * 255).long().sum(-1) % n_actions, n_actions)
+
+    return TensorDictModule(act, in_keys=["state"], out_keys=["action"])
+
+
+def _count_env_steps(eval_env) -> list:
+    """Count every step of the gym envs behind the eval env's copies (a vector env's or a SerialEnv's)."""
+    base = eval_env.base_env
+    gym_envs = base._env.envs if hasattr(base._env, "envs") else [worker._env for worker in base._envs]
+    calls = []
+    for gym_env in gym_envs:
+        def counted(action, _step=gym_env.step):
+            calls.append(1)
+            return _step(action)
+        gym_env.step = counted
+    return calls
+
+
+def job_eval(tree: str, overrides: list[str], repeats: int, policy: str = "fresh") -> dict:
     """One evaluation as the training loop runs it (the run's eval env, its ``eval_episodes`` episodes of up to
-    ``env.eval_max_steps`` steps, the deterministic policy of a fresh run): wall seconds and env steps."""
+    ``env.eval_max_steps`` steps) by the deterministic policy of a fresh run (``policy="fresh"``) or by
+    :func:`_ram_policy` (``"varied"``): wall seconds, counted env steps, and the env steps the copies took."""
     import inspect
 
     from ssrs_torchrl import trainer
@@ -212,14 +241,21 @@ def job_eval(tree: str, overrides: list[str], repeats: int) -> dict:
         run = trainer.make_run(cfg, run_dir)
         seeded = "seed" in inspect.signature(trainer.evaluate).parameters  # a tree from before batched evaluation
         kwargs = {"seed": int(cfg.seed)} if seeded else {}
-        walls, steps = [], []
+        act = run.backbone.eval_policy if policy == "fresh" else _ram_policy(run.eval_env.action_spec.shape[-1])
+        trainer.evaluate(run.eval_env, act, 1, 1, **kwargs)  # a SerialEnv starts its workers on first use
+        calls = _count_env_steps(run.eval_env) if run.eval_env.batch_size else None
+        walls, steps, taken = [], [], []
         for _ in range(repeats):
+            before = len(calls) if calls is not None else 0
             start = time.perf_counter()
-            _, rollout = trainer.evaluate(run.eval_env, run.backbone.eval_policy, int(cfg.eval_episodes),
-                                          int(cfg.env.eval_max_steps), **kwargs)
+            _, rollout = trainer.evaluate(run.eval_env, act, int(cfg.eval_episodes), int(cfg.env.eval_max_steps),
+                                          **kwargs)
             walls.append(time.perf_counter() - start)
             steps.append(rollout.numel())
-    return {"eval_s": min(walls), "eval_steps": steps[walls.index(min(walls))], "episodes": int(cfg.eval_episodes),
+            taken.append(len(calls) - before if calls is not None else rollout.numel())
+    best = walls.index(min(walls))
+    return {"eval_s": walls[best], "eval_steps": steps[best], "env_steps_taken": taken[best], "policy": policy,
+            "episodes": int(cfg.eval_episodes),
             "at_once": int(run.eval_env.batch_size[0]) if run.eval_env.batch_size else 1}
 
 
@@ -718,12 +754,14 @@ def main() -> None:
             for r in range(rounds):
                 for name, ov in (list(EVAL.items())[:1] if args.smoke else EVAL.items()):
                     for t in (trees if r % 2 == 0 else trees[::-1]):
-                        e = workers[t](kind="eval", overrides=ov, repeats=1 if args.smoke else 2)
+                        e = workers[t](kind="eval", overrides=ov, repeats=1 if args.smoke else 2,
+                                       policy="varied" if name.endswith("_varied") else "fresh")
                         e.update(round=r, config=name, tree=label(t, trees), load=loadavg())
                         results.setdefault("eval", []).append(e)
                         say(f"round {r} eval {name:<19} {e['tree']:<14} {e['eval_s']:6.2f} s per evaluation: "
-                            f"{e['episodes']} episodes ({e['at_once']} at once), {e['eval_steps']} env steps, "
-                            f"{1e3 * e['eval_s'] / e['eval_steps']:.2f} ms/step   load {e['load']}")
+                            f"{e['episodes']} episodes ({e['at_once']} at once), {e['eval_steps']} env steps counted, "
+                            f"{e['env_steps_taken']} taken, {1e3 * e['eval_s'] / e['eval_steps']:.2f} ms per "
+                            f"counted step   load {e['load']}")
         for t, w in workers.items():
             results["rss"][label(t, trees)] = w.close().get("peak_rss_mb")
         workers = {}

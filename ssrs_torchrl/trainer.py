@@ -165,7 +165,8 @@ def play_first_episodes(env: EnvBase, policy, max_steps: int, copies: int | None
         if stop:
             raise EvaluationInterrupted
         td = policy(td)
-        td.set("_step", playing.clone().reshape(td.shape))
+        if not playing.all():  # (a full step needs no mask: the env's plain path)
+            td.set("_step", playing.clone().reshape(td.shape))
         td = env.step(td)
         steps.append(td[:copies])
         playing &= ~td["next", "done"].reshape(-1)

@@ -35,7 +35,7 @@ class PartialStepVectorEnv(gym.vector.SyncVectorEnv):
         self.step_mask: np.ndarray | None = None
 
     def step(self, actions):
-        if self.step_mask is None:
+        if self.step_mask is None or self.step_mask.all():
             return super().step(actions)
         infos = {}
         for i, (action, env) in enumerate(zip(iterate(self.action_space, actions), self.envs, strict=True)):
