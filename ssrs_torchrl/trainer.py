@@ -168,6 +168,7 @@ def play_first_episodes(env: EnvBase, policy, max_steps: int, copies: int | None
         if not playing.all():  # (a full step needs no mask: the env's plain path)
             td.set("_step", playing.clone().reshape(td.shape))
         td = env.step(td)
+        td.pop("_step", None)  # torchrl leaves the mask in; the transitions do not keep it
         steps.append(td[:copies])
         playing &= ~td["next", "done"].reshape(-1)
         if not playing.any():
