@@ -69,14 +69,16 @@ def test_the_atari_grid_runs_each_game_on_its_paper_preset_with_seeds_outermost(
     (cells,) = BasicSweeper.split_arguments(OverridesParser.create().parse_overrides(
         [f"{k}={v}" for k, v in params.items()]), None)
     assert len(cells) == 27 and [c[0] for c in cells[:9]] == ["seed=0"] * 9  # one seed of every cell first
+    shaping = {"+arm=plain": ("none", None), "+arm=ssrs": ("ssrs", None), "+arm=ssrs_target_0.02": ("ssrs", 0.02)}
     for cell in cells[:9]:
-        cfg = make_cfg("+experiment=atari_grid", *cell)
+        cfg = make_cfg(*cell, "+experiment=atari_grid")  # a job's overrides: the sweep's cell, then the command's
         game = cell[1].removeprefix("+game=")
-        preset = make_cfg(f"+experiment=paper_{game}", cell[2])  # the same cell from the game's own preset
+        preset = make_cfg(cell[2], f"+experiment=paper_{game}")  # the same cell from the game's own preset
         assert OmegaConf.to_container(cfg.env) == OmegaConf.to_container(preset.env)
         assert (cfg.algo, cfg.shaping, cfg.augment) == (preset.algo, preset.shaping, preset.augment)
+        assert (cfg.shaping.name, cfg.shaping.get("target_shaped_fraction")) == shaping[cell[2]], cell
         assert (cfg.total_frames, cfg.eval_every, cfg.buffer_size) == (250_000, 25_000, 30_000)
-    assert {make_cfg("+experiment=atari_grid", *c).algo.name for c in cells[:9]} == {"c51", "discrete_sac"}
+    assert {make_cfg(*c, "+experiment=atari_grid").algo.name for c in cells[:9]} == {"c51", "discrete_sac"}
 
 
 def _flat(d: dict, prefix: str = "") -> dict:

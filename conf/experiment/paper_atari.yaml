@@ -2,8 +2,9 @@
 # The paper's Atari schedule, shared by every paper_<game> preset and the atari_grid sweep: SSRS-S (entropy
 # augmentation), 30k-transition buffer, 1M emulator frames = 250k env steps. The game and its backbone come from
 # +game=<game> (conf/game/): python train.py +experiment=paper_atari +game=hero, the same as +experiment=paper_hero.
+# SSRS is the default shaping (conf/config.yaml), so it is not named here: a sweep's +arm=<arm> (conf/arm/) comes
+# before +experiment in a job's overrides, and an `override /shaping` here would overrule the arm's.
 defaults:
-  - override /shaping: ssrs
   - override /augment: entropy
 
 buffer_size: 30000
