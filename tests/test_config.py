@@ -81,6 +81,22 @@ def test_the_atari_grid_runs_each_game_on_its_paper_preset_with_seeds_outermost(
     assert {make_cfg(*c, "+experiment=atari_grid").algo.name for c in cells[:9]} == {"c51", "discrete_sac"}
 
 
+@pytest.mark.parametrize("experiment", sorted(p.stem for p in (CONF / "experiment").glob("*.yaml")
+                                               if "+arm:" in p.read_text()))
+def test_every_arm_a_sweep_names_keeps_its_shaping(experiment):
+    # In a job's overrides the sweep's +arm comes before +experiment: a preset that names a shaping would overrule
+    # the arm's (atari_grid's plain arm once ran SSRS so).
+    with initialize_config_dir(str(CONF), version_base="1.3"):
+        params = compose("config", overrides=[f"+experiment={experiment}"], return_hydra_config=True).hydra.sweeper.params
+    arms = str(params["+arm"]).split(",")
+    assert len(arms) >= 2
+    for arm in arms:
+        alone, in_sweep = make_cfg(f"+arm={arm}").shaping, make_cfg(f"+arm={arm}", f"+experiment={experiment}").shaping
+        assert in_sweep.name == alone.name, (experiment, arm)
+        for key in ("target_shaped_fraction", "beta", "monotonicity"):
+            assert in_sweep.get(key) == alone.get(key), (experiment, arm, key)
+
+
 def _flat(d: dict, prefix: str = "") -> dict:
     out = {}
     for k, v in d.items():
