@@ -90,8 +90,13 @@ class StopRequested:
         raise SystemExit(128 + signum)
 
     def __exit__(self, *exc):
-        _restore(self._previous)
-        self._previous = {}
+        previous, self._previous = self._previous, {}
+        _restore(previous)
+        outer = getattr(previous.get(self.signum), "__self__", None)
+        if isinstance(outer, StopRequested) and outer.signum is None:
+            # a signal this block caught and never handed over (its save raised first): the enclosing stop
+            # (a sweep job's) still learns of it, so the sweep starts no other job
+            outer.signum = self.signum
         return False
 
 

@@ -204,6 +204,18 @@ def test_a_stop_caught_while_a_sweep_job_starts_up_reaches_the_training_loop(tmp
     assert exit_info.value.code == 2
 
 
+def test_a_stop_whose_save_fails_still_stops_the_sweep(tmp_path):
+    # The trainer's StopRequested catches the signal; its save raises (a full disk, a deleted run directory)
+    # before hand_over: the job fails, and the sweep must still start no other job.
+    sweep = LocalSweep(tmp_path)
+    with pytest.raises(OSError), local_sweep_job(sweep) as outer, StopRequested() as inner:
+        os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(0.05)
+        assert inner.signum == signal.SIGINT and outer.signum is None
+        raise OSError(28, "No space left on device")
+    assert outer.signum == signal.SIGINT and sweep.signum == signal.SIGINT
+
+
 def _task_pids(sweep: Path) -> list[int]:
     """The submitit task processes (``python -m submitit.core._submit <sweep>/.submitit/...``) of this sweep."""
     pids = []
