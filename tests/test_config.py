@@ -90,11 +90,15 @@ def test_every_arm_a_sweep_names_keeps_its_shaping(experiment):
         params = compose("config", overrides=[f"+experiment={experiment}"], return_hydra_config=True).hydra.sweeper.params
     arms = str(params["+arm"]).split(",")
     assert len(arms) >= 2
+    game = [f"+game={str(params['+game']).split(',')[0]}"] if "+game" in params else []  # a job's order
     for arm in arms:
-        alone, in_sweep = make_cfg(f"+arm={arm}").shaping, make_cfg(f"+arm={arm}", f"+experiment={experiment}").shaping
-        assert in_sweep.name == alone.name, (experiment, arm)
+        alone, in_sweep = make_cfg(f"+arm={arm}"), make_cfg(*game, f"+arm={arm}", f"+experiment={experiment}")
+        assert in_sweep.shaping.name == alone.shaping.name, (experiment, arm)
         for key in ("target_shaped_fraction", "beta", "monotonicity"):
-            assert in_sweep.get(key) == alone.get(key), (experiment, arm, key)
+            assert in_sweep.shaping.get(key) == alone.shaping.get(key), (experiment, arm, key)
+        if alone.algo.name != make_cfg().algo.name:  # an arm that is an algorithm of its own (rcp)
+            assert in_sweep.algo.name == alone.algo.name, (experiment, arm)
+        validate_config(in_sweep)  # and the job would start
 
 
 def _flat(d: dict, prefix: str = "") -> dict:
