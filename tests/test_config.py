@@ -74,7 +74,8 @@ def test_the_atari_grid_runs_each_game_on_its_paper_preset_with_seeds_outermost(
         cfg = make_cfg(*cell, "+experiment=atari_grid")  # a job's overrides: the sweep's cell, then the command's
         game = cell[1].removeprefix("+game=")
         preset = make_cfg(cell[2], f"+experiment=paper_{game}")  # the same cell from the game's own preset
-        assert OmegaConf.to_container(cfg.env) == OmegaConf.to_container(preset.env)
+        assert OmegaConf.to_container(cfg.env) == {**OmegaConf.to_container(preset.env), "eval_max_steps": 27_000}
+        assert preset.env.eval_max_steps < 27_000  # the grid plays evaluations to ALE's own cap, as training's
         assert (cfg.algo, cfg.shaping, cfg.augment) == (preset.algo, preset.shaping, preset.augment)
         assert (cfg.shaping.name, cfg.shaping.get("target_shaped_fraction")) == shaping[cell[2]], cell
         assert (cfg.total_frames, cfg.eval_every, cfg.buffer_size) == (250_000, 25_000, 30_000)
