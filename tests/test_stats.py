@@ -230,6 +230,24 @@ def test_results_md_has_the_expected_rows_and_numbers(tmp_path):
     assert (tmp_path / "results.csv").is_file()
 
 
+def test_the_papers_numbers_sit_beside_the_row_group_run_as_the_paper_ran_it(tmp_path):
+    # Hero three ways: C51 at a small budget (most runs), discrete SAC at the paper's 250k dialled (φ* = 2 %), and
+    # discrete SAC at 250k undialled, the paper's protocol: its 8825 ± 2317 belongs beside the last one only.
+    root = tmp_path / "results"
+    for s in range(3):
+        make_run(root, f"c51_{s}", env="hero", algo="c51", seed=s, returns=(1000, 2000, 3000, 4000))
+    for s in range(2):
+        make_run(root, f"dial{s}", env="hero", seed=s, returns=(0, 500, 700, 900), every=62_500,
+                 shaping_cfg={"target_shaped_fraction": 0.02})
+    make_run(root, "paper0", env="hero", seed=0, returns=(0, 600, 800, 1000), every=62_500)
+    text = results.build([str(root)], tmp_path / "RESULTS.md", k=2, reps=REPS)
+    st_nst = text.split("## Monotonicity constraint")[1].split("\n## ")[0]
+    (paper_row,) = [line for line in st_nst.splitlines() if "8825 ± 2317" in line]
+    assert "| hero | discrete_sac | 250,000 |" in paper_row and "φ*=0.02" not in paper_row
+    assert "| 1 | return | 1000 ± – |" in paper_row  # our one undialled 250k run
+    assert "| hero | c51 |" not in st_nst and "φ*=0.02" not in st_nst  # neither varies L_QV nor was run as the paper
+
+
 def test_empty_and_unfinished_inputs(tmp_path, capsys):
     (tmp_path / "results" / "crashed" / "metrics").mkdir(parents=True)
     (tmp_path / "results" / "crashed" / "config.yaml").write_text("seed: 0\n")

@@ -31,6 +31,11 @@ PAPER_ST_NST = {
 # The paper's Table "Performance of SSRS with different consistency coefficients β in the Venture environment"
 # (best score, no spread given).
 PAPER_BETA = {"venture": {"0.3": "226", "0.4": "230", "0.5": "223", "0.6": "233", "0.7": "236"}}
+# What the paper ran each of those games with (conf/game/): its backbone, at 1M emulator frames = 250k env steps, SSRS
+# without a dial. Where we have several row groups on a game, its numbers go beside the one run so.
+PAPER_PROTOCOL = {"seaquest": "c51", "kangaroo": "c51", "hero": "discrete_sac", "montezuma": "discrete_sac",
+                  "venture": "discrete_sac"}
+PAPER_BUDGET = 250_000
 AUGMENT_NAMES = {"entropy": "SSRS-S", "entropy_histogram": "SSRS-S (histogram)", "cutout": "SSRS-C", "smooth": "SSRS-M"}
 PAPER_NOTE_MAIN = ("The paper prints no numbers for this comparison, only best-score curves; its text "
                    "claims SSRS reaches nearly twice RCP's best score on MontezumaRevenge.")
@@ -183,8 +188,9 @@ def ablation_table(runs: list[Run], key: str, name: str, value_of, k: int, reps:
     """One row per (env, algo, budget, other variant keys, value of ``key``) over the SSRS runs.
 
     A row group (env, algo, budget, other keys) appears where ``key`` takes two or more values. On an env the paper has
-    numbers for, its main row group (the one with most runs among those, or among all if none varies) appears
-    anyway, with the paper's numbers beside ours and a row for each value only the paper has.
+    numbers for, its main row group (among those, or among all if none varies: the one run as the paper ran it,
+    ``PAPER_PROTOCOL``, else the one with most runs) appears anyway, with the paper's numbers beside ours and a row
+    for each value only the paper has.
     """
     paper = paper or {}
     metric = {env: stats.primary_metric([r for r in runs if r.env == env]) for env in {r.env for r in runs}}
@@ -197,7 +203,8 @@ def ablation_table(runs: list[Run], key: str, name: str, value_of, k: int, reps:
     for env in paper:
         candidates = [g for g in rowgroups if g[0] == env and (g in shown or not any(s[0] == env for s in shown))]
         if candidates:
-            with_paper[env] = max(candidates, key=lambda g: (sum(map(len, rowgroups[g].values())), g))
+            with_paper[env] = max(candidates, key=lambda g: (_as_the_paper_ran(g, rowgroups[g]),
+                                                             sum(map(len, rowgroups[g].values())), g))
     rows = []
     for group in sorted(shown | set(with_paper.values())):
         env, algo, budget, rest = group
@@ -213,6 +220,12 @@ def ablation_table(runs: list[Run], key: str, name: str, value_of, k: int, reps:
         return f"_No SSRS runs with more than one value of `{key}`._"
     return _table(["env", "algo", "budget", "other settings", name, "seeds", "metric", "best (mean ± std)",
                    f"final-{k} IQM [95% CI]", paper_header], rows)
+
+
+def _as_the_paper_ran(group: tuple, by_value: dict) -> bool:
+    env, algo, budget, _ = group
+    undialled = all(r.get("shaping.target_shaped_fraction") is None for runs in by_value.values() for r in runs)
+    return algo == PAPER_PROTOCOL.get(env) and budget == PAPER_BUDGET and undialled
 
 
 def _value(dotted: str):
