@@ -217,10 +217,10 @@ def _ram_policy(n_actions: int):
 
 def _count_env_steps(eval_env) -> list:
     """Count every step of the gym envs behind the eval env's copies (a vector env's or a SerialEnv's)."""
-    base = eval_env.base_env
-    gym_envs = base._env.envs if hasattr(base._env, "envs") else [worker._env for worker in base._envs]
+    from ssrs_torchrl.envs import gym_envs
+
     calls = []
-    for gym_env in gym_envs:
+    for gym_env in gym_envs(eval_env):
         def counted(action, _step=gym_env.step):
             calls.append(1)
             return _step(action)

@@ -206,6 +206,17 @@ def make_eval_env(cfg, *, envs: int, device: str = "cpu", obs_stats: dict | None
     return env
 
 
+def gym_envs(env: EnvBase) -> list:
+    """The gymnasium env behind each copy of ``env``: a vector env's sub-envs, each worker's of a
+    :class:`~torchrl.envs.SerialEnv`, or the one env of a single copy (torchrl has no public accessor for them)."""
+    base = env.base_env if isinstance(env, TransformedEnv) else env
+    if isinstance(base, SerialEnv):
+        if base.is_closed:
+            base.start()  # SerialEnv builds its copies lazily
+        return [worker._env for worker in base._envs]
+    return list(base._env.envs) if hasattr(base._env, "envs") else [base._env]
+
+
 def seed_episodes(env: EnvBase, seeds: list[int]) -> None:
     """Seed the next episode of each copy of ``env`` (the first ``len(seeds)``; all of a vector env's): as a
     single env's ``set_seed`` does, each copy's gym env is reset with its seed, and torchrl's next reset

@@ -84,7 +84,9 @@ def check_writable(folder: Path) -> None:
 def enable_rendering(eval_env) -> None:
     """Let the eval env render ``rgb_array`` frames though :func:`~ssrs_torchrl.envs.make_env` built it
     without a ``render_mode``: MuJoCo (Fetch) and ALE envs read ``render_mode`` when they render."""
-    gym_env = eval_env.base_env._env.unwrapped
+    from ssrs_torchrl.envs import gym_envs
+
+    gym_env = gym_envs(eval_env)[0].unwrapped
     gym_env.render_mode = "rgb_array"
     try:
         frame = gym_env.render()

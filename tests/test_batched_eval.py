@@ -9,7 +9,7 @@ from omegaconf import OmegaConf
 from tensordict.nn import TensorDictModule
 from torchrl.envs import GymEnv, RenameTransform, TransformedEnv
 
-from ssrs_torchrl.envs import gym_base, make_env, make_eval_env
+from ssrs_torchrl.envs import gym_base, gym_envs, make_env, make_eval_env
 from ssrs_torchrl.trainer import episode_returns, episode_successes, evaluate
 
 CONF = Path(__file__).resolve().parents[1] / "conf"
@@ -125,12 +125,6 @@ def test_an_atari_policy_plays_the_same_batched_and_one_at_a_time():
     assert not torch.equal(one_at_a_time["state"][:200], one_at_a_time["state"][200:400])  # seeded apart
 
 
-def _gym_envs(env):
-    """The gym env behind each copy of an eval env: its vector env's, or (a SerialEnv) each worker's."""
-    base = env.base_env
-    return base._env.envs if hasattr(base._env, "envs") else [worker._env for worker in base._envs]
-
-
 @pytest.mark.parametrize("builder", ["make_cartpole", "make_cartpole_singly"])
 def test_a_copy_whose_episode_is_over_takes_no_env_step(builder):
     """Four copies play five episodes: the first chunk's copies stop stepping as each episode ends, and in
@@ -139,7 +133,7 @@ def test_a_copy_whose_episode_is_over_takes_no_env_step(builder):
     env = make_eval_env(cartpole(builder), envs=4)
     run_eval(env)  # a SerialEnv starts its workers on first use
     calls = []
-    for i, gym_env in enumerate(_gym_envs(env)):
+    for i, gym_env in enumerate(gym_envs(env)):
         def counted(action, _step=gym_env.step, _i=i):
             calls.append(_i)
             return _step(action)
