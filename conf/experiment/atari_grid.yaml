@@ -14,10 +14,9 @@ progress: false
 # (target entropy ½ log|A|) stood still in Hero for every 4500-step evaluation episode (return 0 at 25k-100k
 # env steps) while its sampled training episodes scored up to 2540. C51 (Seaquest, Kangaroo) stays greedy.
 eval_exploration: random
-# Play an evaluation episode as long as ALE lets a training episode run (27k env steps = 108k frames): with the
-# presets' 4500-step cap every Hero evaluation at 75k and 100k env steps ended at the cap with return 0, while the
-# training episodes of the same policy ran 5300-5900 steps and scored late. A cap shorter than training's
-# measures how fast a policy scores, not what it scores.
+# Play an evaluation episode as long as ALE lets a training episode run (27k env steps = 108k frames): from 75k env
+# steps on, Hero episodes last 5200-5500 steps, and the presets' 4500-step cap cut every evaluation episode short
+# (2782 against 2812 at 125k env steps, the same policy).
 env:
   eval_max_steps: 27000
 checkpoint:
