@@ -282,6 +282,31 @@ def test_atari_aggregate_takes_each_methods_largest_budget_per_game(tmp_path):
     np.testing.assert_allclose(matrices["ssrs"], [[0.0, 1.0]])  # runs × games: Venture from the long budget
 
 
+def test_a_method_that_misses_an_atari_game_is_aggregated_on_the_games_it_has(tmp_path):
+    # none and ssrs on Venture, Hero and Seaquest; a dialled ssrs on Hero and Seaquest only; SORS on Hero alone
+    hns = {"venture": (0.0, 1187.5), "hero": (1027.0, 30826.4), "seaquest": (68.4, 42054.7)}  # random, human
+
+    def at(game, fraction):  # the return that is ``fraction`` of the way from random to human
+        lo, hi = hns[game]
+        return lo + fraction * (hi - lo)
+
+    for game in hns:
+        make_run(tmp_path, f"{game}_none", env=game, shaping="none", returns=(at(game, 0.0),))
+        make_run(tmp_path, f"{game}_ssrs", env=game, returns=(at(game, 0.5),))
+    for game in ("hero", "seaquest"):
+        make_run(tmp_path, f"{game}_dial", env=game, returns=(at(game, 1.0),),
+                 shaping_cfg={"target_shaped_fraction": 0.02})
+    make_run(tmp_path, "hero_sors", env="hero", shaping="sors", returns=(at("hero", 2.0),))
+    scores = stats.group_scores(stats.load_runs(tmp_path), k=1)
+    text, matrices, games = results.atari_aggregate(scores, reps=REPS)
+    assert games == ["hero", "seaquest", "venture"] and set(matrices) == {"none", "ssrs (φ*=null)"}
+    main, subset = text.split("`ssrs (φ*=0.02)` has runs on hero, seaquest only; every method on those games:")
+    assert "| ssrs (φ*=null) | 1 | 0.5 [0.5, 0.5] |" in main and "φ*=0.02" not in main
+    assert "| ssrs (φ*=0.02) | 1 | 1 [1, 1] |" in subset  # beside the methods that have both games too
+    assert "| none | 1 | 0 [0, 0] |" in subset and "| ssrs (φ*=null) | 1 | 0.5 [0.5, 0.5] |" in subset
+    assert "sors" not in text  # one game: nothing to aggregate
+
+
 def test_shaping_table_reports_what_each_ssrs_group_learned_from_and_shaped(tmp_path):
     def add(run_dir, name, rows):
         path = run_dir / "metrics" / "scalars" / f"{name}.csv"

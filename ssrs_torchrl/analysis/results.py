@@ -128,20 +128,35 @@ def improvement_table(scores: dict, reps: int) -> str:
     return _table(["env", "algo", "X", "Y", "seeds", "P(X > Y) [95% CI]"], rows)
 
 
-def atari_aggregate(scores: dict, reps: int) -> tuple[str, dict, list]:
-    matrices, games, backbone = stats.atari_matrices(scores)
-    if not matrices:
-        return ("_Fewer than two Atari games have runs of the same method; no aggregate._", {}, games)
+def _aggregate_rows(matrices: dict, reps: int) -> str:
     rows = []
     for method, x in matrices.items():
         iqm = stats.interval_estimate(x, reps=reps)
         mean = stats.interval_estimate(x, func=lambda s: np.array([np.mean(s)]), reps=reps)
         rows.append([method, str(x.shape[0]), *(f"{fmt(p)} [{fmt(lo)}, {fmt(hi)}]" for p, lo, hi in (iqm, mean))])
+    return _table(["method", "runs per game", "IQM [95% CI]", "mean [95% CI]"], rows)
+
+
+def atari_aggregate(scores: dict, reps: int) -> tuple[str, dict, list]:
+    """The human-normalised aggregate over every Atari game, of the methods that have runs on all of them; then,
+    for each method that misses a game, the same over the games it has, beside every method that has them too
+    (so a method run on fewer games is compared on those, not left out)."""
+    matrices, games, backbone = stats.atari_matrices(scores)
+    if not matrices:
+        return ("_Fewer than two Atari games have runs of the same method; no aggregate._", {}, games)
     games_text = ", ".join(f"{g} ({backbone.get(g, '?')})" for g in games)
     text = (f"Games (backbone): {games_text}. Final-k scores human-normalised, (score − random) / (human − random), "
             f"with the reference scores of {ATARI_REFERENCE_SOURCE}; IQM and mean over all runs × games, "
-            "stratified bootstrap over runs within each game.\n\n")
-    return text + _table(["method", "runs per game", "IQM [95% CI]", "mean [95% CI]"], rows), matrices, games
+            "stratified bootstrap over runs within each game.\n\n" + _aggregate_rows(matrices, reps))
+    per_method, _ = stats.atari_methods(scores)
+    subsets = sorted({tuple(sorted(v)) for m, v in per_method.items() if m not in matrices and len(v) >= 2},
+                     key=lambda g: (-len(g), g))
+    for subset in subsets:
+        sub, _, _ = stats.atari_matrices(scores, list(subset))
+        missing = sorted(m for m, v in per_method.items() if tuple(sorted(v)) == subset)
+        text += (f"\n\n{', '.join(f'`{m}`' for m in missing)} {'has' if len(missing) == 1 else 'have'} runs on "
+                 f"{', '.join(subset)} only; every method on those games:\n\n" + _aggregate_rows(sub, reps))
+    return text, matrices, games
 
 
 def shaping_table(scores: dict) -> str:

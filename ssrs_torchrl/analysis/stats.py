@@ -434,14 +434,12 @@ def group_scores(runs: list[Run], k: int = DEFAULT_K, metric: str | None = None)
     return out
 
 
-def atari_matrices(scores: dict[tuple, GroupScores]) -> tuple[dict[str, np.ndarray], list[str], dict[str, str]]:
-    """Final-k human-normalised scores as rliable's {method: runs × games} across the Atari games.
+def atari_methods(scores: dict[tuple, GroupScores]) -> tuple[dict[str, dict[str, np.ndarray]], dict[str, str]]:
+    """Final-k human-normalised scores per Atari method and game, ``{method: {game: scores over runs}}``.
 
     A method is ``shaping`` (+ variant) on each game's backbone (the algo with most runs there; RCP, a policy
-    learner rather than a backbone, is its own method), at the largest budget it has on that game, kept where it
-    covers every Atari game with runs; empty below 2 games.
-    A method with unequal seed counts on its games keeps its smallest count on each (lowest seeds first).
-    Returns the matrices, the games (columns) and each game's backbone.
+    learner rather than a backbone, is its own method), at the largest budget it has on that game.
+    Returns them and each game's backbone.
     """
     atari = {k: g for k, g in scores.items() if k[0] in ATARI_REFERENCE_SCORES}
     runs_per_algo = defaultdict(Counter)
@@ -456,8 +454,20 @@ def atari_matrices(scores: dict[tuple, GroupScores]) -> tuple[dict[str, np.ndarr
             method = f"{method} ({variant})" if variant else method
             if steps >= budget.get((method, env), 0):
                 per_method[method][env], budget[(method, env)] = g.hns_final, steps
-    games = sorted({env for v in per_method.values() for env in v})
-    per_method = {m: v for m, v in per_method.items() if set(v) == set(games)}
+    return dict(per_method), backbone
+
+
+def atari_matrices(scores: dict[tuple, GroupScores], games: list[str] | None = None
+                   ) -> tuple[dict[str, np.ndarray], list[str], dict[str, str]]:
+    """Final-k human-normalised scores as rliable's {method: runs × games} across the Atari games
+    (:func:`atari_methods`), for the methods that cover every one of ``games`` (default: every Atari game with
+    runs); empty below 2 games.
+    A method with unequal seed counts on its games keeps its smallest count on each (lowest seeds first).
+    Returns the matrices, the games (columns) and each game's backbone.
+    """
+    per_method, backbone = atari_methods(scores)
+    games = sorted(games if games is not None else {env for v in per_method.values() for env in v})
+    per_method = {m: v for m, v in per_method.items() if set(games) <= set(v)}
     if len(games) < 2 or not per_method:
         return {}, games, backbone
     n = {m: min(len(v[g]) for g in games) for m, v in per_method.items()}  # rliable wants runs × games, rectangular
