@@ -305,6 +305,14 @@ def test_a_method_that_misses_an_atari_game_is_aggregated_on_the_games_it_has(tm
     assert "| ssrs (φ*=0.02) | 1 | 1 [1, 1] |" in subset  # beside the methods that have both games too
     assert "| none | 1 | 0 [0, 0] |" in subset and "| ssrs (φ*=null) | 1 | 0.5 [0.5, 0.5] |" in subset
     assert "sors" not in text  # one game: nothing to aggregate
+    # no method on all three games: each game set still gets its table
+    (tmp_path / "venture_ssrs" / "summary.json").unlink()
+    (tmp_path / "venture_none" / "summary.json").unlink()
+    make_run(tmp_path, "venture_sors", env="venture", shaping="sors", returns=(at("venture", 1.0),))
+    text, matrices, _ = results.atari_aggregate(stats.group_scores(stats.load_runs(tmp_path), k=1), reps=REPS)
+    assert not matrices and "No method has runs on every one of these games" in text
+    assert "`none`, `ssrs (φ*=0.02)`, `ssrs (φ*=null)` have runs on hero, seaquest only" in text
+    assert "`sors` has runs on hero, venture only" in text
 
 
 def test_shaping_table_reports_what_each_ssrs_group_learned_from_and_shaped(tmp_path):

@@ -142,15 +142,16 @@ def atari_aggregate(scores: dict, reps: int) -> tuple[str, dict, list]:
     for each method that misses a game, the same over the games it has, beside every method that has them too
     (so a method run on fewer games is compared on those, not left out)."""
     matrices, games, backbone = stats.atari_matrices(scores)
-    if not matrices:
+    per_method, _ = stats.atari_methods(scores)
+    subsets = sorted({tuple(sorted(v)) for m, v in per_method.items() if m not in matrices and len(v) >= 2},
+                     key=lambda g: (-len(g), g))
+    if not matrices and not subsets:
         return ("_Fewer than two Atari games have runs of the same method; no aggregate._", {}, games)
     games_text = ", ".join(f"{g} ({backbone.get(g, '?')})" for g in games)
     text = (f"Games (backbone): {games_text}. Final-k scores human-normalised, (score − random) / (human − random), "
             f"with the reference scores of {ATARI_REFERENCE_SOURCE}; IQM and mean over all runs × games, "
-            "stratified bootstrap over runs within each game.\n\n" + _aggregate_rows(matrices, reps))
-    per_method, _ = stats.atari_methods(scores)
-    subsets = sorted({tuple(sorted(v)) for m, v in per_method.items() if m not in matrices and len(v) >= 2},
-                     key=lambda g: (-len(g), g))
+            "stratified bootstrap over runs within each game.\n\n"
+            + (_aggregate_rows(matrices, reps) if matrices else "_No method has runs on every one of these games._"))
     for subset in subsets:
         sub, _, _ = stats.atari_matrices(scores, list(subset))
         missing = sorted(m for m, v in per_method.items() if tuple(sorted(v)) == subset)
