@@ -277,8 +277,10 @@ def test_atari_aggregate_takes_each_methods_largest_budget_per_game(tmp_path):
     make_run(tmp_path, "v_short", seed=0, returns=(0.0, 0.0))
     make_run(tmp_path, "v_long", seed=0, returns=(0.0, 0.0, 0.0, 1187.5))
     make_run(tmp_path, "h", env="hero", algo="discrete_sac", seed=0, returns=(1027.0, 1027.0))
-    matrices, games, _ = stats.atari_matrices(stats.group_scores(stats.load_runs(tmp_path), k=1))
-    assert games == ["hero", "venture"]
+    for s in range(3):  # a short C51 pilot on Hero with more runs does not displace the longer backbone
+        make_run(tmp_path, f"h_c51_{s}", env="hero", algo="c51", seed=s, returns=(30826.4,))
+    matrices, games, backbone = stats.atari_matrices(stats.group_scores(stats.load_runs(tmp_path), k=1))
+    assert games == ["hero", "venture"] and backbone == {"hero": "discrete_sac", "venture": "discrete_sac"}
     np.testing.assert_allclose(matrices["ssrs"], [[0.0, 1.0]])  # runs × games: Venture from the long budget
 
 

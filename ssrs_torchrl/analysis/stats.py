@@ -30,7 +30,7 @@ from __future__ import annotations
 import argparse
 import csv
 import json
-from collections import Counter, defaultdict
+from collections import defaultdict
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
@@ -437,16 +437,18 @@ def group_scores(runs: list[Run], k: int = DEFAULT_K, metric: str | None = None)
 def atari_methods(scores: dict[tuple, GroupScores]) -> tuple[dict[str, dict[str, np.ndarray]], dict[str, str]]:
     """Final-k human-normalised scores per Atari method and game, ``{method: {game: scores over runs}}``.
 
-    A method is ``shaping`` (+ variant) on each game's backbone (the algo with most runs there; RCP, a policy
-    learner rather than a backbone, is its own method), at the largest budget it has on that game.
+    A method is ``shaping`` (+ variant) on each game's backbone (the algo run there at the largest budget, then with
+    most runs: a short pilot on another backbone does not displace the full-budget grid; RCP, a policy learner
+    rather than a backbone, is its own method), at the largest budget it has on that game.
     Returns them and each game's backbone.
     """
     atari = {k: g for k, g in scores.items() if k[0] in ATARI_REFERENCE_SCORES}
-    runs_per_algo = defaultdict(Counter)
-    for (env, algo, *_), g in atari.items():
+    reach = defaultdict(lambda: defaultdict(lambda: [0, 0]))  # env -> algo -> [largest budget, runs]
+    for (env, algo, _, _, steps), g in atari.items():
         if algo != "rcp":
-            runs_per_algo[env][algo] += len(g.runs)
-    backbone = {env: c.most_common(1)[0][0] for env, c in runs_per_algo.items()}
+            reach[env][algo][0] = max(reach[env][algo][0], steps)
+            reach[env][algo][1] += len(g.runs)
+    backbone = {env: max(algos, key=lambda a: (*algos[a], a)) for env, algos in reach.items()}
     per_method, budget = defaultdict(dict), {}
     for (env, algo, shaping, variant, steps), g in atari.items():
         if algo == "rcp" or algo == backbone.get(env):
