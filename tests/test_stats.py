@@ -215,7 +215,7 @@ def test_results_md_has_the_expected_rows_and_numbers(tmp_path):
     # against RCP (one seed, final-2 = 200): every ssrs seed (250, 300, 350) beats it
     assert "| 3 vs 1 | 1.00 [" in row("venture", "discrete_sac", "ssrs (aug=entropy, β=0.5, ST)", "rcp/none")
     assert "unfinished" not in text
-    assert "hero (c51), venture (discrete_sac)" in text
+    assert "hero (c51; mode), venture (discrete_sac; mode)" in text and "different protocols" not in text
     st = row("venture", "discrete_sac", "aug=entropy, β=0.5", "NST")
     assert "| 1 | return | 150.0 ± – | 125.0 [125.0, 125.0] | 262.5 ± 47.9 |" in st
     assert "| ST | 3 |" in row("venture", "discrete_sac", "aug=entropy, β=0.5", "ST")
@@ -466,3 +466,60 @@ def test_a_task_with_one_seed_per_reference_is_not_judged(tmp_path):
     assert "not judged: fewer than 3 seeds" in oracle.calibration_table([task], 3, REPS)
     assert oracle.gain_table([task], scores, 3, REPS).startswith("_No task separates")
 
+
+
+def test_the_atari_aggregate_names_each_games_evaluation_protocol_and_flags_a_mix(tmp_path):
+    grid = {"eval_exploration": "random"}  # discrete SAC samples; C51 is greedy whatever the key says
+    for shaping in ("none", "ssrs"):
+        make_run(tmp_path, f"hero_{shaping}", env="hero", shaping=shaping, returns=(1027.0,),
+                 top_cfg={**grid, "env": {"name": "hero", "eval_max_steps": 27000}})
+        make_run(tmp_path, f"seaquest_{shaping}", env="seaquest", algo="c51", shaping=shaping, returns=(68.4,),
+                 top_cfg={**grid, "env": {"name": "seaquest", "eval_max_steps": 27000}})
+    text, matrices, _ = results.atari_aggregate(stats.group_scores(stats.load_runs(tmp_path), k=1), reps=REPS)
+    assert set(matrices) == {"none", "ssrs"}
+    assert "hero (discrete_sac; sampled, ≤ 27,000 steps), seaquest (c51; mode, ≤ 27,000 steps)" in text
+    assert "evaluated under different protocols" in text and "hero's methods" not in text
+    # a Venture pair from before the key (argmax, the preset's cap) beside a Hero pair that sampled under ALE's cap
+    for shaping in ("none", "ssrs"):
+        (tmp_path / f"seaquest_{shaping}" / "summary.json").unlink()
+        make_run(tmp_path, f"venture_{shaping}", shaping=shaping, returns=(0.0,),
+                 top_cfg={"env": {"name": "venture", "eval_max_steps": 4500}})
+    text, _, _ = results.atari_aggregate(stats.group_scores(stats.load_runs(tmp_path), k=1), reps=REPS)
+    assert "venture (discrete_sac; mode, ≤ 4,500 steps)" in text and "different protocols" in text
+    # the same protocol on every game: no flag; a game whose methods differ: flagged by name
+    (tmp_path / "hero_ssrs" / "summary.json").unlink()
+    (tmp_path / "hero_none" / "summary.json").unlink()
+    make_run(tmp_path, "hero_plain", env="hero", shaping="none", returns=(1027.0,),
+             top_cfg={"env": {"name": "hero", "eval_max_steps": 4500}})
+    make_run(tmp_path, "hero_ssrs2", env="hero", returns=(1027.0,),
+             top_cfg={"env": {"name": "hero", "eval_max_steps": 4500}})
+    text, _, _ = results.atari_aggregate(stats.group_scores(stats.load_runs(tmp_path), k=1), reps=REPS)
+    assert "different protocols" not in text
+    make_run(tmp_path, "hero_sors", env="hero", shaping="sors", returns=(1027.0,), top_cfg=grid)
+    text, _, _ = results.atari_aggregate(stats.group_scores(stats.load_runs(tmp_path), k=1), reps=REPS)
+    assert "different protocols" not in text  # SORS on one game enters no table: its protocol is not counted
+    make_run(tmp_path, "venture_sors", shaping="sors", returns=(0.0,),
+             top_cfg={"env": {"name": "venture", "eval_max_steps": 4500}})
+    text, _, _ = results.atari_aggregate(stats.group_scores(stats.load_runs(tmp_path), k=1), reps=REPS)
+    assert "hero (discrete_sac; mode, ≤ 4,500 steps / sampled)" in text
+    assert "**hero's methods were evaluated under different protocols.**" in text and "venture's" not in text
+
+
+def test_the_improvement_table_says_whether_the_interval_of_p_excludes_a_half(tmp_path):
+    def table():
+        return results.improvement_table(stats.group_scores(stats.load_runs(tmp_path), k=1), reps=REPS)
+
+    make_run(tmp_path, "plain0", shaping="none", seed=0, returns=(0.0,))
+    make_run(tmp_path, "ssrs0", seed=0, returns=(5.0,))
+    assert "| venture | discrete_sac | ssrs | discrete_sac/none | 1 vs 1 | 1.00 [1.00, 1.00] | – (one seed " \
+           "a side) |" in table()
+    for seed in (1, 2):  # SSRS above plain on every seed: every resample gives P = 1
+        make_run(tmp_path, f"plain{seed}", shaping="none", seed=seed, returns=(float(seed),))
+        make_run(tmp_path, f"ssrs{seed}", seed=seed, returns=(5.0 + seed,))
+    assert "| 3 vs 3 | 1.00 [1.00, 1.00] | X better |" in table()
+    for seed in range(3):  # interleaved scores: P(X > Y) = 5/9 and its interval spans ½
+        (tmp_path / f"ssrs{seed}" / "summary.json").unlink()
+        make_run(tmp_path, f"ssrs_b{seed}", seed=seed, returns=(seed + 0.5 - (seed == 2) * 1.0,))
+    row = next(line for line in table().splitlines() if "3 vs 3" in line)
+    assert row.startswith("| venture | discrete_sac | ssrs | discrete_sac/none | 3 vs 3 | 0.56 [")
+    assert row.endswith("| no |")

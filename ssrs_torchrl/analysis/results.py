@@ -36,6 +36,7 @@ PAPER_BETA = {"venture": {"0.3": "226", "0.4": "230", "0.5": "223", "0.6": "233"
 PAPER_PROTOCOL = {"seaquest": "c51", "kangaroo": "c51", "hero": "discrete_sac", "montezuma": "discrete_sac",
                   "venture": "discrete_sac"}
 PAPER_BUDGET = 250_000
+GREEDY_ALGOS = ("dqn", "c51")  # Q-learners: their evaluation is the argmax whatever eval_exploration says
 AUGMENT_NAMES = {"entropy": "SSRS-S", "entropy_histogram": "SSRS-S (histogram)", "cutout": "SSRS-C", "smooth": "SSRS-M"}
 PAPER_NOTE_MAIN = ("The paper prints no numbers for this comparison, only best-score curves; its text "
                    "claims SSRS reaches nearly twice RCP's best score on MontezumaRevenge.")
@@ -89,6 +90,14 @@ def _wall(runs: list[Run]) -> str:
     return f"{np.mean(walls) / 3600:.2f}" if walls else "–"
 
 
+def eval_protocol(run: Run) -> str:
+    """How the run's evaluations played: sampled actions (``eval_exploration=random`` on a stochastic policy) or
+    the policy's mode (argmax, mean; a Q-learner is greedy either way), and the cap on an episode's env steps."""
+    sampled = run.get("eval_exploration", "deterministic") == "random" and run.algo not in GREEDY_ALGOS
+    cap = run.get("env.eval_max_steps")
+    return ("sampled" if sampled else "mode") + (f", ≤ {int(cap):,} steps" if cap else "")
+
+
 def _metric_name(metric: str) -> str:
     return metric.removeprefix("eval/").replace("_", " ")
 
@@ -122,10 +131,18 @@ def improvement_table(scores: dict, reps: int) -> str:
                 p, lo, hi = stats.probability_of_improvement(g.final, base.final, reps=reps)
                 rows.append([env, algo, f"{shaping} ({variant})" if variant else shaping,
                              f"{a2}/none ({v2})" if v2 else f"{a2}/none", f"{len(g.runs)} vs {len(base.runs)}",
-                             f"{p:.2f} [{lo:.2f}, {hi:.2f}]"])
+                             f"{p:.2f} [{lo:.2f}, {hi:.2f}]", _verdict(lo, hi, len(g.runs), len(base.runs))])
     if not rows:
         return "_No group has a plain-backbone (`shaping=none`) baseline with the same env, algo and budget._"
-    return _table(["env", "algo", "X", "Y", "seeds", "P(X > Y) [95% CI]"], rows)
+    return (_table(["env", "algo", "X", "Y", "seeds", "P(X > Y) [95% CI]", "X ≠ Y?"], rows)
+            + "\n\n*X ≠ Y?*: whether the interval excludes 0.5. With one seed a side P(X > Y) is 0, ½ or 1 and its "
+              "interval a point: no verdict until a side has a second seed.")
+
+
+def _verdict(lo: float, hi: float, n_x: int, n_y: int) -> str:
+    if n_x < 2 and n_y < 2:
+        return "– (one seed a side)"
+    return "X better" if lo > 0.5 else "Y better" if hi < 0.5 else "no"
 
 
 def _aggregate_rows(matrices: dict, reps: int) -> str:
@@ -147,8 +164,19 @@ def atari_aggregate(scores: dict, reps: int) -> tuple[str, dict, list]:
                      key=lambda g: (-len(g), g))
     if not matrices and not subsets:
         return ("_Fewer than two Atari games have runs of the same method; no aggregate._", {}, games)
-    games_text = ", ".join(f"{g} ({backbone.get(g, '?')})" for g in games)
-    text = (f"Games (backbone): {games_text}. Final-k scores human-normalised, (score − random) / (human − random), "
+    chosen, _ = stats.atari_groups(scores)
+    shown = {m for m, v in per_method.items() if len(v) >= 2}  # the methods that enter a table below
+    protocols = {g: sorted({eval_protocol(r) for (m, game), key in chosen.items() if game == g and m in shown
+                            for r in scores[key].runs}) for g in games}
+    games_text = ", ".join(f"{g} ({backbone.get(g, '?')}; {' / '.join(protocols[g])})" for g in games)
+    mixed = len({tuple(p) for p in protocols.values()}) > 1
+    text = (f"Games (backbone; evaluation: sampled actions or the policy's mode, and the cap on an episode's env "
+            f"steps): {games_text}. "
+            + ("**The games were evaluated under different protocols**: a game's scores compare its methods, but the "
+               "aggregate adds scores played in different ways. " if mixed else "")
+            + "".join(f"**{g}'s methods were evaluated under different protocols.** " for g in games
+                      if len(protocols[g]) > 1)
+            + f"Final-k scores human-normalised, (score − random) / (human − random), "
             f"with the reference scores of {ATARI_REFERENCE_SOURCE}; IQM and mean over all runs × games, "
             "stratified bootstrap over runs within each game.\n\n"
             + (_aggregate_rows(matrices, reps) if matrices else "_No method has runs on every one of these games._"))

@@ -434,13 +434,12 @@ def group_scores(runs: list[Run], k: int = DEFAULT_K, metric: str | None = None)
     return out
 
 
-def atari_methods(scores: dict[tuple, GroupScores]) -> tuple[dict[str, dict[str, np.ndarray]], dict[str, str]]:
-    """Final-k human-normalised scores per Atari method and game, ``{method: {game: scores over runs}}``.
+def atari_groups(scores: dict[tuple, GroupScores]) -> tuple[dict[tuple[str, str], tuple], dict[str, str]]:
+    """The group behind each Atari method and game, ``{(method, game): group key}``, and each game's backbone.
 
     A method is ``shaping`` (+ variant) on each game's backbone (the algo run there at the largest budget, then with
     most runs: a short pilot on another backbone does not displace the full-budget grid; RCP, a policy learner
     rather than a backbone, is its own method), at the largest budget it has on that game.
-    Returns them and each game's backbone.
     """
     atari = {k: g for k, g in scores.items() if k[0] in ATARI_REFERENCE_SCORES}
     reach = defaultdict(lambda: defaultdict(lambda: [0, 0]))  # env -> algo -> [largest budget, runs]
@@ -449,13 +448,24 @@ def atari_methods(scores: dict[tuple, GroupScores]) -> tuple[dict[str, dict[str,
             reach[env][algo][0] = max(reach[env][algo][0], steps)
             reach[env][algo][1] += len(g.runs)
     backbone = {env: max(algos, key=lambda a: (*algos[a], a)) for env, algos in reach.items()}
-    per_method, budget = defaultdict(dict), {}
-    for (env, algo, shaping, variant, steps), g in atari.items():
+    chosen = {}
+    for key in atari:
+        env, algo, shaping, variant, steps = key
         if algo == "rcp" or algo == backbone.get(env):
             method = "rcp" if algo == "rcp" else shaping
             method = f"{method} ({variant})" if variant else method
-            if steps >= budget.get((method, env), 0):
-                per_method[method][env], budget[(method, env)] = g.hns_final, steps
+            if steps >= chosen.get((method, env), (0,) * 5)[4]:
+                chosen[(method, env)] = key
+    return chosen, backbone
+
+
+def atari_methods(scores: dict[tuple, GroupScores]) -> tuple[dict[str, dict[str, np.ndarray]], dict[str, str]]:
+    """Final-k human-normalised scores per Atari method and game, ``{method: {game: scores over runs}}``, of the
+    groups :func:`atari_groups` picks; and each game's backbone."""
+    chosen, backbone = atari_groups(scores)
+    per_method = defaultdict(dict)
+    for (method, env), key in chosen.items():
+        per_method[method][env] = scores[key].hns_final
     return dict(per_method), backbone
 
 
