@@ -511,9 +511,12 @@ def test_the_improvement_table_says_whether_the_interval_of_p_excludes_a_half(tm
 
     make_run(tmp_path, "plain0", shaping="none", seed=0, returns=(0.0,))
     make_run(tmp_path, "ssrs0", seed=0, returns=(5.0,))
-    assert "| venture | discrete_sac | ssrs | discrete_sac/none | 1 vs 1 | 1.00 [1.00, 1.00] | – (one seed " \
-           "a side) |" in table()
-    for seed in (1, 2):  # SSRS above plain on every seed: every resample gives P = 1
+    assert "| venture | discrete_sac | ssrs | discrete_sac/none | 1 vs 1 | 1.00 [1.00, 1.00] | – (fewer " \
+           "than 3 seeds a side) |" in table()
+    make_run(tmp_path, "plain1", shaping="none", seed=1, returns=(1.0,))
+    make_run(tmp_path, "ssrs1", seed=1, returns=(6.0,))  # 2 vs 2, never overlapping: a point interval, no verdict
+    assert "| 2 vs 2 | 1.00 [1.00, 1.00] | – (fewer than 3 seeds a side) |" in table()
+    for seed in (2,):  # 3 vs 3, SSRS above plain on every seed: every resample gives P = 1
         make_run(tmp_path, f"plain{seed}", shaping="none", seed=seed, returns=(float(seed),))
         make_run(tmp_path, f"ssrs{seed}", seed=seed, returns=(5.0 + seed,))
     assert "| 3 vs 3 | 1.00 [1.00, 1.00] | X better |" in table()

@@ -135,13 +135,17 @@ def improvement_table(scores: dict, reps: int) -> str:
     if not rows:
         return "_No group has a plain-backbone (`shaping=none`) baseline with the same env, algo and budget._"
     return (_table(["env", "algo", "X", "Y", "seeds", "P(X > Y) [95% CI]", "X ≠ Y?"], rows)
-            + "\n\n*X ≠ Y?*: whether the interval excludes 0.5. With one seed a side P(X > Y) is 0, ½ or 1 and its "
-              "interval a point: no verdict until a side has a second seed.")
+            + f"\n\n*X ≠ Y?*: whether the interval excludes 0.5, given {VERDICT_SEEDS} seeds a side. Below that the "
+              "bootstrap interval is narrower than the seeds support (two runs a side that never overlap give "
+              "[0, 0] or [1, 1], where the exact one-sided Mann–Whitney p is 1/6): no verdict.")
+
+
+VERDICT_SEEDS = 3  # the fewest runs a side for which the interval of P(X > Y) is read as a verdict
 
 
 def _verdict(lo: float, hi: float, n_x: int, n_y: int) -> str:
-    if n_x < 2 and n_y < 2:
-        return "– (one seed a side)"
+    if min(n_x, n_y) < VERDICT_SEEDS:
+        return f"– (fewer than {VERDICT_SEEDS} seeds a side)"
     return "X better" if lo > 0.5 else "Y better" if hi < 0.5 else "no"
 
 
