@@ -36,6 +36,7 @@ PAPER_BETA = {"venture": {"0.3": "226", "0.4": "230", "0.5": "223", "0.6": "233"
 PAPER_PROTOCOL = {"seaquest": "c51", "kangaroo": "c51", "hero": "discrete_sac", "montezuma": "discrete_sac",
                   "venture": "discrete_sac"}
 PAPER_BUDGET = 250_000
+VERDICT_SEEDS = 3  # the fewest runs a side for which the interval of P(X > Y) is read as a verdict
 GREEDY_ALGOS = ("dqn", "c51")  # Q-learners: their evaluation is the argmax whatever eval_exploration says
 AUGMENT_NAMES = {"entropy": "SSRS-S", "entropy_histogram": "SSRS-S (histogram)", "cutout": "SSRS-C", "smooth": "SSRS-M"}
 PAPER_NOTE_MAIN = ("The paper prints no numbers for this comparison, only best-score curves; its text "
@@ -138,9 +139,6 @@ def improvement_table(scores: dict, reps: int) -> str:
             + f"\n\n*X ≠ Y?*: whether the interval excludes 0.5, given {VERDICT_SEEDS} seeds a side. Below that the "
               "bootstrap interval is narrower than the seeds support (two runs a side that never overlap give "
               "[0, 0] or [1, 1], where the exact one-sided Mann–Whitney p is 1/6): no verdict.")
-
-
-VERDICT_SEEDS = 3  # the fewest runs a side for which the interval of P(X > Y) is read as a verdict
 
 
 def _verdict(lo: float, hi: float, n_x: int, n_y: int) -> str:
