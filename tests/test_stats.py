@@ -337,8 +337,8 @@ def test_shaping_table_reports_what_each_ssrs_group_learned_from_and_shaped(tmp_
     text = results.shaping_table(stats.group_scores(stats.load_runs(tmp_path)))
     rows = [line for line in text.splitlines() if line.startswith("| venture")]
     assert len(rows) == 2  # the SSRS groups only
-    # shaped: run means 2 % and 3 % -> 2.5; Z 3; steps (10 + 11) / 2; recall (0.5 + 0.7) / 2; lift 4.5
-    assert "| β=0.5 | 3,000 | 2 | – | 3 | 10.5 | 2.5 | 0.6 | 0.9 | 4.5 |" in text
+    # shaped: run means 2 % and 3 % -> 2.5; Z 3; steps (10 + 11) / 2; recall (0.5 + 0.7) / 2; lift √(4 · 5) = 4.47
+    assert "| β=0.5 | 3,000 | 2 | – | 3 | 10.5 | 2.5 | 0.6 | 0.9 | 4.47 |" in text
     assert "| β=0.3 | 3,000 | 1 | – | 1 | 0 | – | – | – | – |" in text
 
 

@@ -45,7 +45,8 @@ PAPER_NOTE_AUGMENT = ("The paper prints no augmentation table; its conclusion cl
                       "15.8 % in best score over the other augmentations.")
 
 SHAPING_NOTE = (
-    "Means over each group's runs. *Size of Z*: the distinct env rewards seen, r0 included (1: the agent never met "
+    "Means over each group's runs (the lift's is geometric: it is a ratio, and one seed's large lift would swamp "
+    "an arithmetic mean). *Size of Z*: the distinct env rewards seen, r0 included (1: the agent never met "
     "a reward); the estimator steps only once it has a rewarded transition. *Shaped %*: the share of zero-reward "
     "sampled rows the relabel gave a reward, averaged over the run (`ssrs/unlabelled_shaped_fraction`). Held-out "
     "numbers are from each run's latest evaluation that reports them (recall needs a rewarded transition in the "
@@ -193,10 +194,15 @@ def atari_aggregate(scores: dict, reps: int) -> tuple[str, dict, list]:
 def shaping_table(scores: dict) -> str:
     """What SSRS had to learn from and what it shaped, per SSRS group (mean over its runs): the size of Z and
     the estimator steps at the end, the shaped share of unlabelled sampled rows over the run, and the held-out
-    recall, specificity and lift of each run's latest evaluation that reports them (see ``ssrs_torchrl.diagnostics``)."""
+    recall, specificity and lift of each run's latest evaluation that reports them (see ``ssrs_torchrl.diagnostics``),
+    the lift averaged geometrically."""
     def mean(values):
         v = np.asarray([x for x in values if np.isfinite(x)], dtype=float)
         return float(v.mean()) if v.size else float("nan")
+
+    def geometric_mean(values):  # for a ratio: lifts of 4 and 1/4 average to 1, not to 2.1
+        v = np.asarray([x for x in values if np.isfinite(x) and x > 0], dtype=float)
+        return float(np.exp(np.log(v).mean())) if v.size else float("nan")
 
     last = _last_scalar
 
@@ -214,12 +220,13 @@ def shaping_table(scores: dict) -> str:
                      fmt(mean(last(r, "ssrs/estimator_updates", 0.0) for r in g.runs)),
                      fmt(100 * mean(shaped)),
                      *(fmt(mean(last_eval(r, f"ssrs/{m}") for r in g.runs))
-                       for m in ("heldout_recall", "heldout_specificity", "lift_d4"))])
+                       for m in ("heldout_recall", "heldout_specificity")),
+                     fmt(geometric_mean(last_eval(r, "ssrs/lift_d4") for r in g.runs))])
     if not rows:
         return "_No SSRS runs._"
     return _table(["env", "algo", "variant", "budget", "seeds", "dial", "size of Z at end",
                    "estimator steps", "shaped % of unlabelled sampled rows", "held-out recall",
-                   "held-out specificity", "lift d ≤ 4"], rows)
+                   "held-out specificity", "lift d ≤ 4 (geometric mean)"], rows)
 
 
 def _sort_key(value: str):
