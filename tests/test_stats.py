@@ -516,9 +516,8 @@ def test_the_improvement_table_says_whether_the_interval_of_p_excludes_a_half(tm
     make_run(tmp_path, "plain1", shaping="none", seed=1, returns=(1.0,))
     make_run(tmp_path, "ssrs1", seed=1, returns=(6.0,))  # 2 vs 2, never overlapping: a point interval, no verdict
     assert "| 2 vs 2 | 1.00 [1.00, 1.00] | – (fewer than 3 seeds a side) |" in table()
-    for seed in (2,):  # 3 vs 3, SSRS above plain on every seed: every resample gives P = 1
-        make_run(tmp_path, f"plain{seed}", shaping="none", seed=seed, returns=(float(seed),))
-        make_run(tmp_path, f"ssrs{seed}", seed=seed, returns=(5.0 + seed,))
+    make_run(tmp_path, "plain2", shaping="none", seed=2, returns=(2.0,))
+    make_run(tmp_path, "ssrs2", seed=2, returns=(7.0,))  # 3 vs 3, SSRS above plain on every seed: every resample gives P = 1
     assert "| 3 vs 3 | 1.00 [1.00, 1.00] | X better |" in table()
     for seed in range(3):  # interleaved scores: P(X > Y) = 5/9 and its interval spans ½
         (tmp_path / f"ssrs{seed}" / "summary.json").unlink()
