@@ -37,6 +37,7 @@ class RunState:
         self.eval_pending = False  # a stop signal came mid-evaluation: the resumed run plays it first
         self.elapsed = 0.0  # wall seconds spent in earlier sessions of this run
         self.history: list[dict] = []
+        self.sessions: list[dict] = []  # the code version of each session (start and resumes): provenance.code_version
         self.best = {"eval/return": -float("inf"), "eval/success_rate": -float("inf")}
 
     def state_dict(self) -> dict:

@@ -184,6 +184,13 @@ SORS = Schema(
 )
 HER = Schema(rules=(Rule("her_ratio", float, lo=0, hi=1),
                     Rule("strategy", str, choices=("future", "final", "episode", "random"))))
+def _her_ssrs_shapes_at_sample(cfg: DictConfig) -> None:
+    check(cfg.shaping.mode == "sample",
+          "shaping=her_ssrs shapes each sampled batch after HER relabels its goals: shaping.mode=buffer would shape "
+          "stored rewards of goals that HER then replaces (leave shaping.mode=sample).")
+
+
+HER_SSRS = Schema(rules=SSRS.rules + HER.rules, checks=SSRS.checks + (_her_ssrs_shapes_at_sample,))
 NONE = Schema(rules=())
 MLP = Schema(rules=(Rule("activation", str, choices=("relu", "tanh", "elu", "gelu", "silu")), Rule("layer_norm", bool)))
 

@@ -47,6 +47,8 @@ from ssrs_torchrl.envs import (
     seed_episodes,
 )
 from ssrs_torchrl.models import make_network_factory
+from ssrs_torchrl.probe import make_probe, normalise_probe, probe_baselines
+from ssrs_torchrl.provenance import EVAL_PROTOCOL, code_label, code_version, run_code_label
 from ssrs_torchrl.seeding import PrivateRNG, seed_everything, stream_seed
 from ssrs_torchrl.shaping import Shaping, make_replay_buffer, make_shaping  # noqa: F401 (re-exported)
 from ssrs_torchrl.stopping import StopRequested
@@ -106,7 +108,7 @@ def make_logger(cfg: DictConfig, run_dir: Path):
 
 
 @torch.no_grad()
-def evaluate(env: EnvBase, policy, episodes: int, max_steps: int = 100_000, *, seed: int,
+def evaluate(env: EnvBase, policy, episodes: int, max_steps: int = 100_000, *, seed: int, evaluation: int | str = 0,
              first: int = 0, stop=None, exploration: str = "deterministic") -> tuple[dict, TensorDictBase]:
     """Evaluation of episodes ``first … first + episodes − 1``: mean episode return and, where reported, the
     success rate at each episode's last step.
@@ -120,7 +122,9 @@ def evaluate(env: EnvBase, policy, episodes: int, max_steps: int = 100_000, *, s
 
     ``env`` is an eval env of :func:`~ssrs_torchrl.envs.make_eval_env` (its copies play that many episodes
     side by side, one policy call per step for all: :func:`play_first_episodes`) or a single env. Episode
-    ``i`` is seeded from ``(seed, "eval/<i>")``, so the numbers do not depend on how many play at once. A
+    ``i`` of evaluation ``evaluation`` is seeded from ``(seed, "eval/<evaluation>/<i>")`` (:data:`EVAL_PROTOCOL`):
+    each evaluation of a run plays fresh start states, every run at that seed the same ones at the same
+    evaluation (arms are paired), and the numbers do not depend on how many play at once. A
     copy's rows after its first episode ended do not count. Returns the metrics and the episodes'
     transitions, episode after episode, with ``("next", "episode_end")`` marking each one's last step (also
     where ``max_steps`` cut it short). ``stop``: see :func:`play_first_episodes` (batched envs).
@@ -133,10 +137,10 @@ def evaluate(env: EnvBase, policy, episodes: int, max_steps: int = 100_000, *, s
     with set_exploration_type(mode), torch.no_grad():
         for start in range(first, first + episodes, at_once):
             n = min(at_once, first + episodes - start)
-            seed_episodes(env, [stream_seed(seed, f"eval/{i}") for i in range(start, start + at_once)])
+            seed_episodes(env, [stream_seed(seed, f"eval/{evaluation}/{i}") for i in range(start, start + at_once)])
             with torch.random.fork_rng(devices=[], enabled=sampled):
                 if sampled:
-                    torch.manual_seed(stream_seed(seed, f"eval/{start}/actions"))
+                    torch.manual_seed(stream_seed(seed, f"eval/{evaluation}/{start}/actions"))
                 if batched:
                     rollout = play_first_episodes(env, policy, max_steps, copies=n, stop=stop)
                 else:
@@ -238,6 +242,7 @@ class Run:
     rotation: CheckpointRotation
     frame_skip: int
     shaping_rng: PrivateRNG  # the plug-in's own stream of torch's global generator (paired seeds)
+    probe: TensorDictBase | None = None  # the task's probe transitions, normalised as this run's states (probe.py)
 
 
 def make_run(cfg: DictConfig, run_dir: str | Path) -> Run:
@@ -275,7 +280,9 @@ def make_run(cfg: DictConfig, run_dir: str | Path) -> Run:
                                  save_buffer=bool(cfg.checkpoint.save_buffer), shaping_rng=shaping_rng.generator)
     rotation = CheckpointRotation(run_dir / "checkpoints", keep_last=int(cfg.checkpoint.keep_last),
                                   keep_best=("best_eval_return", "max"))
-    return Run(env, eval_env, info, backbone, shaping, rb, state, checkpoint, rotation, frame_skip, shaping_rng)
+    probe = make_probe(cfg.env) if shaping.scores_probe else None
+    probe = None if probe is None else normalise_probe(probe, obs_norm_stats(env))
+    return Run(env, eval_env, info, backbone, shaping, rb, state, checkpoint, rotation, frame_skip, shaping_rng, probe)
 
 
 def train(cfg: DictConfig, run_dir: str | Path, *, history: dict | None = None) -> dict:
@@ -325,9 +332,10 @@ def _train(cfg: DictConfig, run_dir: Path, history: dict | None) -> dict:
     shaping_rng = run.shaping_rng
     state, checkpoint, rotation, frame_skip = run.state, run.checkpoint, run.rotation, run.frame_skip
     retire_later_checkpoints(rotation, state.env_steps)  # saves of a timeline left behind never outrank ours
+    state.sessions.append({"env_steps": state.env_steps, **code_version()})
     OmegaConf.save(cfg, run_dir / "config.yaml", resolve=True)
     if history is not None:
-        append_config_history(run_dir, {**history, "env_steps": state.env_steps})
+        append_config_history(run_dir, {**history, "env_steps": state.env_steps, "code": code_label(code_version())})
     logger = make_logger(cfg, run_dir)
 
     # locals for the hot loop
@@ -363,7 +371,7 @@ def _train(cfg: DictConfig, run_dir: Path, history: dict | None) -> dict:
                 with timeit("eval"):
                     metrics.update(_evaluate(eval_env, backbone, shaping, shaping_rng, eval_episodes,
                                              eval_max_steps, state, seed=int(cfg.seed), stop=stop,
-                                             exploration=cfg.eval_exploration))
+                                             exploration=cfg.eval_exploration, probe=run.probe))
             except EvaluationInterrupted:
                 return
             state.eval_pending = False
@@ -443,6 +451,8 @@ def _train(cfg: DictConfig, run_dir: Path, history: dict | None) -> dict:
         save()
     state.elapsed = elapsed_before + time.perf_counter() - start
     summary = _summary(cfg, state, frame_skip)
+    if run.probe is not None:
+        summary["probe"] = probe_baselines(run.probe)
     tmp = run_dir / ".summary.json.tmp"
     tmp.write_text(json.dumps(summary, indent=2))
     tmp.replace(run_dir / "summary.json")  # atomic: a kill mid-write leaves the old summary or the new one
@@ -475,11 +485,13 @@ def _batches(rb, shaping: Shaping, shaping_rng: PrivateRNG, n: int, batch_size: 
 
 
 def _evaluate(eval_env, backbone, shaping, shaping_rng, episodes, max_steps, state: RunState, *, seed: int,
-              stop=None, exploration: str = "deterministic") -> dict:
+              stop=None, exploration: str = "deterministic", probe: TensorDictBase | None = None) -> dict:
     metrics, rollout = evaluate(eval_env, backbone.eval_policy, episodes, max_steps, seed=seed, stop=stop,
-                                exploration=exploration)
+                                evaluation=len(state.history), exploration=exploration)
     with shaping_rng:
         metrics.update({k: float(v) for k, v in shaping.evaluate(rollout).items()})
+        if probe is not None:  # one probe set for every arm of the task: what the learned reward ranks
+            metrics.update({k: float(v) for k, v in shaping.evaluate_probe(probe).items()})
     for key in ("eval/return", "eval/success_rate"):
         if key in metrics:
             state.best[key] = max(state.best[key], metrics[key])
@@ -523,5 +535,6 @@ def _summary(cfg, state: RunState, frame_skip: int) -> dict:
         hit = [h["env_steps"] for h in history if h["eval/success_rate"] >= 0.9]
         summary["env_steps_to_success_0.9"] = hit[0] if hit else None
     summary.update({"wall_time_s": wall, "fps": env_steps / wall, "versions": _versions(),
-                    "eval_history": history})
+                    "code": run_code_label(state.sessions), "code_sessions": state.sessions,
+                    "eval_protocol": EVAL_PROTOCOL, "eval_history": history})
     return summary

@@ -63,7 +63,10 @@ class Backbone:
         self.updates += 1
         if self.target_updater is not None:
             self.target_updater.step()
-        return {f"train/{k}": v.detach() for k, v in terms.items()}
+        metrics = {f"train/{k}": v.detach() for k, v in terms.items()}
+        if "pred_value" in out.keys():  # the critic's scale (DDPG, C51): what a shaping bonus is measured against
+            metrics["train/q_mean"] = out.get("pred_value").detach().float().mean()
+        return metrics
 
     def _check_reward_bounds(self, reward: torch.Tensor) -> None:
         low, high = self.reward_bounds

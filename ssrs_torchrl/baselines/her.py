@@ -4,9 +4,9 @@ The buffer replaces the desired goal of a ``her_ratio`` fraction of each sampled
 achieved later in the same episode and recomputes the reward with the env's own success rule
 (gymnasium-robotics' ``compute_reward``). It does so *after* the buffer's transforms, so the flattened
 ``state`` the networks read is rebuilt from the relabelled goal in :meth:`HERShaping.post_sample`
-(normalised with the env's statistics). SSRS and HER are alternatives (``shaping=her`` or
-``shaping=ssrs``): combined, the SSRS relabel transform would shape pre-HER rewards of goals that HER
-then replaces.
+(normalised with the env's statistics). ``shaping=her_ssrs`` composes the two: HER first, then SSRS's
+relabel in ``post_sample`` (as a buffer transform it would shape pre-HER rewards of goals that HER then
+replaces): :mod:`ssrs_torchrl.shaping.her_ssrs`.
 """
 from __future__ import annotations
 

@@ -105,6 +105,13 @@ class Shaping(nn.Module):
     def evaluate(self, rollout: TensorDictBase) -> dict:
         return {}
 
+    #: whether :meth:`evaluate_probe` scores anything (the loop then builds the task's probe set, ``probe.py``)
+    scores_probe = False
+
+    def evaluate_probe(self, probe: TensorDictBase) -> dict:
+        """Diagnostics on the task's fixed probe transitions (:mod:`ssrs_torchrl.probe`), shared by every arm."""
+        return {}
+
 
 class NoShaping(Shaping):
     """The plain backbone: no transform, no extra work."""

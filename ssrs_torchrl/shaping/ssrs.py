@@ -18,6 +18,7 @@ from ssrs_torchrl.errors import check_finite
 from ssrs_torchrl.estimator import RewardEstimator, RewardSet
 from ssrs_torchrl.objectives import SSRSLoss
 from ssrs_torchrl.optim import make_adam
+from ssrs_torchrl.probe import probe_rank_corrs
 from ssrs_torchrl.relabel import ADAPTIVE_P_U_MAX, BufferRelabel, SSRSRelabel, adaptive_p_u
 from ssrs_torchrl.seeding import stream_seed
 from ssrs_torchrl.shaping.base import Shaping, ShapingContext, dump_filled_rows_only
@@ -216,6 +217,18 @@ class SSRSShaping(Shaping):
         if self.mode == "sample":  # the store holds env rewards only: its reward *is* the env reward
             sample.set(("next", "reward_env"), sample.get(("next", "reward")))
         return sample
+
+    scores_probe = True
+
+    @torch.no_grad()
+    def evaluate_probe(self, probe: TensorDictBase) -> dict:
+        """ρ of P(rewarded) = 1 − q_0 with the dense twin's reward and with the maze's shortest path, on the
+        task's probe set (every arm scores the same transitions: :mod:`ssrs_torchrl.probe`)."""
+        if len(self.reward_set) < 2:
+            return {}
+        est = self.estimator
+        log_q = est.infer_log_q(probe.get(est.obs_key), probe.get(est.action_key), probe.get(est.next_obs_key))
+        return probe_rank_corrs(-log_q[..., 0].exp(), probe, "ssrs")
 
     @torch.no_grad()
     def evaluate(self, rollout: TensorDictBase) -> dict:
