@@ -1,10 +1,24 @@
 # @package _global_
-# The test bed's arms on PointMaze Medium (DDPG, the calibrated budget, 3 paired seeds; seeds outermost so that a
-# partial grid is balanced). The oracle (plain, dense twin) comes from +experiment=calibrate_pointmaze_medium,
-# at the same budget and evaluation schedule:
+# The oracle test bed on PointMaze Medium (DDPG, 300k env steps, 10 evaluation episodes every 10k): every cell at
+# one tagged code version and one evaluation protocol (fresh start states at each evaluation, the same ones for
+# every arm at one seed), paired by seed. Seeds outermost, so that a partial grid is balanced.
 #   python train.py -m hydra/launcher=local hydra.launcher.n_jobs=2 +experiment=testbed_pointmaze_medium \
 #     hydra.sweep.dir=multirun/testbed_pointmaze_medium
-# Rerun the same command to continue an interrupted grid (sweep jobs auto-resume their directory).
+# Rerun the same command to continue an interrupted grid (sweep jobs auto-resume their directory), from a checkout
+# of the same tag: summary.json records the code of every session, and RESULTS.md splits cells by it.
+#
+# The verdict rule, fixed before the runs (ssrs_torchrl/analysis/paired.py applies it as written):
+# - primary score: AUC, the mean success over all 30 evaluations of a run; final-10 and final-3 beside it, deciding
+#   nothing. Per seed, d = AUC(arm) − AUC(floor) at the same seed; G = mean(d) / mean(AUC(oracle) − AUC(floor)).
+# - 95 % interval: percentile bootstrap over seeds, resampling (arm, floor, oracle) of one seed together.
+# - helps:         G's interval lies above 0 and the exact one-sided sign-flip p (arm > floor) < 0.05.
+# - does not help: G's interval lies below 0.25 ("hurts" if it also lies below 0 with p (arm < floor) < 0.05).
+# - undecided:     otherwise. Undecided cells at 5 seeds go on to seeds 5-9 (with the floor and the oracle), and
+#                  their verdict at 10 seeds is final:
+#   python train.py -m hydra/launcher=local hydra.launcher.n_jobs=2 +experiment=testbed_pointmaze_medium \
+#     hydra.sweep.dir=multirun/testbed_pointmaze_medium_seeds5-9 seed=5,6,7,8,9 +arm=plain,oracle,<the undecided arms>
+# - her_ssrs is judged against her by the same rule on ΔG = mean(AUC(her_ssrs) − AUC(her)) / the same gap.
+# - a reference seed is never replaced; only more seeds decide.
 defaults:
   - override /env: pointmaze_medium
   - override /algo: ddpg
@@ -18,5 +32,6 @@ checkpoint:
 hydra:
   sweeper:
     params:
-      seed: 0,1,2
-      +arm: ssrs,ssrs_potential,ssrs_target_0.02,sors,her,supervised  # the SSRS arms first: a partial grid answers first what the test bed asks
+      seed: 0,1,2,3,4
+      # plain = the floor (sparse), oracle = plain on the dense twin; ssrs_potential at the pilot's scale (conf/arm/)
+      +arm: plain,oracle,ssrs,ssrs_target_0.02,supervised,ssrs_potential,her,her_ssrs

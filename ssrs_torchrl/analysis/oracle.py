@@ -61,6 +61,13 @@ class Task:
     budget: int
     floor: GroupScores | None
     oracle: GroupScores
+    provenance: tuple = ()  # (code, protocol) of both references: arms of other code or protocol are not set against them
+
+    @property
+    def name(self) -> str:
+        """The task, with the code and protocol where they are recorded (runs before provenance read ``unrecorded``)."""
+        code, protocol = self.provenance or ("unrecorded", "unrecorded")
+        return self.env if code == "unrecorded" and protocol == "unrecorded" else f"{self.env} [{code}, {protocol}]"
 
     def scores(self, group: GroupScores, kind: str) -> np.ndarray:
         return group.final if kind == "final" else np.array([auc_score(r) for r in group.runs])
@@ -93,13 +100,18 @@ class Task:
 
 def find_tasks(scores: dict[tuple, GroupScores]) -> list[Task]:
     """Every (sparse env, algo, budget) with plain runs on its dense twin, and on the sparse task where it has them."""
-    plain = {(k[0], k[1], k[4]): g for k, g in scores.items() if k[2] == "none" and g.metric == SUCCESS}
+    plain = {(k[0], k[1], k[4], provenance(g)): g for k, g in scores.items() if k[2] == "none" and g.metric == SUCCESS}
     tasks = []
-    for (_dense, algo, budget), oracle in plain.items():
+    for (_dense, algo, budget, prov), oracle in plain.items():
         sparse = oracle.runs[0].get("env.sparse_twin")
         if sparse:
-            tasks.append(Task(sparse, algo, budget, plain.get((sparse, algo, budget)), oracle))
-    return sorted(tasks, key=lambda t: (t.env, t.algo, t.budget))
+            tasks.append(Task(sparse, algo, budget, plain.get((sparse, algo, budget, prov)), oracle, prov))
+    return sorted(tasks, key=lambda t: (t.env, t.algo, t.budget, t.provenance))
+
+
+def provenance(group: GroupScores) -> tuple:
+    """(code, protocol) of a group's runs (one value each: they are variant keys, ``stats.provenance_items``)."""
+    return tuple(stats.provenance_items(group.runs[0].summary).values())
 
 
 def first_separated(task: Task, k: int = stats.DEFAULT_K) -> int | None:
@@ -136,7 +148,7 @@ def calibration_table(tasks: list[Task], k: int, reps: int) -> str:
             floor_cells = [str(len(t.floor.runs)), stats.iqm_ci(t.floor.final, reps),
                            fmt(float(np.mean(t.scores(t.floor, "auc")))), f"{first:,}" if first is not None else "never"]
         n_floor, floor_final, floor_auc, first_cell = floor_cells
-        rows.append([t.env, t.algo, f"{t.budget:,}", f"{n_floor} / {len(t.oracle.runs)}", floor_final,
+        rows.append([t.name, t.algo, f"{t.budget:,}", f"{n_floor} / {len(t.oracle.runs)}", floor_final,
                      stats.iqm_ci(t.oracle.final, reps), floor_auc, oracle_auc, first_cell, VERDICTS[t.verdict(reps)]])
     return _table(["task", "algo", "budget", "seeds floor / oracle", f"floor final-{k} IQM [95% CI]",
                    f"oracle final-{k} IQM [95% CI]", "floor AUC", "oracle AUC", "first separated", "verdict"], rows)
@@ -171,9 +183,10 @@ def oracle_rank_corr(runs: list[Run]) -> float:
 def gain_table(tasks: list[Task], scores: dict[tuple, GroupScores], k: int, reps: int) -> str:
     rows = []
     for t in (t for t in tasks if t.verdict(reps) in ("separates", "borderline")):
-        task = t.env if t.separates else f"{t.env} (borderline)"
+        task = t.name if t.separates else f"{t.name} (borderline)"
         for key, g in scores.items():
-            if key[0] != t.env or key[1] != t.algo or key[4] != t.budget or g.metric != SUCCESS or g is t.floor:
+            if (key[0] != t.env or key[1] != t.algo or key[4] != t.budget or g.metric != SUCCESS or g is t.floor
+                    or provenance(g) != t.provenance):
                 continue
             gains = [gain_recovered(t.scores(g, kind), t.scores(t.floor, kind), t.scores(t.oracle, kind), reps)
                      for kind in ("final", "auc")]
@@ -197,8 +210,8 @@ def testbed_figure(task: Task, scores: dict[tuple, GroupScores], reps: int, path
         ax.fill_between(steps, lo, hi, color=shade, alpha=0.3, label=f"{name} (n={len(ref.runs)})")
         ax.plot(steps, point, color=shade, lw=1, ls="--")
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
-    arms = [(key, g) for key, g in scores.items()
-            if key[0] == task.env and key[1] == task.algo and key[4] == task.budget and key[2] != "none"]
+    arms = [(key, g) for key, g in scores.items() if key[0] == task.env and key[1] == task.algo
+            and key[4] == task.budget and key[2] != "none" and provenance(g) == task.provenance]
     for i, (key, g) in enumerate(arms):
         steps, point, lo, hi = stats.iqm_curve(g.runs, SUCCESS, reps=min(reps, 500))
         label = f"{key[2]} ({key[3]})" if key[3] else key[2]

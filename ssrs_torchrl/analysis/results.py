@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ssrs_torchrl.analysis import oracle, stats
+from ssrs_torchrl.analysis import oracle, paired, stats
 from ssrs_torchrl.analysis.stats import ATARI_REFERENCE_SOURCE, Run, fmt, iqm_ci, mean_std, variant_label
 
 # The paper's Table "Average best score of SSRS with (SSRS-ST) and without (SSRS-NST) the monotonicity
@@ -431,6 +431,8 @@ def build(roots: list[str], out: str | Path, k: int = stats.DEFAULT_K, reps: int
            "## The oracle test bed: when does SSRS help?", "", oracle.NOTE, "", "### Calibration", "",
            oracle.calibration_table(tasks, k, reps), "", "### Gain recovered", "", oracle.GAIN_NOTE, "",
            oracle.gain_table(tasks, scores, k, reps), "",
+           "### Paired by seed, with the verdict rule fixed before the runs", "", paired.__doc__.split("\n\n", 2)[1]
+           .replace("\n", " "), "", "The rule: " + paired.RULE, "", paired.paired_section(runs), "",
            "## Monotonicity constraint: SSRS-ST vs SSRS-NST (`shaping.monotonicity`)", "",
            ablation_table(runs, "shaping.monotonicity", "L_QV", _monotonicity, k, reps, PAPER_ST_NST,
                           "paper (best, mean ± std)"),
@@ -470,7 +472,8 @@ def build(roots: list[str], out: str | Path, k: int = stats.DEFAULT_K, reps: int
                     md.append(f"- `{_rel(path, out)}`: {env}: IQM learning curves with 95 % CIs, final-{k} IQM [CI] "
                               "per group, performance profile.")
             for task in (t for t in tasks if t.floor is not None):
-                path = figures / f"testbed_{task.env}_{task.algo}_{task.budget}.png"
+                tag = "" if task.name == task.env else f"_{task.provenance[0]}"
+                path = figures / f"testbed_{task.env}_{task.algo}_{task.budget}{tag}.png"
                 oracle.testbed_figure(task, scores, reps, path)
                 md.append(f"- `{_rel(path, out)}`: {task.env} ({task.algo}, {task.budget:,} steps): success curves of "
                           "every arm with the floor (plain, sparse) and the oracle (plain, dense twin) as grey bands.")

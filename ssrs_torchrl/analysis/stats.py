@@ -193,6 +193,14 @@ def comparable_config(cfg: dict) -> dict[str, str]:
     return flat
 
 
+def provenance_items(summary: dict) -> dict[str, str]:
+    """The code version and evaluation protocol a run's ``summary.json`` names (``unrecorded`` in older runs)."""
+    from ssrs_torchrl.provenance import UNRECORDED
+
+    return {"code": summary.get("code", UNRECORDED),
+            "protocol": (summary.get("eval_protocol") or {}).get("id", UNRECORDED)}
+
+
 def _differs(flats: list[dict[str, str]], key: str) -> bool:
     return len({f[key] for f in flats if key in f}) > 1
 
@@ -205,8 +213,8 @@ def label_variants(runs: list[Run]) -> None:
     game. A run lacking a key takes the value every other run of its group has (``–`` if they disagree).
     """
     groups = defaultdict(list)
-    for r in runs:
-        groups[(r.env, r.algo, r.shaping)].append((r, comparable_config(r.config)))
+    for r in runs:  # what made the numbers is compared like a config key: runs of two code versions never pool
+        groups[(r.env, r.algo, r.shaping)].append((r, {**comparable_config(r.config), **provenance_items(r.summary)}))
     varying = defaultdict(set)
     for (_, _, shaping), members in groups.items():
         flats = [f for _, f in members]

@@ -1,0 +1,139 @@
+"""The test bed's protocol: fresh paired evaluation episodes, provenance in summary.json, HER then SSRS, the
+shared probe set and the paired statistics with their verdict rule."""
+import math
+
+import numpy as np
+import pytest
+import torch
+from conftest import set_constant_logits
+from test_config import make_cfg
+
+from ssrs_torchrl import trainer
+from ssrs_torchrl.analysis.paired import compare, sign_flip_p, verdict
+from ssrs_torchrl.envs import describe_env, make_env, obs_norm_stats
+from ssrs_torchrl.probe import make_probe, normalise_probe
+from ssrs_torchrl.provenance import EVAL_PROTOCOL, code_label, code_version
+from ssrs_torchrl.shaping import ShapingContext
+from ssrs_torchrl.shaping.her_ssrs import HERSSRSShaping
+
+TINY = ["total_frames=300", "init_random_frames=100", "eval_every=100", "eval_episodes=3", "batch_size=32",
+        "progress=false", "env.norm_init_steps=200", "seed=4"]
+
+
+@pytest.fixture(scope="module")
+def two_arms(tmp_path_factory):
+    """Two arms at one seed, each evaluated 3 times; the goals each evaluation's episodes started from."""
+    played, real = {}, trainer.evaluate
+
+    def recording(env, policy, episodes, *args, evaluation=0, **kwargs):
+        metrics, rollout = real(env, policy, episodes, *args, evaluation=evaluation, **kwargs)
+        starts = torch.cat([torch.ones(1, dtype=torch.bool), rollout["next", "episode_end"].reshape(-1)[:-1]])
+        played.setdefault(arm, []).append((evaluation, rollout["desired_goal"][starts].clone()))
+        return metrics, rollout
+
+    summaries = {}
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(trainer, "evaluate", recording)
+        for arm in ("none", "ssrs"):
+            summaries[arm] = trainer.train(make_cfg(f"shaping={arm}", *TINY), tmp_path_factory.mktemp(arm))
+    return played, summaries
+
+
+def test_each_evaluation_plays_fresh_start_states_and_every_arm_the_same_ones(two_arms):
+    played, _ = two_arms
+    for arm in ("none", "ssrs"):
+        assert [k for k, _ in played[arm]] == [0, 1, 2]  # evaluation k of the run
+        goals = [g for _, g in played[arm]]
+        assert all(g.shape == (3, 3) for g in goals)
+        for a, b in ((0, 1), (1, 2), (0, 2)):  # a run's evaluations: different episodes
+            assert not torch.allclose(goals[a], goals[b])
+    for (_, g_plain), (_, g_ssrs) in zip(played["none"], played["ssrs"]):  # one seed, one k: the same episodes
+        assert torch.equal(g_plain, g_ssrs)
+
+
+def test_summary_names_its_code_version_and_evaluation_protocol(two_arms):
+    _, summaries = two_arms
+    here = code_version()
+    for summary in summaries.values():
+        assert summary["eval_protocol"] == EVAL_PROTOCOL
+        assert summary["code"] == code_label(here)
+        assert [s["env_steps"] for s in summary["code_sessions"]] == [0]
+        assert summary["code_sessions"][0]["commit"] == here["commit"]
+    if here["source"] == "git":  # a checkout: the commit is the one checked out
+        assert len(here["commit"]) == 40
+
+
+def test_her_ssrs_shapes_what_her_left_unrewarded():
+    """HER relabels goals first (its success rule on the new goal), then SSRS shapes the rows still at r0."""
+    cfg = make_cfg("shaping=her_ssrs", "env.norm_init_steps=200", "shaping.her_ratio=0.5", "shaping.p_u=1.0",
+                   "shaping.threshold=0.5", "batch_size=256")
+    env = make_env(cfg.env, seed=0)
+    shaping = HERSSRSShaping(cfg.shaping, ShapingContext(describe_env(env), base_reward=-1.0, env=env, augment=cfg.augment))
+    assert shaping.transforms() == []  # the relabel must not run before HER (a buffer transform would)
+    rb = shaping.make_replay_buffer(cfg, [])
+    torch.manual_seed(0)
+    rb.extend(env.rollout(500, break_when_any_done=False))
+    shaping.reward_set.update(torch.tensor([-1.0, 0.0]))
+    set_constant_logits(shaping.estimator, [-5.0, 5.0])  # every transition looks rewarded (class 0.0)
+    shaping.estimator.eval()
+    batch = shaping.post_sample(rb.sample())
+
+    her_reward = -((batch["next", "achieved_goal"] - batch["desired_goal"]).norm(dim=-1) > 0.05).float()
+    assert torch.equal(batch["next", "reward_env"].squeeze(-1), her_reward)  # HER's reward for the relabelled goal
+    assert (her_reward == 0).any() and (her_reward == -1).any()
+    shaped = batch["next", "shaped"].squeeze(-1)
+    assert torch.equal(shaped, her_reward == -1)  # only what HER left at r0 is shaped
+    assert torch.equal(batch["next", "reward"].squeeze(-1), torch.zeros_like(her_reward))
+    stats = obs_norm_stats(env)  # the state the backbone reads is HER's rebuilt one
+    raw = torch.cat([batch["observation"], batch["achieved_goal"], batch["desired_goal"]], -1)
+    assert torch.allclose(batch["state"], (raw - stats["loc"]) / stats["scale"], atol=1e-5)
+
+
+def test_her_ssrs_refuses_buffer_mode():
+    from ssrs_torchrl.config import ConfigError, validate_config
+
+    with pytest.raises(ConfigError, match="shaping=her_ssrs.*shaping.mode=sample"):
+        validate_config(make_cfg("shaping=her_ssrs", "shaping.mode=buffer", "env=pointmaze_umaze"))
+
+
+def test_the_probe_set_is_one_per_task_whatever_the_run():
+    cfg = make_cfg("env=pointmaze_umaze").env
+    a, b = make_probe(cfg, episodes=20), make_probe(cfg, episodes=20)
+    assert (a == b).all()  # no run seed enters it
+    assert make_probe(make_cfg().env) is None  # FetchReach: no maze
+    stats = {"loc": torch.full((8,), 0.5), "scale": torch.full((8,), 2.0)}
+    probe = normalise_probe(a, stats)
+    assert torch.allclose(probe["state"] * 2.0 + 0.5, a["raw_state"])
+    at_goal = probe["next", "reward"].reshape(-1) == 1  # the sparse reward is the env's: within 0.45 of the goal
+    assert torch.equal(at_goal, probe["oracle"] > math.exp(-0.45))
+    assert (probe["oracle_maze"] <= -(-probe["oracle"].log()) + 1e-5).all()  # walls only lengthen the way
+
+
+@pytest.mark.slow
+def test_a_maze_run_scores_its_estimator_on_the_probe_set(tmp_path):
+    overrides = ["env=pointmaze_umaze", "shaping=her_ssrs", "total_frames=1800", "init_random_frames=900",
+                 "eval_every=900", "eval_episodes=2", "batch_size=32", "progress=false", "env.norm_init_steps=200",
+                 "seed=1", "shaping.update_every=2"]
+    summary = trainer.train(make_cfg(*overrides), tmp_path)
+    last = summary["eval_history"][-1]
+    for key in ("ssrs/probe_rank_corr", "ssrs/probe_rank_corr_maze"):
+        assert -1 <= last[key] <= 1
+    assert summary["probe"]["transitions"] == 2000 and 0 < summary["probe"]["at_goal_share"] < 1
+    assert 0 < summary["probe"]["sparse_rank_corr"] < 1
+
+
+def test_paired_comparison_by_hand():
+    floor = {0: 0.2, 1: 0.1, 2: 0.3, 3: 0.2, 4: 0.2, 9: 0.0}
+    oracle = {0: 0.6, 1: 0.5, 2: 0.7, 3: 0.6, 4: 0.6}
+    arm = {0: 0.3, 1: 0.2, 2: 0.35, 3: 0.3, 4: 0.25, 7: 0.9}  # seeds 7 and 9 have no pair
+    r = compare(arm, floor, floor, oracle, reps=2000)
+    assert r.seeds == [0, 1, 2, 3, 4]
+    d = np.array([0.1, 0.1, 0.05, 0.1, 0.05])
+    assert r.diff[0] == pytest.approx(d.mean()) and r.g[0] == pytest.approx(d.mean() / 0.4)
+    assert r.diff[1] <= r.diff[0] <= r.diff[2] and 0.05 <= r.diff[1] and r.diff[2] <= 0.1
+    assert r.p_greater == pytest.approx(1 / 32) and r.p_less == 1.0  # every difference positive
+    assert r.verdict == "helps"
+    assert sign_flip_p([0.3, -0.1]) == 0.5  # signs (+,+) and (+,−) reach a mean ≥ 0.1
+    assert verdict(-0.5, 0.1, 0.9, 0.2, 5) == "does not help"
+    assert verdict(-0.5, -0.1, 0.99, 0.03, 5) == "hurts"
+    assert verdict(-0.1, 0.6, 0.3, 0.7, 10) == "undecided"
