@@ -24,6 +24,7 @@ from torchrl.envs import (
     DoubleToFloat,
     EnvBase,
     GymEnv,
+    GymWrapper,
     ObservationNorm,
     RewardSum,
     SerialEnv,
@@ -36,6 +37,7 @@ from torchrl.envs.transforms import Transform
 from ssrs_torchrl.errors import ConfigError
 from ssrs_torchrl.quiet import quiet_ale
 from ssrs_torchrl.registry import build, entry, load
+from ssrs_torchrl.schema import frame_skip_of
 from ssrs_torchrl.seeding import stream_seed
 
 STATE_KEY = "state"
@@ -50,7 +52,7 @@ class EnvInfo:
     action_dim: int
     discrete_actions: bool
     has_success: bool
-    frame_skip: int
+    frame_skip: int | float  # emulator frames per env step (the mean of a drawn frame skip)
 
 
 class ScaleRAM(Transform):
@@ -81,21 +83,23 @@ def _register_fetch() -> None:
     gym.register_envs(gymnasium_robotics)
 
 
-def gym_base(env_id: str, *, copies: int | None = None, device: str = "cpu", frame_skip: int = 1, **kwargs):
+def gym_base(env_id: str, *, copies: int | None = None, device: str = "cpu", frame_skip: int | tuple[int, int] = 1,
+             **kwargs):
     """torchrl's :class:`~torchrl.envs.GymEnv` of ``env_id`` (``kwargs`` go to ``gym.make``), or, with
     ``copies``, that many copies in one gymnasium ``SyncVectorEnv`` behind one :class:`~torchrl.envs.GymWrapper`:
     a batched env whose step reaches torchrl once for all copies. (In a :class:`~torchrl.envs.SerialEnv`
     each copy's step pays torchrl's per-step cost, as much as the Atari emulator's own.) The vector env's
     auto-reset is off, so a copy restarts only when torchrl resets it, as a single env does, and a partial
     step (torchrl's ``"_step"`` mask) steps only the copies it names (:mod:`ssrs_torchrl.vector`); ``frame_skip``
-    is passed to ``gym.make`` as ``frameskip``, as GymEnv passes it.
+    is passed to ``gym.make`` as ``frameskip``, as GymEnv passes it; a ``(low, high)`` range (ALE draws each step's
+    skip from low to high - 1) makes a single copy a :class:`~torchrl.envs.GymWrapper` of ``gym.make``'s env.
 
     Examples:
         >>> env = gym_base("CartPole-v1", copies=3)
         >>> env.batch_size, env.rollout(4).batch_size
         (torch.Size([3]), torch.Size([3, 4]))
     """
-    if copies is None:
+    if copies is None and isinstance(frame_skip, int):
         return GymEnv(env_id, frame_skip=frame_skip, device=device, **kwargs)
     import gymnasium as gym
 
@@ -105,9 +109,11 @@ def gym_base(env_id: str, *, copies: int | None = None, device: str = "cpu", fra
         gym.register_envs(ale_py)
     if frame_skip != 1:
         kwargs["frameskip"] = frame_skip
+    make = partial(gym.make, env_id, **kwargs)
+    if copies is None:  # a (low, high) frame skip: GymEnv takes an int only, and would replace ALE's frameskip with it
+        return GymWrapper(make(), device=device)
     from ssrs_torchrl.vector import PartialStepGymWrapper, PartialStepVectorEnv
 
-    make = partial(gym.make, env_id, **kwargs)
     return PartialStepGymWrapper(PartialStepVectorEnv([make] * int(copies)), device=device)
 
 
@@ -157,10 +163,11 @@ def make_maze_env(cfg, *, device: str = "cpu", copies: int | None = None) -> Tra
 
 def make_atari_env(cfg, *, device: str = "cpu", copies: int | None = None) -> TransformedEnv:
     """``ALE/<Game>-v5`` RAM with ``frame_skip`` passed explicitly (torchrl's default of 1 would silently
-    replace v5's 4), sticky actions, RAM scaled to [0, 1] under ``state``. ``copies``: that many side by
-    side in one batched env (see :func:`gym_base`)."""
+    replace v5's 4; a ``[low, high]`` range is drawn from at every step, high exclusive), sticky actions
+    (``sticky_actions``), RAM scaled to [0, 1] under ``state``. ``copies``: that many side by side in one
+    batched env (see :func:`gym_base`)."""
     quiet_ale()
-    base = gym_base(cfg.id, copies=copies, device=device, obs_type="ram", frame_skip=int(cfg.frame_skip),
+    base = gym_base(cfg.id, copies=copies, device=device, obs_type="ram", frame_skip=frame_skip_of(cfg.frame_skip),
                     repeat_action_probability=float(cfg.sticky_actions))
     return TransformedEnv(base, ScaleRAM(in_keys=["observation"], out_keys=[STATE_KEY]))
 
@@ -347,8 +354,8 @@ def obs_norm_stats(env: TransformedEnv) -> dict | None:
     return None
 
 
-def describe_env(env: EnvBase, frame_skip: int = 1) -> EnvInfo:
-    """Dimensions and action type of an env made by :func:`make_env`."""
+def describe_env(env: EnvBase, frame_skip: int | float = 1) -> EnvInfo:
+    """Dimensions and action type of an env made by :func:`make_env` (``frame_skip``: its mean frames per step)."""
     from torchrl.data import Categorical, OneHot
 
     action_spec = env.full_action_spec[env.action_key]

@@ -166,7 +166,7 @@ def evaluate_run(run_dir: str | Path, *, episodes: int | None = None, checkpoint
     result = {
         "run_dir": str(run_dir), "checkpoint": name, "checkpoint_path": str(run.checkpoint_path),
         "requested": str(checkpoint), "env": cfg.env.name, "algo": cfg.algo.name, "shaping": cfg.shaping.name,
-        "seed": int(cfg.seed), "env_steps": int(run.state.env_steps), "frames": int(run.state.env_steps) * run.frame_skip,
+        "seed": int(cfg.seed), "env_steps": int(run.state.env_steps), "frames": round(int(run.state.env_steps) * run.frame_skip),
         "episodes": episodes, "return": sum(returns) / episodes, "returns": returns,
     }
     if successes:

@@ -106,11 +106,74 @@ RUN = Schema(
 )
 CHECKPOINT = Schema(rules=(Rule("every", int, lo=0), Rule("keep_last", int, lo=1), Rule("save_buffer", bool),
                            Rule("auto_resume", bool, nullable=True)))
+
+
+# --- ALE semantics (conf/env/<game>.yaml: sticky_actions, frame_skip) ------------------------------------
+#: the (sticky_actions, frame_skip) of the ids ale-py 0.12 registers, ``ALE/<Game>-v5`` and ``<Game>-v4`` (same
+#: emulator, same episode cap; v4 has no ``-ram`` id, so a v4 run is ``ALE/<Game>-v5`` given v4's two values)
+ALE_SEMANTICS = {(0.25, 4): "v5", (0.0, (2, 5)): "v4"}
+
+
+def frame_skip_of(value) -> int | tuple[int, int]:
+    """``env.frame_skip`` as ALE's ``frameskip`` takes it: an int, or a ``(low, high)`` tuple (a list in yaml)."""
+    if isinstance(value, (list, tuple, ListConfig)):
+        low, high = value
+        return int(low), int(high)
+    return int(value)
+
+
+def mean_frame_skip(value) -> int | float:
+    """Emulator frames per env step on average: the int itself, or the mean of a range's draws ``low .. high - 1``."""
+    skip = frame_skip_of(value)
+    return skip if isinstance(skip, int) else (skip[0] + skip[1] - 1) / 2
+
+
+def ale_semantics(env) -> dict | None:
+    """What an Atari env config plays (``None`` for a config without ``sticky_actions`` and ``frame_skip``):
+    its id, ``v5`` / ``v4`` (:data:`ALE_SEMANTICS`, else ``custom``), the two keys, and the mean frame skip by
+    which emulator frames are counted (``frames_exact``: false where the skip is drawn each step)."""
+    if not env or "sticky_actions" not in env or "frame_skip" not in env:
+        return None
+    sticky, skip = float(env["sticky_actions"]), frame_skip_of(env["frame_skip"])
+    return {"id": str(env.get("id")), "semantics": ALE_SEMANTICS.get((sticky, skip), "custom"), "sticky_actions": sticky,
+            "frame_skip": list(skip) if isinstance(skip, tuple) else skip, "mean_frame_skip": mean_frame_skip(skip),
+            "frames_exact": isinstance(skip, int)}
+
+
+def ale_label(semantics: dict) -> str:
+    """``v5 (sticky 0.25, skip 4)``, ``v4 (sticky 0, skip 2–4)``: the table label of :func:`ale_semantics`."""
+    skip = semantics["frame_skip"]
+    skip = f"{skip[0]}–{skip[1] - 1}" if isinstance(skip, list) else str(skip)
+    name = "" if semantics["semantics"] == "custom" else semantics["semantics"] + " "
+    return f"{name}(sticky {semantics['sticky_actions']:g}, skip {skip})"
+
+
+def _ale_keys(cfg: DictConfig) -> None:
+    """An Atari env's sticky-action probability and frame skip, as ALE accepts them (it refuses the rest only once
+    the env is built)."""
+    env = cfg.env
+    if env.family != "atari":
+        return
+    Rule("sticky_actions", float, **PROBABILITY).check(env, "env.")
+    value = OmegaConf.select(env, "frame_skip", default=_MISSING)
+    check(value is not _MISSING, "env.frame_skip is missing; set it to the emulator frames per env step (v5: 4).")
+
+    def count(v):
+        return isinstance(v, int) and not isinstance(v, bool) and v >= 1
+
+    ranged = isinstance(value, (list, ListConfig)) and len(value) == 2 and all(map(count, value)) and value[0] < value[1]
+    check(count(value) or ranged,
+          f"env.frame_skip={value!r} is not allowed: set an int >= 1 (frames per env step; v5: 4) or a range [low, high] "
+          "of ints with 1 <= low < high, which ALE draws from at every step with high exclusive (env.frame_skip=[2, 5] "
+          "is 2, 3 or 4 frames: the v4 semantics).")
+
+
 ENV = Schema(
     rules=(Rule("family", str), Rule("action_type", str, choices=("continuous", "discrete")),
            Rule("base_reward", float, nullable=True), Rule("eval_max_steps", int, lo=1)),
     extra=frozenset({"id", "n_z", "reward_scale", "normalize_obs", "norm_init_steps", "frame_skip", "sticky_actions",
                      "continuing_task", "reset_target", "dense_twin", "sparse_twin"}),
+    checks=(_ale_keys,),
 )
 
 

@@ -47,6 +47,7 @@ from ssrs_torchrl.envs import (
     seed_episodes,
 )
 from ssrs_torchrl.models import make_network_factory
+from ssrs_torchrl.schema import ale_semantics, mean_frame_skip
 from ssrs_torchrl.seeding import PrivateRNG, seed_everything, stream_seed
 from ssrs_torchrl.shaping import Shaping, make_replay_buffer, make_shaping  # noqa: F401 (re-exported)
 from ssrs_torchrl.stopping import StopRequested
@@ -254,7 +255,7 @@ def make_run(cfg: DictConfig, run_dir: str | Path) -> Run:
         probe = make_base_env(cfg.env, cfg.device)
         check_base_reward(probe, float(base_reward))
         probe.close()
-    frame_skip = int(cfg.env.get("frame_skip", 1))
+    frame_skip = mean_frame_skip(cfg.env.get("frame_skip", 1))  # of a range: the mean (summary.frames approximate)
     info = describe_env(env, frame_skip)
 
     network = make_network_factory(cfg.model)
@@ -512,10 +513,12 @@ def _summary(cfg, state: RunState, frame_skip: int) -> dict:
     final = history[-1]
     summary = {
         "env": cfg.env.name, "algo": cfg.algo.name, "shaping": cfg.shaping.name, "seed": int(cfg.seed),
-        "env_steps": env_steps, "frames": env_steps * frame_skip, "updates": state.updates,
+        "env_steps": env_steps, "frames": round(env_steps * frame_skip), "updates": state.updates,
         "best_eval_return": max(h["eval/return"] for h in history),
         "final_eval_return": final["eval/return"],
     }
+    if (semantics := ale_semantics(cfg.env)) is not None:  # what ALE played; frames_exact false: frames = steps × mean
+        summary["env_semantics"] = semantics
     if "eval/success_rate" in final:
         rates = [h["eval/success_rate"] for h in history]
         summary["best_eval_success_rate"] = max(rates)

@@ -172,6 +172,34 @@ def test_bad_values_are_refused_with_the_key_named(override, key):
         validate_config(make_cfg(override))
 
 
+@pytest.mark.parametrize("frame_skip", ["[4,4]", "[5,2]", "[0,3]", "[2,3,4]", "[2.5,5]", "0", "four", "[2]"])
+def test_a_bad_atari_frame_skip_is_refused_with_the_key_and_the_fix(frame_skip):
+    with pytest.raises(ConfigError, match=r"env\.frame_skip=.* is not allowed: set an int >= 1 .* or a range \[low, "
+                                          r"high\] .* high exclusive \(env\.frame_skip=\[2, 5\] is 2, 3 or 4 frames"):
+        validate_config(make_cfg("env=hero", "algo=c51", f"env.frame_skip={frame_skip}"))
+
+
+def test_atari_sticky_actions_must_be_a_probability_and_a_frame_skip_range_is_allowed():
+    for bad in ("1.5", "-0.1", "often"):
+        with pytest.raises(ConfigError, match=r"env\.sticky_actions=.* is not allowed: it must be a float in \[0, 1\]"):
+            validate_config(make_cfg("env=seaquest", "algo=c51", f"env.sticky_actions={bad}"))
+    validate_config(make_cfg("env=hero", "algo=c51", "env.sticky_actions=0", "env.frame_skip=[2,5]"))
+    validate_config(make_cfg("env=hero", "algo=c51", "env.frame_skip=[4,5]"))  # always 4, as ALE allows
+
+
+def test_the_ale_semantics_name_v5_v4_and_the_mean_frame_skip():
+    from ssrs_torchrl.schema import ale_label, ale_semantics, mean_frame_skip
+
+    v5 = ale_semantics(make_cfg("env=hero").env)
+    assert v5 == {"id": "ALE/Hero-v5", "semantics": "v5", "sticky_actions": 0.25, "frame_skip": 4, "mean_frame_skip": 4,
+                  "frames_exact": True}
+    v4 = ale_semantics(make_cfg("env=hero", "env.sticky_actions=0", "env.frame_skip=[2,5]").env)
+    assert (v4["semantics"], v4["frame_skip"], v4["mean_frame_skip"], v4["frames_exact"]) == ("v4", [2, 5], 3.0, False)
+    assert (ale_label(v5), ale_label(v4)) == ("v5 (sticky 0.25, skip 4)", "v4 (sticky 0, skip 2–4)")
+    assert ale_label(ale_semantics({"sticky_actions": 0.1, "frame_skip": [2, 4]})) == "(sticky 0.1, skip 2–3)"
+    assert mean_frame_skip([2, 4]) == 2.5 and ale_semantics(make_cfg().env) is None  # Fetch: no ALE
+
+
 def test_threshold_of_one_is_allowed():
     validate_config(make_cfg("shaping.threshold=1.0", "shaping.p_u=0", "shaping.beta=1"))
 

@@ -136,3 +136,36 @@ def test_atari_ram_env_is_scaled_and_skips_four_frames():
     assert env.base_env._env.unwrapped._frameskip == 4  # not torchrl's default of 1
     info = describe_env(env, frame_skip=4)
     assert info.discrete_actions and info.action_dim == 18 and not info.has_success
+
+
+def test_atari_v4_semantics_play_without_sticky_actions_and_draw_the_frame_skip_from_its_range():
+    import gymnasium as gym
+    import numpy as np
+
+    from ssrs_torchrl.envs import gym_envs, make_eval_env
+
+    cfg = make_cfg("env=hero", "algo=c51", "env.sticky_actions=0", "env.frame_skip=[2,5]").env
+
+    def play(seed):
+        torch.manual_seed(0)  # the same random actions
+        env = make_env(cfg, seed=seed)
+        ale = gym_envs(env)[0].unwrapped
+        frames = []  # the emulator's frame counter after each step (torchrl calls back after all but the last)
+        td = env.rollout(300, callback=lambda *_: frames.append(ale.ale.getEpisodeFrameNumber()),
+                         break_when_any_done=False)
+        assert not td["next", "done"].any()  # one episode, so each step's frames are a difference of the counter
+        return env, ale, td, np.diff(frames)
+
+    env, ale, td, skips = play(0)
+    # ale-py 0.12's own Hero-v4 id carries the same two values (it has no -ram id: hence ALE/Hero-v5 given them)
+    v4 = gym.spec("Hero-v4").kwargs
+    assert ale.ale.getFloat("repeat_action_probability") == v4["repeat_action_probability"] == 0.0
+    assert ale._frameskip == v4["frameskip"] == (2, 5)
+    assert set(skips.tolist()) == {2, 3, 4}  # high is exclusive: never 5, and every value of the range occurs
+    assert abs(skips.mean() - 3.0) < 0.2  # uniform draws: summary.frames counts env steps x 3
+    assert td["state"].shape == (300, 128) and env.action_spec == make_env(make_cfg("env=hero").env).action_spec
+    # the draws come from the env's seed: a run is reproducible, and its paired arm meets the same skips
+    assert np.array_equal(play(0)[3], skips) and not np.array_equal(play(1)[3], skips)
+    eval_env = make_eval_env(cfg, envs=3)  # evaluation's copies (one vector env) play the same semantics
+    assert [g.unwrapped._frameskip for g in gym_envs(eval_env)] == [(2, 5)] * 3
+    assert {g.unwrapped.ale.getFloat("repeat_action_probability") for g in gym_envs(eval_env)} == {0.0}
