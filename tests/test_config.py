@@ -83,6 +83,34 @@ def test_the_atari_grid_runs_each_game_on_its_paper_preset_with_seeds_outermost(
     assert {make_cfg(*c, "+experiment=atari_grid").algo.name for c in cells[:9]} == {"c51", "discrete_sac"}
 
 
+def test_the_paper_protocol_presets_run_the_papers_code_setting():
+    from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    for game, algo in [("hero", "discrete_sac"), ("seaquest", "c51")]:
+        cfg = make_cfg(f"+experiment=paper_protocol_{game}")
+        validate_config(cfg)
+        paper = make_cfg(f"+experiment=paper_{game}")
+        assert (cfg.env.name, cfg.algo.name, cfg.shaping.name, cfg.augment) == (game, algo, "ssrs", paper.augment)
+        assert (cfg.env.sticky_actions, list(cfg.env.frame_skip)) == (0.0, [2, 5])  # v4's semantics, on v5's id
+        assert cfg.env.id == f"ALE/{game.capitalize()}-v5"
+        assert cfg.total_frames == 4 * paper.total_frames == 1_000_000  # agent steps: Tianshou's env_step
+        for key in ("buffer_size", "init_random_frames", "frames_per_batch", "utd", "batch_size", "eval_episodes"):
+            assert cfg[key] == paper[key], key  # the paper's settings as the project has them
+        assert cfg.total_frames // cfg.eval_every == 20 and cfg.checkpoint.every > 0
+        assert cfg.env.eval_max_steps * 2 >= 108_000  # ALE's own cap ends an evaluation episode, as a training one
+        with initialize_config_dir(str(CONF), version_base="1.3"):
+            params = compose("config", overrides=[f"+experiment=paper_protocol_{game}"],
+                             return_hydra_config=True).hydra.sweeper.params
+        assert list(params) == ["seed", "+arm"]  # seeds outermost
+        (cells,) = BasicSweeper.split_arguments(OverridesParser.create().parse_overrides(
+            [f"{k}={v}" for k, v in params.items()]), None)
+        assert cells == [["seed=0", "+arm=plain"], ["seed=0", "+arm=ssrs"]]
+        for cell, shaping in zip(cells, ("none", "ssrs")):
+            job = make_cfg(*cell, f"+experiment=paper_protocol_{game}")
+            assert (job.shaping.name, job.env.name, job.algo.name, job.total_frames) == (shaping, game, algo, 1_000_000)
+
+
 @pytest.mark.parametrize("experiment", sorted(p.stem for p in (CONF / "experiment").glob("*.yaml")
                                                if "+arm:" in p.read_text()))
 def test_every_arm_a_sweep_names_keeps_its_shaping(experiment):

@@ -105,3 +105,13 @@ def test_paper_preset_composes_and_trains_with_a_tiny_budget(tmp_path):
     check(train(cfg, tmp_path), "seaquest", "c51")
     assert stored_a_reward(tmp_path), "precondition: no reward stored; pick a seed that scores"
     check_estimator_trained(tmp_path)
+
+
+@pytest.mark.slow
+def test_the_paper_protocol_preset_trains_on_the_v4_semantics_and_says_so(tmp_path):
+    cfg = make_cfg("+experiment=paper_protocol_hero", *TINY)
+    summary = train(cfg, tmp_path)
+    assert summary["env_semantics"] == {"id": "ALE/Hero-v5", "semantics": "v4", "sticky_actions": 0.0,
+                                        "frame_skip": [2, 5], "mean_frame_skip": 3.0, "frames_exact": False}
+    assert summary["env_steps"] == 200 and summary["frames"] == 600  # approximate: env steps x the mean skip
+    assert summary["updates"] > 0 and math.isfinite(summary["best_eval_return"])
