@@ -525,3 +525,47 @@ def test_the_improvement_table_says_whether_the_interval_of_p_excludes_a_half(tm
     row = next(line for line in table().splitlines() if "3 vs 3" in line)
     assert row.startswith("| venture | discrete_sac | ssrs | discrete_sac/none | 3 vs 3 | 0.56 [")
     assert row.endswith("| no |")
+
+
+def test_runs_of_different_ale_semantics_are_never_pooled_and_the_atari_tables_name_them(tmp_path):
+    v5 = {"sticky_actions": 0.25, "frame_skip": 4}
+    v4 = {"sticky_actions": 0.0, "frame_skip": [2, 5]}
+
+    def atari(name, env, semantics, **kw):
+        return make_run(tmp_path, name, env=env, returns=(1027.0, 2000.0), top_cfg={"env": {"name": env, **semantics}}, **kw)
+
+    for shaping in ("none", "ssrs"):
+        atari(f"hero_v5_{shaping}", "hero", v5, shaping=shaping)
+        atari(f"seaquest_v5_{shaping}", "seaquest", v5, shaping=shaping, algo="c51")
+    scores = stats.group_scores(stats.load_runs(tmp_path), k=1)
+    assert {key[3] for key in scores} == {""}  # one semantics: nothing to tell apart, the labels stay as they were
+    text, matrices, _ = results.atari_aggregate(scores, reps=REPS)
+    assert "hero (discrete_sac; mode; ALE v5 (sticky 0.25, skip 4))" in text and "ALE semantics**" not in text
+    # the same budget on v4's semantics: its own groups, and every Atari run's label says which it played
+    for shaping in ("none", "ssrs"):
+        atari(f"hero_v4_{shaping}", "hero", v4, shaping=shaping)
+    make_run(tmp_path, "fetch", env="fetch_reach", algo="ddpg", returns=(0.5, 1.0))  # no ALE: no label
+    runs = stats.load_runs(tmp_path)
+    scores = stats.group_scores(runs, k=1)
+    hero_none = sorted(key[3] for key in scores if key[:3] == ("hero", "discrete_sac", "none"))
+    assert hero_none == ["ALE v4 (sticky 0, skip 2–4)", "ALE v5 (sticky 0.25, skip 4)"]
+    assert all(len(g.runs) == 1 for g in scores.values())  # never pooled
+    assert {key[3] for key in scores if key[0] == "seaquest"} == {"ALE v5 (sticky 0.25, skip 4)"}
+    assert [key[3] for key in scores if key[0] == "fetch_reach"] == [""]
+    assert "| hero | discrete_sac | none | ALE v4 (sticky 0, skip 2–4) |" in results.main_table(scores, 1, REPS)
+    text, matrices, _ = results.atari_aggregate(scores, reps=REPS)
+    v5_methods = {"none (ALE v5 (sticky 0.25, skip 4))", "ssrs (ALE v5 (sticky 0.25, skip 4))"}
+    assert set(matrices) == v5_methods  # the v4 methods, on Hero only, enter no aggregate
+    assert "hero (discrete_sac; mode; ALE v5 (sticky 0.25, skip 4))" in text and "ALE semantics**" not in text
+    for shaping in ("none", "ssrs"):
+        atari(f"seaquest_v4_{shaping}", "seaquest", v4, shaping=shaping, algo="c51")
+    text, matrices, _ = results.atari_aggregate(stats.group_scores(stats.load_runs(tmp_path), k=1), reps=REPS)
+    assert set(matrices) == v5_methods | {m.replace("v5 (sticky 0.25, skip 4)", "v4 (sticky 0, skip 2–4)") for m in v5_methods}
+    assert "hero (discrete_sac; mode; ALE v4 (sticky 0, skip 2–4) / v5 (sticky 0.25, skip 4))" in text
+    assert "**hero's methods ran under different ALE semantics**" in text
+    # a summary's own record wins over the config (and is what a run's summary.json now carries)
+    run = next(r for r in runs if r.path.name == "hero_v4_none")
+    run.summary["env_semantics"] = {"id": "ALE/Hero-v5", "semantics": "custom", "sticky_actions": 0.1, "frame_skip": 3,
+                                    "mean_frame_skip": 3, "frames_exact": True}
+    assert results.ale_semantics(run) == "(sticky 0.1, skip 3)"
+    assert results.ale_semantics(next(r for r in runs if r.env == "fetch_reach")) == ""

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ssrs_torchrl import schema
 from ssrs_torchrl.analysis import oracle, stats
 from ssrs_torchrl.analysis.stats import ATARI_REFERENCE_SOURCE, Run, fmt, iqm_ci, mean_std, variant_label
 
@@ -100,6 +101,13 @@ def eval_protocol(run: Run) -> str:
     return ("sampled" if sampled else "mode") + (f", ≤ {int(cap):,} steps" if cap else "")
 
 
+def ale_semantics(run: Run) -> str:
+    """The ALE semantics a run played, ``v5 (sticky 0.25, skip 4)`` or ``v4 (sticky 0, skip 2–4)`` (from its summary,
+    or from its config where the summary predates ``env_semantics``); "" for a run of another family."""
+    semantics = run.summary.get("env_semantics") or schema.ale_semantics(run.config.get("env"))
+    return schema.ale_label(semantics) if semantics else ""
+
+
 def _metric_name(metric: str) -> str:
     return metric.removeprefix("eval/").replace("_", " ")
 
@@ -169,16 +177,22 @@ def atari_aggregate(scores: dict, reps: int) -> tuple[str, dict, list]:
         return ("_Fewer than two Atari games have runs of the same method; no aggregate._", {}, games)
     chosen, _ = stats.atari_groups(scores)
     shown = {m for m, v in per_method.items() if len(v) >= 2}  # the methods that enter a table below
-    protocols = {g: sorted({eval_protocol(r) for (m, game), key in chosen.items() if game == g and m in shown
-                            for r in scores[key].runs}) for g in games}
-    games_text = ", ".join(f"{g} ({backbone.get(g, '?')}; {' / '.join(protocols[g])})" for g in games)
+    entering = {g: [r for (m, game), key in chosen.items() if game == g and m in shown for r in scores[key].runs]
+                for g in games}
+    protocols = {g: sorted({eval_protocol(r) for r in entering[g]}) for g in games}
+    semantics = {g: sorted({ale_semantics(r) for r in entering[g]} - {""}) for g in games}
+    games_text = ", ".join(f"{g} ({backbone.get(g, '?')}; {' / '.join(protocols[g])}"
+                           + (f"; ALE {' / '.join(semantics[g])}" if semantics[g] else "") + ")" for g in games)
     mixed = len({tuple(p) for p in protocols.values()}) > 1
     text = (f"Games (backbone; evaluation: sampled actions or the policy's mode, and the cap on an episode's env "
-            f"steps): {games_text}. "
+            f"steps; ALE semantics: sticky-action probability, frame skip): {games_text}. "
             + ("**The games were evaluated under different protocols**: a game's scores compare its methods, but the "
                "aggregate adds scores played in different ways. " if mixed else "")
             + "".join(f"**{g}'s methods were evaluated under different protocols.** " for g in games
                       if len(protocols[g]) > 1)
+            + "".join(f"**{g}'s methods ran under different ALE semantics**: each method's label names its own, so no "
+                      "method adds scores of both. "
+                      for g in games if len(semantics[g]) > 1)
             + f"Final-k scores human-normalised, (score − random) / (human − random), "
             f"with the reference scores of {ATARI_REFERENCE_SOURCE}; IQM and mean over all runs × games, "
             "stratified bootstrap over runs within each game.\n\n"
@@ -405,7 +419,10 @@ def build(roots: list[str], out: str | Path, k: int = stats.DEFAULT_K, reps: int
         f"reference scores of {ATARI_REFERENCE_SOURCE}. *variant* names the config keys that differ between runs "
         "of the same env / algo / shaping (φ* is `shaping.target_shaped_fraction`). Runs of different budgets "
         "(env steps) are separate rows; the schedule a preset sets with its budget (evaluation interval, warm-up, "
-        "buffer size, update intervals) is named in *variant* only where it differs between runs of one budget.",
+        "buffer size, update intervals) is named in *variant* only where it differs between runs of one budget. "
+        "An Atari run's ALE semantics (`ALE v5 (sticky 0.25, skip 4)`, the default; `ALE v4 (sticky 0, skip 2–4)`, "
+        "the paper's code's, `+experiment=paper_protocol_<game>`) are named in every Atari run's *variant* as soon as "
+        "two runs differ in them, and beside each game in the Atari aggregate.",
         "",
         "## Main comparison",
         "",
@@ -437,8 +454,9 @@ def build(roots: list[str], out: str | Path, k: int = stats.DEFAULT_K, reps: int
            "",
            "The paper's ± is over its augmentation variants (SSRS-S/C/M), not over seeds (issue 12), although its "
            "caption says \"over 3 seeds\"; Venture's 262.5 ± 47.9 is, e.g., what four scores 200, 250, 300, 300 give "
-           "with the sample std. It is not comparable with our ± over seeds. The paper trains for 1M emulator frames (250k env "
-           "steps) with its own backbones.",
+           "with the sample std. It is not comparable with our ± over seeds. The paper trains for \"1000k frames\" with "
+           "its own backbones: 1M emulator frames (250k env steps, `paper_<game>`), or, as its code counts them, 1M "
+           "agent steps on v4's semantics (`paper_protocol_<game>`).",
            "", "## Augmentation: SSRS-S / SSRS-C / SSRS-M (`augment=entropy / cutout / smooth`)", "",
            ablation_table(runs, "augment", "augmentation", _augment, k, reps),
            "", PAPER_NOTE_AUGMENT, "",

@@ -18,6 +18,9 @@ so every regeneration prints the same numbers).
 Groups. Runs are grouped by env, algo, shaping, variant and budget (``total_frames``). Runs of one
 env/algo/shaping that differ in some config key (besides the seed and the bookkeeping keys in
 ``IGNORED_KEYS``) are told apart by a ``variant`` label of those keys, e.g. ``β=0.3`` or ``aug=cutout``.
+An Atari run's ALE semantics (``env.sticky_actions`` and ``env.frame_skip``: v5's 0.25 and 4, v4's 0 and 2–4)
+are one key, ``env.ale``, in every Atari run's label as soon as two runs differ in it, so that runs of
+different semantics never share a group, on a game or in the Atari aggregate, unnamed.
 The budget is not part of the label: a preset sets its schedule (``SCHEDULE_KEYS``: evaluation interval,
 warm-up, buffer size, ...) with its budget, so a schedule key joins the label only where it differs between
 runs of the same budget. A key absent from some runs' ``config.yaml`` (an older run, before the key
@@ -37,6 +40,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from ssrs_torchrl.schema import ale_label, ale_semantics
 
 # Random-agent and professional-human scores on Atari-57 (undiscounted returns, no-op starts), as (random, human),
 # from DeepMind's DQN Zoo `dqn_zoo/atari_data.py`: the table DQN Zoo, rliable (Agarwal et al. 2021) and most later
@@ -63,6 +68,8 @@ SHORT_NAMES = {"shaping.beta": "β", "shaping.threshold": "λ", "shaping.monoton
                "shaping.target_shaped_fraction": "φ*"}
 # Values a key had before it existed, for runs whose config.yaml predates it (by shaping name).
 KNOWN_DEFAULTS = {"ssrs": {"shaping.base_weight": 1.0, "shaping.target_shaped_fraction": None, "shaping.controller_rate": 0.05}}
+#: the variant key of an Atari run's ALE semantics (env.sticky_actions and env.frame_skip, see comparable_config)
+ALE_KEY = "env.ale"
 DEFAULT_K = 3
 DEFAULT_REPS = 2000
 
@@ -188,6 +195,10 @@ def comparable_config(cfg: dict) -> dict[str, str]:
             if k.split(".")[0] not in IGNORED_KEYS and "_registry_" not in k.split(".")}
     if "augment" in cfg:
         flat["augment"] = augment_label(cfg)
+    semantics = ale_semantics(cfg.get("env"))
+    if semantics is not None:  # an Atari env's sticky actions and frame skip, as one key: "v5 (sticky 0.25, skip 4)"
+        flat.pop("env.sticky_actions", None), flat.pop("env.frame_skip", None)
+        flat[ALE_KEY] = ale_label(semantics)
     for k, v in KNOWN_DEFAULTS.get((cfg.get("shaping") or {}).get("name"), {}).items():
         flat.setdefault(k, _text(v))
     return flat
@@ -219,6 +230,9 @@ def label_variants(runs: list[Run]) -> None:
                     varying[shaping].add(k)
             elif _differs(flats, k):
                 varying[shaping].add(k)
+    if _differs([f for members in groups.values() for _, f in members], ALE_KEY):  # never pool v5 and v4 unnamed:
+        for (_, _, shaping) in groups:  # where any two runs differ in it, every Atari run's label names its semantics
+            varying[shaping].add(ALE_KEY)
     for (_, _, shaping), members in groups.items():
         for r, f in members:
             items = {}
@@ -260,6 +274,8 @@ def _plain_label(items: dict[str, str]) -> str:
             parts.append({"true": "ST", "false": "NST"}.get(v, f"L_QV={v}"))
         elif k == "augment":
             parts.append(f"aug={v}")
+        elif k == ALE_KEY:
+            parts.append(f"ALE {v}")
         else:
             name = SHORT_NAMES.get(k, k.removeprefix("shaping."))
             parts.append(f"{name}={v}")
