@@ -7,10 +7,10 @@
 #   summary.frames counts that mean), four times paper_atari's 250k.
 # The rest is paper_atari's (SSRS-S, the 30k-transition buffer, warm-up, update ratio), evaluated as the Atari grid
 # evaluates (discrete SAC samples; episodes end at ALE's own 108k-frame cap, at most 54k steps at skip 2).
-# Evaluation every 50k env steps (20 per run) keeps it under ~10 % of a run: the grid's Hero evaluations took 4.9 ms
+# Evaluation every 50k env steps (20 per run) keeps it under ~10 % of a run: the grid's Hero evaluations took ~5 ms
 # a batched step of 5 episodes (~28 s for a 5.6k-step v5 episode) against ~8 ms per training step; v4's skip of 3
 # stretches an episode of the same play to ~7.5k steps (~37 s), against 50k × 8 ms = 400 s of training: ~8 %.
-# At 25k it would be ~16 %. Seaquest's shorter episodes cost ~2-3 %.
+# At 25k it would be ~15 %. Seaquest's shorter episodes cost ~1-4 %.
 # Sweep: seed 0 (outermost: a later seed= list stays balanced), the plain backbone and SSRS (conf/arm/).
 defaults:
   - paper_atari

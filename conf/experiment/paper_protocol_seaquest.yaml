@@ -2,7 +2,7 @@
 # The paper's Atari protocol as its code ran it, on Seaquest with the paper's backbone for it (C51, conf/game/seaquest):
 # v4 env semantics (no sticky actions, frame skip drawn from 2-4 each step), 1M agent steps, the paper's 30k buffer,
 # SSRS-S; evaluation every 50k steps (experiment/paper_protocol, docs/atari_protocol.md). Its sweep, seed 0 of the
-# plain backbone and SSRS, two jobs at once (~2.5-3 h each here, 4x the grid's 35-45 min; rerun the command to continue):
+# plain backbone and SSRS, two jobs at once (~2-3 h each here, 4x the grid's 30-45 min; rerun the command to continue):
 #   python train.py -m hydra/launcher=local hydra.launcher.n_jobs=2 +experiment=paper_protocol_seaquest \
 #     hydra.sweep.dir=multirun/paper_protocol_seaquest
 # One run: python train.py +experiment=paper_protocol_seaquest [shaping=none]
