@@ -83,6 +83,34 @@ def test_the_atari_grid_runs_each_game_on_its_paper_preset_with_seeds_outermost(
     assert {make_cfg(*c, "+experiment=atari_grid").algo.name for c in cells[:9]} == {"c51", "discrete_sac"}
 
 
+def test_the_paper_protocol_presets_run_the_papers_code_setting():
+    from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    for game, algo in [("hero", "discrete_sac"), ("seaquest", "c51")]:
+        cfg = make_cfg(f"+experiment=paper_protocol_{game}")
+        validate_config(cfg)
+        paper = make_cfg(f"+experiment=paper_{game}")
+        assert (cfg.env.name, cfg.algo.name, cfg.shaping.name, cfg.augment) == (game, algo, "ssrs", paper.augment)
+        assert (cfg.env.sticky_actions, list(cfg.env.frame_skip)) == (0.0, [2, 5])  # v4's semantics, on v5's id
+        assert cfg.env.id == f"ALE/{game.capitalize()}-v5"
+        assert cfg.total_frames == 4 * paper.total_frames == 1_000_000  # agent steps: Tianshou's env_step
+        for key in ("buffer_size", "init_random_frames", "frames_per_batch", "utd", "batch_size", "eval_episodes"):
+            assert cfg[key] == paper[key], key  # the paper's settings as the project has them
+        assert cfg.total_frames // cfg.eval_every == 20 and cfg.checkpoint.every > 0
+        assert cfg.env.eval_max_steps * 2 >= 108_000  # ALE's own cap ends an evaluation episode, as a training one
+        with initialize_config_dir(str(CONF), version_base="1.3"):
+            params = compose("config", overrides=[f"+experiment=paper_protocol_{game}"],
+                             return_hydra_config=True).hydra.sweeper.params
+        assert list(params) == ["seed", "+arm"]  # seeds outermost
+        (cells,) = BasicSweeper.split_arguments(OverridesParser.create().parse_overrides(
+            [f"{k}={v}" for k, v in params.items()]), None)
+        assert cells == [["seed=0", "+arm=plain"], ["seed=0", "+arm=ssrs"]]
+        for cell, shaping in zip(cells, ("none", "ssrs")):
+            job = make_cfg(*cell, f"+experiment=paper_protocol_{game}")
+            assert (job.shaping.name, job.env.name, job.algo.name, job.total_frames) == (shaping, game, algo, 1_000_000)
+
+
 @pytest.mark.parametrize("experiment", sorted(p.stem for p in (CONF / "experiment").glob("*.yaml")
                                                if "+arm:" in p.read_text()))
 def test_every_arm_a_sweep_names_keeps_its_shaping(experiment):
@@ -170,6 +198,34 @@ def test_n_z_follows_the_env_unless_overridden():
 def test_bad_values_are_refused_with_the_key_named(override, key):
     with pytest.raises(ConfigError, match=key.replace(".", r"\.")):
         validate_config(make_cfg(override))
+
+
+@pytest.mark.parametrize("frame_skip", ["[4,4]", "[5,2]", "[0,3]", "[2,3,4]", "[2.5,5]", "0", "four", "[2]"])
+def test_a_bad_atari_frame_skip_is_refused_with_the_key_and_the_fix(frame_skip):
+    with pytest.raises(ConfigError, match=r"env\.frame_skip=.* is not allowed: set an int >= 1 .* or a range \[low, "
+                                          r"high\] .* high exclusive \(env\.frame_skip=\[2, 5\] is 2, 3 or 4 frames"):
+        validate_config(make_cfg("env=hero", "algo=c51", f"env.frame_skip={frame_skip}"))
+
+
+def test_atari_sticky_actions_must_be_a_probability_and_a_frame_skip_range_is_allowed():
+    for bad in ("1.5", "-0.1", "often"):
+        with pytest.raises(ConfigError, match=r"env\.sticky_actions=.* is not allowed: it must be a float in \[0, 1\]"):
+            validate_config(make_cfg("env=seaquest", "algo=c51", f"env.sticky_actions={bad}"))
+    validate_config(make_cfg("env=hero", "algo=c51", "env.sticky_actions=0", "env.frame_skip=[2,5]"))
+    validate_config(make_cfg("env=hero", "algo=c51", "env.frame_skip=[4,5]"))  # always 4, as ALE allows
+
+
+def test_the_ale_semantics_name_v5_v4_and_the_mean_frame_skip():
+    from ssrs_torchrl.schema import ale_label, ale_semantics, mean_frame_skip
+
+    v5 = ale_semantics(make_cfg("env=hero").env)
+    assert v5 == {"id": "ALE/Hero-v5", "semantics": "v5", "sticky_actions": 0.25, "frame_skip": 4, "mean_frame_skip": 4,
+                  "frames_exact": True}
+    v4 = ale_semantics(make_cfg("env=hero", "env.sticky_actions=0", "env.frame_skip=[2,5]").env)
+    assert (v4["semantics"], v4["frame_skip"], v4["mean_frame_skip"], v4["frames_exact"]) == ("v4", [2, 5], 3.0, False)
+    assert (ale_label(v5), ale_label(v4)) == ("v5 (sticky 0.25, skip 4)", "v4 (sticky 0, skip 2–4)")
+    assert ale_label(ale_semantics({"sticky_actions": 0.1, "frame_skip": [2, 4]})) == "(sticky 0.1, skip 2–3)"
+    assert mean_frame_skip([2, 4]) == 2.5 and ale_semantics(make_cfg().env) is None  # Fetch: no ALE
 
 
 def test_threshold_of_one_is_allowed():
