@@ -137,3 +137,29 @@ def test_paired_comparison_by_hand():
     assert verdict(-0.5, 0.1, 0.9, 0.2, 5) == "does not help"
     assert verdict(-0.5, -0.1, 0.99, 0.03, 5) == "hurts"
     assert verdict(-0.1, 0.6, 0.3, 0.7, 10) == "undecided"
+
+
+def test_runs_of_two_code_versions_or_protocols_are_never_pooled(tmp_path):
+    import json
+
+    from ssrs_torchrl.analysis import stats
+
+    def run(name, seed, code, protocol):
+        d = tmp_path / name
+        d.mkdir()
+        summary = {"env": "pointmaze_medium", "algo": "ddpg", "shaping": "none", "seed": seed, "env_steps": 100,
+                   "eval_history": [{"env_steps": 100, "eval/return": 1.0, "eval/success_rate": 0.5}]}
+        if code:
+            summary.update(code=code, eval_protocol={"id": protocol})
+        (d / "summary.json").write_text(json.dumps(summary))
+        (d / "config.yaml").write_text("total_frames: 100\nenv: {name: pointmaze_medium}\n")
+
+    run("old", 0, None, None)
+    run("a0", 0, "aaaaaaa", "fresh-paired-v2")
+    run("a1", 1, "aaaaaaa", "fresh-paired-v2")
+    run("b0", 0, "bbbbbbb", "fresh-paired-v2")
+    groups = stats.group_runs(stats.load_runs(tmp_path))
+    assert sorted(len(g) for g in groups.values()) == [1, 1, 2]
+    labels = sorted(k[3] for k in groups)
+    assert labels == ["code=aaaaaaa, protocol=fresh-paired-v2", "code=bbbbbbb, protocol=fresh-paired-v2",
+                      "code=unrecorded, protocol=unrecorded"]

@@ -61,29 +61,34 @@ class PotentialShaping(BufferTransform):
         if not 0.0 <= gamma <= 1.0:
             raise ValueError(f"PotentialShaping gamma={gamma} must lie in [0, 1]; set shaping.gamma.")
         super().__init__(in_keys=[estimator.obs_key, estimator.next_obs_key, reward_key, terminated_key],
-                         out_keys=[shaped_reward_key, reward_env_key, bonus_key])
+                         out_keys=[shaped_reward_key, reward_env_key, bonus_key, "potential"])
         self.__dict__["_estimator"] = estimator  # a reference: the buffer must not own (or eval()) the live estimator
         self.gamma, self.scale = float(gamma), float(scale)
         self.reward_key, self.shaped_reward_key, self.reward_env_key = reward_key, shaped_reward_key, reward_env_key
         self.bonus_key, self.terminated_key = bonus_key, terminated_key
+        self.potential_key = "potential"
 
     @property
     def estimator(self) -> RewardEstimator:
         return self.__dict__["_estimator"]
 
-    def bonus(self, state: torch.Tensor, next_state: torch.Tensor, terminated: torch.Tensor) -> torch.Tensor:
-        """F per row: γΦ(s')·(1 − terminated) − Φ(s), with Φ of s and s' in one pass."""
+    def bonus(self, state: torch.Tensor, next_state: torch.Tensor, terminated: torch.Tensor,
+              with_potential: bool = False):
+        """F per row: γΦ(s')·(1 − terminated) − Φ(s), with Φ of s and s' in one pass (and Φ(s) with ``with_potential``)."""
         with torch.inference_mode():
             phi, phi_next = potential(self.estimator, torch.cat([state, next_state]), self.scale).chunk(2)
-        return self.gamma * phi_next * ~terminated.reshape(phi_next.shape) - phi
+        f = self.gamma * phi_next * ~terminated.reshape(phi_next.shape) - phi
+        return (f, phi) if with_potential else f
 
     @timeit("relabel")
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
         est, reward = self.estimator, tensordict.get(self.reward_key)
-        f = self.bonus(tensordict.get(est.obs_key), tensordict.get(est.next_obs_key), tensordict.get(self.terminated_key))
+        f, phi = self.bonus(tensordict.get(est.obs_key), tensordict.get(est.next_obs_key),
+                            tensordict.get(self.terminated_key), with_potential=True)
         f = f.reshape(reward.shape).to(reward.dtype)
         tensordict.set(self.reward_env_key, reward)
         tensordict.set(self.bonus_key, f)
+        tensordict.set(self.potential_key, phi.reshape(reward.shape).to(reward.dtype))  # Φ(s): its scale against Q's
         tensordict.set(self.shaped_reward_key, reward + f)
         return tensordict
 
@@ -107,4 +112,5 @@ class SSRSPotentialShaping(SSRSShaping):
 
     def _shaped_metrics(self, batch: TensorDictBase) -> dict:
         f = batch.get(self.relabel.bonus_key)
-        return {"ssrs/potential_bonus": f.mean(), "ssrs/potential_bonus_abs": f.abs().mean()}
+        return {"ssrs/potential_bonus": f.mean(), "ssrs/potential_bonus_abs": f.abs().mean(),
+                "ssrs/potential_mean": batch.get(self.relabel.potential_key).mean()}
