@@ -4,7 +4,13 @@ A checkpoint holds the backbone (policy, critics, targets), its optimiser and ex
 shaping plug-in (Z, estimator, its optimiser, the labelled store), the replay buffer (optional), every
 random generator (Python, NumPy, torch, the transforms' own, the envs'), the observation normaliser and
 the loop's counters, history and best scores. Tensors are stored as memory-mapped arrays beside a JSON
-manifest, written atomically by torchrl; nothing is unpickled on load.
+manifest, written atomically by torchrl.
+
+Nothing read from a checkpoint is unpickled: a run directory may come from someone else. Before a load,
+:func:`refuse_unsafe_files` refuses a checkpoint holding any file but memory-mapped tensors and JSON
+(tensordict's ``other.pickle``, torch's ``.pt``, a buffer's ``prefetch.pkl`` or ``transform.t``), and
+state dicts are read by :class:`SafeStateDict`, tensordict's load with pickling off. The SHA-256 record
+(:func:`write_integrity`) catches damage, not tampering: whoever writes the directory can recompute it.
 """
 from __future__ import annotations
 
@@ -18,8 +24,18 @@ import warnings
 from collections import defaultdict
 from pathlib import Path
 
+import tensordict
 import torch
-from torchrl.checkpoint import Checkpoint, CheckpointRotation, GlobalRNGState
+from torchrl.checkpoint import (
+    Checkpoint,
+    CheckpointRotation,
+    DumpLoadCheckpointAdapter,
+    GlobalRNGState,
+    StateDictCheckpointAdapter,
+)
+from torchrl.checkpoint._checkpoint import _decode_state_dict_value  # the JSON schema -> state dict half of its load
+
+from ssrs_torchrl.errors import ConfigError
 
 log = logging.getLogger(__name__)
 # torchrl warns when a buffer restored from disk is saved before its next write; the cursor it lacks
@@ -78,6 +94,74 @@ class EnvRNGState:
             self._np_random(env).bit_generator.state = state[str(i)]
 
 
+class UnsafeCheckpoint(ConfigError):
+    """A checkpoint holding a file that loading would unpickle (or one no checkpoint of ours holds): refused
+    outright, never skipped for an older one, since the directory is not what this code wrote."""
+
+
+#: every file a checkpoint of ours holds: memory-mapped tensors, JSON, the empty-buffer marker, and the
+#: integrity record's draft (left by a kill between the two writes, never read)
+SAFE_SUFFIXES = (".memmap", ".json")
+SAFE_NAMES = ("EMPTY", ".integrity.json.tmp")
+
+
+def refuse_unsafe_files(path: Path) -> None:
+    """Raise :class:`UnsafeCheckpoint` naming the first file under ``path`` that is not a tensor or JSON.
+
+    >>> import tempfile; d = Path(tempfile.mkdtemp()); (d / "a.memmap").touch(); refuse_unsafe_files(d)
+    >>> (d / "other.pickle").touch(); refuse_unsafe_files(d)
+    Traceback (most recent call last):
+    ...
+    ssrs_torchrl.checkpointing.UnsafeCheckpoint: ...other.pickle: ...
+    """
+    for file in sorted(Path(path).rglob("*")):
+        if (file.is_file() or file.is_symlink()) and not (file.suffix in SAFE_SUFFIXES or file.name in SAFE_NAMES):
+            raise UnsafeCheckpoint(
+                f"{file}: a checkpoint holds only memory-mapped tensors and JSON, and this file would be unpickled "
+                "(or is foreign to it); nothing was loaded from it, and nothing in the run was changed. A run "
+                "directory from someone else cannot run code here: ask its author for a clean copy (or, if you "
+                "wrote it yourself, delete the file and retry).")
+
+
+class SafeStateDict(StateDictCheckpointAdapter):
+    """torchrl's state-dict adapter (same id and format: every checkpoint it wrote loads), reading only the
+    tensordict directory payload, with pickling off. torchrl's own load calls ``tensordict.load`` without
+    ``allow_pickle=False`` (a pickled non-tensor entry runs code) and reads ``state.pt`` with ``torch.load``."""
+
+    def load(self, component, path: Path, *, map_location, tensor_load_kwargs, args, kwargs):
+        directory = path / self.state_directory
+        if not directory.is_dir():
+            raise UnsafeCheckpoint(f"{path}: no {self.state_directory}/ payload (only the tensordict directory "
+                                   "format is read; archives and torch.save files are not)")
+        try:
+            tensors = tensordict.load(directory, allow_pickle=False)
+        except RuntimeError as err:
+            if "pickle" in str(err):
+                raise UnsafeCheckpoint(f"{directory}: holds a pickled entry; refused ({err})") from err
+            raise
+        schema = json.loads((path / self.schema_filename).read_text(encoding="utf-8"))
+        component.load_state_dict(_decode_state_dict_value(schema, tensors, map_location), *args, **kwargs)
+
+
+def safe_checkpoint(**components) -> Checkpoint:
+    """A :class:`Checkpoint` whose components load without unpickling: state dicts through
+    :class:`SafeStateDict`, ``dump`` / ``load`` objects (:class:`BufferDump`) through their own guard."""
+    checkpoint = Checkpoint()
+    for name, value in components.items():
+        dumps = callable(getattr(value, "dump", None)) and callable(getattr(value, "load", None))
+        checkpoint.register(name, value, adapter=DumpLoadCheckpointAdapter() if dumps else SafeStateDict())
+    return checkpoint
+
+
+def unsafe_cause(err: BaseException) -> UnsafeCheckpoint | None:
+    """The :class:`UnsafeCheckpoint` behind ``err`` (torchrl wraps an adapter's error in a ``CheckpointError``)."""
+    while err is not None:
+        if isinstance(err, UnsafeCheckpoint):
+            return err
+        err = err.__cause__ or err.__context__
+    return None
+
+
 # Components added after checkpoints were already being written: a checkpoint without one still loads (the
 # component keeps its fresh state, and the run says so) instead of being set aside as unreadable.
 ADDED_COMPONENTS = ("shaping_rng",)
@@ -103,16 +187,16 @@ def make_checkpoint(*, backbone, shaping, rb, envs, state: RunState, save_buffer
         components["shaping_rng"] = GeneratorStates([shaping_rng])
     if save_buffer:
         components["replay_buffer"] = BufferDump(rb)
-    return Checkpoint(**components)
+    return safe_checkpoint(**components)
 
 
 class BufferDump:
     """A replay buffer as a checkpoint component, tensors only.
 
     torchrl refuses to dump an uninitialised storage (the labelled store is empty until the first
-    rewarded transition), so an empty buffer is a marker file. ``ReplayBuffer.dumps`` also pickles
-    its prefetch queue to ``prefetch.pkl`` and ``loads`` unpickles it: we never prefetch, so the file
-    is not written, and a checkpoint that carries one is refused rather than unpickled.
+    rewarded transition), so an empty buffer is a marker file. ``ReplayBuffer.loads`` unpickles what it
+    finds (a ``prefetch.pkl``, a ``transform.t``, tensordict's ``other.pickle``): we write none of them, and
+    :func:`refuse_unsafe_files` refuses a dump that holds one before torchrl reads anything.
     """
 
     PICKLE = "prefetch.pkl"
@@ -131,8 +215,7 @@ class BufferDump:
 
     def load(self, path) -> None:
         path = Path(path)
-        if (path / self.PICKLE).exists():
-            raise ValueError(f"{path / self.PICKLE}: refusing to unpickle a file from a checkpoint")
+        refuse_unsafe_files(path)
         if not (path / "EMPTY").exists():
             self.rb.loads(path)
 
@@ -234,6 +317,7 @@ def load_latest_good(rotation: CheckpointRotation, checkpoint: Checkpoint, *, re
     :class:`Checkpoint` over freshly built components) is then called before the next try, so what is
     restored comes from one checkpoint or none."""
     for path in sorted(rotation.checkpoints(), reverse=True):
+        refuse_unsafe_files(path)  # not skipped for an older one: the directory is not what this code wrote
         try:
             verify_integrity(path)
             absent = set(ADDED_COMPONENTS) & set(checkpoint.components) - set(checkpoint.manifest(path)["components"])
@@ -243,6 +327,8 @@ def load_latest_good(rotation: CheckpointRotation, checkpoint: Checkpoint, *, re
                          "they keep their" if len(absent) > 1 else "it keeps its")
             return path
         except Exception as err:  # noqa: BLE001 - any failure means this checkpoint is unusable
+            if unsafe_cause(err):
+                raise unsafe_cause(err) from err
             log.warning("checkpoint %s is unreadable (%s: %s); trying the previous one", path, type(err).__name__, err)
             path.rename(path.with_name(f"unreadable-{path.name}"))
             if rebuild is not None:

@@ -64,14 +64,17 @@ def load_checkpoint_readonly(checkpoint, candidates: list[Path], *, components=N
 
     ``fall_back=False`` refuses (rather than skips) a candidate that fails its integrity check.
     """
-    from ssrs_torchrl.checkpointing import verify_integrity
+    from ssrs_torchrl.checkpointing import refuse_unsafe_files, unsafe_cause, verify_integrity
 
     for path in candidates:
+        refuse_unsafe_files(path)  # refused, not skipped: see checkpointing.UnsafeCheckpoint
         try:
             verify_integrity(path)
             checkpoint.load(path, components=components)
             return path
         except Exception as err:  # noqa: BLE001 - any failure means this checkpoint is unusable
+            if unsafe_cause(err):
+                raise unsafe_cause(err) from err
             if not fall_back:
                 raise RunRestoreError(f"checkpoint {path} is unreadable ({type(err).__name__}: {err})") from err
             log.warning("checkpoint %s is unreadable (%s: %s); trying the previous one (left in place)",

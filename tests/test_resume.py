@@ -132,7 +132,7 @@ def test_buffer_checkpoints_hold_no_pickle_and_refuse_one(tmp_path):
     BufferDump(restored).load(tmp_path / "rb")
     assert torch.equal(restored.storage[:10]["x"], torch.arange(10.0))
     (tmp_path / "rb" / "prefetch.pkl").write_bytes(b"\x80\x04K\x01.")  # any pickle at all
-    with pytest.raises(ValueError, match="refusing to unpickle"):
+    with pytest.raises(ValueError, match="prefetch.pkl: .* would be unpickled"):
         BufferDump(restored).load(tmp_path / "rb")
 
 
