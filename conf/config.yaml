@@ -38,7 +38,7 @@ checkpoint:
 hydra:
   run:  # a resumed run continues in its own directory
     dir: ${ssrs.or:${resume},runs/${env.name}/${algo.name}-${shaping.name}/seed${seed}_${now:%Y%m%d-%H%M%S}}
-  output_subdir: .hydra/${now:%Y%m%d-%H%M%S}  # one record per session, so a resume overwrites nothing
+  output_subdir: .hydra/${now:%Y%m%d-%H%M%S}-${ssrs.pid:}  # one record per session (its pid: two in one second)
   sweep:
     dir: multirun/${now:%Y%m%d-%H%M%S}
     subdir: ${hydra.job.num}-${env.name}-${algo.name}-${shaping.name}-seed${seed}  # short; job num keeps it unique

@@ -9,6 +9,7 @@ import logging
 import os
 import shutil
 import sys
+import tempfile
 from collections.abc import Callable
 from pathlib import Path
 
@@ -19,6 +20,7 @@ from omegaconf import DictConfig
 
 from ssrs_torchrl.config import prepare_run, validate_config  # no torch: fast
 from ssrs_torchrl.errors import ConfigError
+from ssrs_torchrl.rundir import RunDirectoryBusy
 from ssrs_torchrl.stopping import LocalSweep, local_sweep_job
 
 log = logging.getLogger(__name__)
@@ -61,6 +63,8 @@ def _run(cfg: DictConfig, hydra_cfg, multirun: bool) -> None:
         if multirun:  # SystemExit would end the whole sweep (Hydra's run_job catches Exception): fail this job only
             log.error("error: %s", message)
             raise
+        if not isinstance(err, RunDirectoryBusy):  # a live run's log and records are its own
+            restore_logs()
         remove_if_untouched(output_dir, record=hydra_cfg.output_subdir)
         print(f"error: {message}", file=sys.stderr)
         sys.exit(2)
@@ -71,10 +75,95 @@ def _run(cfg: DictConfig, hydra_cfg, multirun: bool) -> None:
 
 
 def launch(hydra_main: Callable[[], None]) -> None:
-    """Start a ``@hydra.main`` command: streams guarded and ``resume=`` checked before Hydra starts."""
+    """Start a ``@hydra.main`` command: streams guarded, paths quoted for Hydra, and ``resume=`` and the new
+    run directory checked before Hydra starts."""
     guard_streams()  # a closed pipe (`| tee` gone after Ctrl-C) must never cost the checkpoint
+    sys.argv[1:] = quote_paths(sys.argv[1:])
     check_resume_argument(sys.argv[1:])  # before Hydra creates (or fails to log into) that directory
+    check_run_dir_argument(sys.argv[1:])  # Hydra's own mkdir would raise before our code runs
+    _note_logs(sys.argv[1:])
     hydra_main()
+
+
+#: the overrides that name a directory: their values are quoted for Hydra's parser where it needs it
+PATH_KEYS = ("resume", "hydra.run.dir", "hydra.sweep.dir")
+_UNQUOTED_BREAKS = set(" \t,=[]()<>'\"")  # characters Hydra's grammar rejects (or reads as a sweep) unquoted
+
+
+def _unquote(value: str) -> str:
+    """A Hydra override value as the path it names: ``'/runs/a b'`` → ``/runs/a b``."""
+    if len(value) >= 2 and value[0] == value[-1] and value[0] in "'\"":
+        return value[1:-1].replace("\\" + value[0], value[0])
+    return value
+
+
+def quote_paths(argv: list[str]) -> list[str]:
+    """Quote the directory overrides whose value Hydra's lexer refuses (a space, a comma, a non-ASCII name).
+
+    >>> quote_paths(["resume=/runs/a b", "seed=1", "hydra.run.dir=/tmp/é"])
+    ["resume='/runs/a b'", 'seed=1', "hydra.run.dir='/tmp/é'"]
+    """
+    out = []
+    for arg in argv:
+        key, sep, value = arg.partition("=")
+        if sep and key in PATH_KEYS and _unquote(value) == value and (
+                not value.isascii() or _UNQUOTED_BREAKS & set(value)):
+            arg = f"{key}='" + value.replace("'", "\\'") + "'"
+        out.append(arg)
+    return out
+
+
+def _argument(argv: list[str], key: str) -> str | None:
+    values = [_unquote(a.split("=", 1)[1]) for a in argv if a.startswith(key + "=")]
+    return values[-1] if values else None
+
+
+_LOGS_BEFORE: dict[Path, int | None] = {}  # train.log of the directories the command names: its size before
+
+
+def _note_logs(argv: list[str]) -> None:
+    for key in ("resume", "hydra.run.dir"):
+        value = _argument(argv, key)
+        if value not in (None, "", "null") and "${" not in value:
+            log_file = Path(value) / "train.log"
+            _LOGS_BEFORE[log_file] = log_file.stat().st_size if log_file.is_file() else None
+
+
+def restore_logs() -> None:
+    """Undo what a refused session added to the ``train.log`` of a directory it named: the file goes if the
+    session created it, else it is cut back to its size before. (Not after a refusal for a live writer.)"""
+    for log_file, size in _LOGS_BEFORE.items():
+        try:
+            if size is None:
+                log_file.unlink(missing_ok=True)
+            elif log_file.stat().st_size > size:
+                os.truncate(log_file, size)
+        except OSError:
+            pass
+
+
+def check_run_dir_argument(argv: list[str]) -> None:
+    """A new single run's directory (``hydra.run.dir``, or ``runs/`` here) must be creatable and writable:
+    refused (exit 2) where it is not, before Hydra's own mkdir would end in a traceback. Probed with a
+    temporary file (deleted), so a read-only file system is found even by root."""
+    if "-m" in argv or "--multirun" in argv or _argument(argv, "resume") not in (None, "", "null"):
+        return
+    target = Path((_argument(argv, "hydra.run.dir") or "runs").split("${", 1)[0] or ".")
+    existing = next(p for p in (target, *target.absolute().parents) if p.exists())
+    problem = None
+    if not existing.is_dir():
+        problem = f"{existing} is a file"
+    else:
+        try:
+            fd, probe = tempfile.mkstemp(dir=existing, prefix=".ssrs-probe-")
+            os.close(fd)
+            os.unlink(probe)
+        except OSError as err:
+            problem = f"{existing} is not writable ({err.strerror})"
+    if problem:
+        print(f"error: cannot create the run directory {target}: {problem}. Choose a writable hydra.run.dir=<dir> "
+              "(or fix its permissions).", file=sys.stderr)
+        sys.exit(2)
 
 
 def main() -> None:
@@ -120,10 +209,10 @@ def guard_streams() -> None:
 def check_resume_argument(argv: list[str]) -> None:
     """``resume=<dir>`` names a run directory this process can write: refused (exit 2) before Hydra would
     create a missing one or fail to open its log file in a read-only one."""
-    values = [a.split("=", 1)[1] for a in argv if a.startswith("resume=")]
-    if not values or values[-1] in ("", "null"):
+    value = _argument(argv, "resume")
+    if value in (None, "", "null"):
         return
-    run_dir = Path(values[-1])
+    run_dir = Path(value)
     problem = None
     if not (run_dir / "config.yaml").is_file():
         problem = f"resume={run_dir}: no config.yaml there; pass the directory of an earlier run."

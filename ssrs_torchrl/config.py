@@ -1,6 +1,8 @@
 """Checks on the composed config, run before any env or network is built (and before torch is imported)."""
 from __future__ import annotations
 
+import os
+
 from omegaconf import DictConfig, OmegaConf
 
 from ssrs_torchrl.errors import ConfigError
@@ -16,6 +18,10 @@ _MISSING = object()
 # present null as it is, which broke Hydra's default run directory.)
 if not OmegaConf.has_resolver("ssrs.or"):
     OmegaConf.register_new_resolver("ssrs.or", lambda value, default: default if value in (None, "") else value)
+# ``${ssrs.pid:}``: this process's id, in each session's Hydra record, so that a refused writer started in the
+# same second as the live run removes its own record, not the run's
+if not OmegaConf.has_resolver("ssrs.pid"):
+    OmegaConf.register_new_resolver("ssrs.pid", lambda: str(os.getpid()))
 
 
 def validate_config(cfg: DictConfig) -> None:

@@ -70,12 +70,19 @@ def parse_args(argv: list[str]) -> tuple[Path, dict]:
 
 
 def check_writable(folder: Path) -> None:
-    """Refuse, before any episode runs, an output directory this process cannot create or write in."""
+    """Refuse, before any episode runs, an output directory this process cannot create or write in. Nothing is
+    created: a refusal later on (a damaged checkpoint) leaves no empty directory; the probe is a temporary file
+    in the nearest directory that exists."""
+    import errno
+    import tempfile
+
+    existing = next(p for p in (folder, *folder.absolute().parents) if p.exists())
     try:
-        folder.mkdir(parents=True, exist_ok=True)
-        probe = folder / f".probe-{os.getpid()}"
-        probe.write_text("")
-        probe.unlink()
+        if not existing.is_dir():
+            raise NotADirectoryError(errno.ENOTDIR, os.strerror(errno.ENOTDIR), str(existing))
+        fd, probe = tempfile.mkstemp(dir=existing, prefix=".probe-")
+        os.close(fd)
+        os.unlink(probe)
     except OSError as err:
         raise ConfigError(f"cannot write the evaluation's result to {folder} ({err.strerror}): pass out=<a writable "
                           "directory> (a read-only run is evaluated as it is; only the result goes to out=)") from err
