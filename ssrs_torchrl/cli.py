@@ -20,6 +20,7 @@ from omegaconf import DictConfig
 
 from ssrs_torchrl.config import prepare_run, validate_config  # no torch: fast
 from ssrs_torchrl.errors import ConfigError
+from ssrs_torchrl.registry import allow_search_paths
 from ssrs_torchrl.rundir import RunDirectoryBusy
 from ssrs_torchrl.stopping import LocalSweep, local_sweep_job
 
@@ -48,6 +49,7 @@ def run(cfg: DictConfig) -> None:
 def _run(cfg: DictConfig, hydra_cfg, multirun: bool) -> None:
     output_dir = hydra_cfg.runtime.output_dir
     try:
+        allow_search_paths(hydra_cfg.searchpath)  # the modules a _registry_ entry may name, besides ours
         # resume= / auto-resume / extending a run: which config, which directory, what the history records
         cfg, run_dir, history = prepare_run(cfg, output_dir, overrides=hydra_cfg.overrides.task, multirun=multirun)
         validate_config(cfg)  # bad input is refused before torch, envs or networks load

@@ -3,10 +3,10 @@ from __future__ import annotations
 
 import os
 
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig, ListConfig, OmegaConf
 
 from ssrs_torchrl.errors import ConfigError
-from ssrs_torchrl.registry import validate_sections
+from ssrs_torchrl.registry import check_entries, validate_sections
 from ssrs_torchrl.schema import CHECKPOINT, RUN
 from ssrs_torchrl.schema import check as _check
 
@@ -82,7 +82,10 @@ GROUPS = ("env", "algo", "shaping", "augment", "model", "logger")
 
 
 def load_saved_config(path) -> DictConfig:
-    """A run's saved ``config.yaml``, or a :class:`ConfigError` naming the file and what is wrong with it."""
+    """A run's saved ``config.yaml``, or a :class:`ConfigError` naming the file and what is wrong with it.
+
+    A saved config holds resolved values (it is written with ``resolve=True``): an interpolation in it is
+    damage or an edit, refused before anything resolves it."""
     try:
         saved = OmegaConf.load(path)
     except Exception as err:  # noqa: BLE001 - a YAML error, a binary file, a permission error: all unreadable
@@ -91,6 +94,87 @@ def load_saved_config(path) -> DictConfig:
                           "overrides) or start a new run.") from err
     if not isinstance(saved, DictConfig):
         raise ConfigError(f"{path} holds no config mapping; restore it or start a new run.")
+    found = _interpolations(saved)
+    _check(not found, f"{path}: {found[0] if found else ''} is an interpolation; a saved config holds plain values "
+                      "(the file was edited or damaged). Restore it or start a new run; nothing was changed.")
+    try:
+        check_entries(saved)  # before anything reads, composes or imports what it names
+    except ConfigError as err:
+        raise ConfigError(f"{path}: {err}") from err
+    return saved
+
+
+def _interpolations(node, prefix: str = "") -> list[str]:
+    """The keys of ``node`` whose value is an interpolation (``${...}``), read without resolving anything."""
+    keys = node.keys() if isinstance(node, DictConfig) else range(len(node))
+    found = []
+    for key in keys:
+        name = f"{prefix}{key}"
+        if OmegaConf.is_interpolation(node, key):
+            found.append(f"{name}={node._get_node(key)._value()}")
+            continue
+        child = node._get_node(key)
+        if isinstance(child, (DictConfig, ListConfig)) and not child._is_none() and not child._is_missing():
+            found += _interpolations(child, f"{name}.")
+    return found
+
+
+def _compose(overrides: list[str]) -> DictConfig:
+    """This checkout's config with ``overrides``: inside a Hydra app on its search path (the user's
+    ``hydra.searchpath`` included), elsewhere on the installed configs."""
+    from hydra import compose, initialize_config_module
+    from hydra.core.global_hydra import GlobalHydra
+
+    if GlobalHydra.instance().is_initialized():
+        return compose("config", overrides=overrides)
+    with initialize_config_module("ssrs_torchrl.conf", version_base="1.3"):
+        return compose("config", overrides=overrides)
+
+
+def composed_like(saved: DictConfig, path) -> DictConfig:
+    """The config this checkout composes for a saved run's group options (``env=<its env.name>``, ...)."""
+    options = [f"{g}={saved[g].name}" for g in GROUPS
+               if isinstance(saved.get(g), DictConfig) and isinstance(saved[g].get("name"), str)]
+    try:
+        return _compose(options)
+    except Exception as err:  # noqa: BLE001 - an option this checkout does not have, a broken yaml of ours
+        raise ConfigError(f"{path} names {' '.join(options)}, which this checkout cannot compose ({type(err).__name__}: "
+                          f"{str(err).splitlines()[0]}); a method of your own needs its hydra.searchpath=... on the "
+                          "command line.") from err
+
+
+def check_registry(saved: DictConfig, composed: DictConfig, path) -> None:
+    """Refuse a saved config whose ``_registry_`` (the code that builds each section) is not what this
+    checkout's yaml for the same option says: it is compared as any other key the run cannot change."""
+    from ssrs_torchrl.registry import SECTIONS
+
+    changed = []
+    for section in SECTIONS:
+        if not (isinstance(saved.get(section), DictConfig) and isinstance(composed.get(section), DictConfig)):
+            continue
+        before = _flat(OmegaConf.to_container(saved[section].get("_registry_", {}), resolve=True), f"{section}._registry_")
+        now = _flat(OmegaConf.to_container(composed[section].get("_registry_", {}), resolve=True), f"{section}._registry_")
+        changed += [f"{k} ({before.get(k, '<absent>')} -> {now.get(k, '<absent>')})"
+                    for k in sorted(set(before) | set(now)) if before.get(k, _MISSING) != now.get(k, _MISSING)]
+    _check(not changed, f"{path}: {', '.join(changed)}: a run's builders are what its options' yaml says in this "
+                        "checkout, and cannot change when it is continued or evaluated. Restore the file (or start a "
+                        "new run); nothing was changed.")
+
+
+def check_saved_run(run_dir) -> DictConfig:
+    """A run's saved config, checked as ``resume=`` checks it (readable, no interpolation, the builders of this
+    checkout, every key the run had, its schema), with the keys added since filled: what ``evaluate`` runs.
+
+    Raises :class:`ConfigError` naming the file and the key."""
+    from pathlib import Path
+
+    path = Path(run_dir) / "config.yaml"
+    _check(path.is_file(), f"{run_dir}: no config.yaml there; pass the directory of a run made by train.py.")
+    saved = load_saved_config(path)
+    composed = composed_like(saved, path)
+    _check_saved(saved, composed, path)
+    check_registry(saved, composed, path)
+    _fill_added_keys(saved, composed)
     return saved
 
 
@@ -171,14 +255,16 @@ def prepare_run(cfg: DictConfig, output_dir: str, *, overrides=(), multirun: boo
         now = _flat(OmegaConf.to_container(cfg, resolve=True))
         resumed = load_saved_config(saved)
         before = _flat(OmegaConf.to_container(resumed, resolve=True))
-        differ = sorted(k for k in before  # where a method's code lives is not the run; keys added since: below
-                        if k != "resume" and "_registry_" not in k.split(".") and now.get(k, _MISSING) != before[k])
+        builders = {k for k in now if "_registry_" in k.split(".") and k.split(".")[0] in resumed}  # sections added: below
+        differ = sorted(k for k in set(before) | builders if k != "resume" and now.get(k, _MISSING) != before.get(k, _MISSING))
         refused = [f"{k} ({before.get(k, '<absent>')} -> {now.get(k, '<absent>')})" for k in differ if not _may_change(k)]
         if refused:
             _refuse(f"{run_dir} already holds a different run (auto-resume); choose another output directory, or", refused)
         new = {key: now[key] for key in differ if key in now}
         session = "auto-resume"
     _check_saved(resumed, cfg, saved)
+    if session == "resume":  # (auto-resume compared them with the rest of the config above)
+        check_registry(resumed, composed_like(resumed, saved), saved)
     changed = {}
     for key, value in new.items():
         old = _value(resumed, key)
@@ -201,6 +287,17 @@ def _fill_added_keys(resumed: DictConfig, cfg: DictConfig) -> dict:
     for key, value in added.items():
         resumed[key] = value
     return added
+
+
+def save_run_config(cfg: DictConfig, run_dir) -> None:
+    """Write ``<run dir>/config.yaml`` (resolved) atomically: a kill mid-write leaves the old file or the new one,
+    never a run that cannot resume."""
+    from pathlib import Path
+
+    path = Path(run_dir) / "config.yaml"
+    tmp = path.with_name(".config.yaml.tmp")
+    OmegaConf.save(cfg, tmp, resolve=True)
+    tmp.replace(path)
 
 
 def append_config_history(run_dir, entry: dict) -> None:

@@ -12,6 +12,11 @@ Options (``key=value``):
   video_episodes  how many of the episodes to record, from the first (default 1)
   video_format    pt (default) | memmap | mp4 (mp4 needs torchcodec and the FFmpeg libraries)
   out             where the result (and videos) go (default: <run dir>/evaluate); checked before anything runs
+  searchpath      a config directory of your own methods (as train.py's hydra.searchpath): the modules beside
+                  it may build the run; without it only ssrs_torchrl's own builders are allowed
+
+The run's config.yaml is checked as resume= checks it, and nothing in the checkpoint is unpickled: a run
+directory from someone else cannot choose the code that runs here (README, "What a run directory is trusted with").
 
 The policy runs as in the run's evaluations (``eval_exploration``) on its separately seeded eval env, restored
 with the rest of the checkpoint (read-only: nothing in the run directory but ``evaluate/`` is written).
@@ -31,7 +36,7 @@ from pathlib import Path
 
 from ssrs_torchrl.errors import ConfigError
 
-OPTIONS = {"episodes", "checkpoint", "video", "video_episodes", "video_format", "out"}
+OPTIONS = {"episodes", "checkpoint", "video", "video_episodes", "video_format", "out", "searchpath"}
 VIDEO_FORMATS = ("pt", "memmap", "mp4")
 
 
@@ -65,6 +70,11 @@ def parse_args(argv: list[str]) -> tuple[Path, dict]:
         raise ConfigError(f"video_format={out['video_format']!r}: choose one of {VIDEO_FORMATS}")
     if not (run_dir / "config.yaml").is_file():
         raise ConfigError(f"{run_dir}: no config.yaml there; pass the directory of a run made by train.py")
+    from ssrs_torchrl.config import check_saved_run
+    from ssrs_torchrl.registry import allow_search_paths
+
+    allow_search_paths([opts["searchpath"]] if opts.get("searchpath") else [])
+    check_saved_run(run_dir)  # torch-free: a damaged or edited config is refused in a second
     check_writable(Path(out["out"]) if out["out"] else run_dir / "evaluate")
     return run_dir, out
 

@@ -18,10 +18,17 @@ A backbone (``conf/algo/``), a shaping (``conf/shaping/``) or an env (``conf/env
 so adding a method is its module and its yaml, nothing else: the builders, the validation and the
 requirement checks all read this node. Reading it needs no torch, so a bad choice is refused in a
 second. (Hydra itself lists the options of a group when a name is unknown.)
+
+A run's ``config.yaml`` (someone else's, perhaps) names these too, so what they may name is an allowlist,
+checked before anything is imported (:func:`check_allowed`): this package's own modules, and the modules
+beside a config directory the user passed on the command line (``hydra.searchpath=[file:///ext/conf]``
+allows ``/ext/conf/*.py`` and ``/ext/*.py`` and packages there; ``pkg://mypkg.conf`` allows ``mypkg``).
 """
 from __future__ import annotations
 
 from importlib import import_module
+from importlib.machinery import PathFinder
+from pathlib import Path
 
 from omegaconf import DictConfig
 
@@ -32,8 +39,60 @@ AUGMENTATION_NAMES = ("cutout", "entropy", "gaussian", "smooth", "translate")
 SECTIONS = ("env", "algo", "shaping", "model")
 
 
-def load(path: str):
-    """The object named by ``"package.module:attribute"``."""
+PROJECT = "ssrs_torchrl"
+_trusted = {"roots": (), "packages": ()}  # from the command line's search paths: allow_search_paths
+
+
+def allow_search_paths(searchpaths) -> None:
+    """Trust the modules of the config search paths the user passed (Hydra's ``hydra.searchpath``, or
+    ``evaluate``'s ``searchpath=``): those beside a ``file://`` config directory, and a ``pkg://`` one's package.
+
+    >>> allow_search_paths(["file:///ext/conf", "pkg://mypkg.conf"]); _trusted["packages"]
+    ('mypkg',)
+    >>> allow_search_paths([])
+    """
+    roots, packages = [], []
+    for entry in map(str, searchpaths or ()):
+        scheme, sep, rest = entry.partition("://")
+        if sep and scheme == "pkg":
+            packages.append(rest.split(".", 1)[0].split("/", 1)[0])
+        elif not sep or scheme == "file":
+            conf = Path(rest if sep else entry).expanduser().resolve()
+            roots += [conf, conf.parent]
+    _trusted.update(roots=tuple(roots), packages=tuple(packages))
+
+
+def check_allowed(path: str, where: str) -> None:
+    """Refuse a ``_registry_`` entry that names a module outside the allowlist (module docstring), without
+    importing anything (the top-level name is located on ``sys.path``, not imported).
+
+    >>> check_allowed("ssrs_torchrl.schema:RUN", "algo._registry_.schema")
+    >>> check_allowed("subprocess:run", "algo._registry_.builder")
+    Traceback (most recent call last):
+    ...
+    ssrs_torchrl.errors.ConfigError: algo._registry_.builder='subprocess:run' names a module outside ...
+    """
+    module, sep, attribute = str(path).partition(":")
+    if not sep or not attribute.isidentifier() or not all(part.isidentifier() for part in module.split(".")):
+        raise ConfigError(f"{where}={path!r}: a _registry_ builder or schema is 'package.module:attribute'.")
+    top = module.split(".")[0]
+    if top == PROJECT or top in _trusted["packages"]:
+        return
+    spec = PathFinder.find_spec(top)  # searches sys.path; imports (and runs) nothing
+    origin = (list(spec.submodule_search_locations or ()) or [spec.origin]) if spec else []
+    if origin and origin[0] and Path(origin[0]).resolve().parent in _trusted["roots"]:
+        return
+    beside = sorted({str(r) for r in _trusted["roots"][::2]})
+    raise ConfigError(
+        f"{where}={path!r} names a module outside {PROJECT} and the config directories passed on the command line "
+        f"({', '.join(beside) or 'none'}); nothing was imported. A run directory or config cannot choose the code "
+        "that runs: a method of your own is trusted when you pass its config directory, "
+        "hydra.searchpath=[file:///path/to/conf] (evaluate: searchpath=/path/to/conf), its module beside it.")
+
+
+def load(path: str, where: str = "_registry_"):
+    """The object named by ``"package.module:attribute"``, once :func:`check_allowed` allows it."""
+    check_allowed(path, where)
     module, _, attribute = str(path).partition(":")
     try:
         return getattr(import_module(module), attribute)
@@ -52,16 +111,28 @@ def entry(node: DictConfig, section: str) -> DictConfig:
 
 def build(node: DictConfig, section: str, *args, **kwargs):
     """Call the builder the section's yaml names with ``*args, **kwargs``."""
-    return load(entry(node, section).builder)(*args, **kwargs)
+    return load(entry(node, section).builder, f"{section}._registry_.builder")(*args, **kwargs)
+
+
+def check_entries(cfg: DictConfig) -> None:
+    """:func:`check_allowed` on every section's ``_registry_.builder`` and ``.schema``, importing nothing."""
+    for section in SECTIONS:
+        node = cfg.get(section)
+        meta = node.get("_registry_") if isinstance(node, DictConfig) else None
+        for key in ("builder", "schema"):
+            if isinstance(meta, DictConfig) and meta.get(key):
+                check_allowed(meta[key], f"{section}._registry_.{key}")
 
 
 def validate_sections(cfg: DictConfig) -> None:
-    """Each section's schema (where its yaml names one), then its declared requirements against the env
-    and the other sections."""
+    """Every section's builder and schema against the allowlist (before any is imported), then each
+    section's schema (where its yaml names one), then its declared requirements against the env and the
+    other sections."""
+    check_entries(cfg)
     for section in SECTIONS:
         meta = entry(cfg[section], section)
         if meta.get("schema"):
-            schema = load(meta.schema)
+            schema = load(meta.schema, f"{section}._registry_.schema")
             schema.validate(cfg[section], f"{section}.")
             for check in schema.checks:
                 check(cfg)

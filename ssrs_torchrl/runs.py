@@ -14,7 +14,7 @@ import logging
 from dataclasses import dataclass, fields
 from pathlib import Path
 
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 
 from ssrs_torchrl.errors import ConfigError
 from ssrs_torchrl.trainer import Run, make_run
@@ -29,11 +29,14 @@ class RunRestoreError(ConfigError):
 
 
 def load_run_config(run_dir: str | Path) -> DictConfig:
-    """The resolved config a run saved in ``<run dir>/config.yaml``."""
-    path = Path(run_dir) / "config.yaml"
-    if not path.is_file():
-        raise RunRestoreError(f"{run_dir}: no config.yaml there; pass the directory of a run made by train.py.")
-    return OmegaConf.load(path)
+    """The resolved config a run saved in ``<run dir>/config.yaml``, checked as ``resume=`` checks it
+    (:func:`~ssrs_torchrl.config.check_saved_run`): a damaged or edited file is refused, naming the key."""
+    from ssrs_torchrl.config import check_saved_run
+
+    try:
+        return check_saved_run(run_dir)
+    except ConfigError as err:
+        raise RunRestoreError(str(err)) from err
 
 
 def named_checkpoint(which: str | Path, run_dir: Path) -> Path:

@@ -35,7 +35,7 @@ from ssrs_torchrl.checkpointing import (
     save_checkpoint,
     truncate_csv_logs,
 )
-from ssrs_torchrl.config import append_config_history, validate_config
+from ssrs_torchrl.config import append_config_history, save_run_config, validate_config
 from ssrs_torchrl.envs import (
     EnvInfo,
     check_base_reward,
@@ -325,7 +325,7 @@ def _train(cfg: DictConfig, run_dir: Path, history: dict | None) -> dict:
     shaping_rng = run.shaping_rng
     state, checkpoint, rotation, frame_skip = run.state, run.checkpoint, run.rotation, run.frame_skip
     retire_later_checkpoints(rotation, state.env_steps)  # saves of a timeline left behind never outrank ours
-    OmegaConf.save(cfg, run_dir / "config.yaml", resolve=True)
+    save_run_config(cfg, run_dir)  # atomic: write and rename
     if history is not None:
         append_config_history(run_dir, {**history, "env_steps": state.env_steps})
     logger = make_logger(cfg, run_dir)
