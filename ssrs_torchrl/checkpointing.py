@@ -19,6 +19,7 @@ import json
 import logging
 import math
 import os
+import shutil
 import sys
 import warnings
 from collections import defaultdict
@@ -274,11 +275,64 @@ def verify_integrity(path: Path) -> None:
             raise ValueError(f"{name} is missing or does not match its recorded SHA-256")
 
 
+class DiskFull(ConfigError):
+    """Too little free space for the next checkpoint: refused before writing it (a memory-mapped write onto a
+    full tmpfs ends in SIGBUS, with no message and a stage directory left)."""
+
+
+def needed_bytes(last_size: int) -> int:
+    """What the next checkpoint may take, going by the last one: its size, half again for the replay buffer's
+    growth since, and 1 MiB for the JSON and the file system's own blocks."""
+    return int(last_size * 1.5) + (1 << 20)
+
+
+def latest_on_disk(directory: Path) -> Path | None:
+    """The newest ``checkpoint-<step>`` directory (by name, read or not)."""
+    found = sorted(p for p in Path(directory).glob("checkpoint-*") if p.is_dir()) if Path(directory).is_dir() else []
+    return found[-1] if found else None
+
+
+def check_free_space(directory: Path, last: Path | None) -> None:
+    """Raise :class:`DiskFull`, with the numbers, when the disk holding ``directory`` has less room than
+    :func:`needed_bytes` of the ``last`` checkpoint's size (nothing to go by without one)."""
+    if last is None or not last.is_dir():
+        return
+    size = sum(f.stat().st_size for f in last.rglob("*") if f.is_file())
+    where = Path(directory) if Path(directory).exists() else Path(directory).parent
+    free, needed = shutil.disk_usage(where).free, needed_bytes(size)
+    if free < needed:
+        raise DiskFull(f"the disk holding {directory} is nearly full: {free / 2**20:.1f} MiB free, and the next "
+                       f"checkpoint needs about {needed / 2**20:.1f} MiB (the last one, {last.name}, takes "
+                       f"{size / 2**20:.1f} MiB; half as much again is kept for the buffer's growth). Nothing was "
+                       "written and the checkpoints on disk are intact: free space (or set checkpoint.save_buffer="
+                       "false on a new run), then continue with resume=<the run directory>.")
+
+
+def clean_interrupted_saves(directory: Path) -> list[Path]:
+    """Remove what torchrl's saves left when killed (``.checkpoint-….stage-*`` and ``.archive-*``); a
+    ``.backup-*`` (the old checkpoint moved aside while a save of the same step was published) is put back
+    where its checkpoint is missing, else removed. Run by the session that holds the run directory."""
+    cleaned = []
+    for path in sorted(Path(directory).glob(".checkpoint-*")) if Path(directory).is_dir() else ():
+        name, _, kind = path.name[1:].rpartition(".")
+        if not kind.startswith(("stage-", "archive-", "backup-")):
+            continue
+        if kind.startswith("backup-") and not (path.parent / name).exists():
+            path.rename(path.parent / name)
+            log.warning("%s: put back from %s, left by a save that was interrupted", name, path.name)
+            continue
+        shutil.rmtree(path) if path.is_dir() else path.unlink()
+        log.info("removed %s, left by a save that was interrupted", path.name)
+        cleaned.append(path)
+    return cleaned
+
+
 def save_checkpoint(rotation: CheckpointRotation, checkpoint: Checkpoint, *, step: int, metadata: dict) -> Path:
     # the rotation ranks checkpoints by a metric it requires to be finite; one saved before the first
     # evaluation has no score yet (-inf), so it ranks below every evaluated one instead
     metadata = {k: -sys.float_info.max if isinstance(v, float) and not math.isfinite(v) else v for k, v in metadata.items()}
     retire_later_checkpoints(rotation, step)  # else keep_last would prune the save below as the oldest
+    set_aside_unrecognised(rotation)  # damaged since the session started: never replaced by this save
     path = rotation.save(checkpoint, step=step, metadata=metadata)
     write_integrity(path)
     return path
@@ -286,6 +340,42 @@ def save_checkpoint(rotation: CheckpointRotation, checkpoint: Checkpoint, *, ste
 
 def _step(path: Path) -> int:
     return int(path.name.rsplit("-", 1)[-1].split(".", 1)[0])
+
+
+def _aside(path: Path, label: str) -> Path:
+    """Rename ``path`` to ``<label>-<name>`` (``<label>1-<name>``, ... where taken): out of the rotation, kept."""
+    target, n = path.with_name(f"{label}-{path.name}"), 1
+    while target.exists():
+        target, n = path.with_name(f"{label}{n}-{path.name}"), n + 1
+    path.rename(target)
+    return target
+
+
+def unrecognised(rotation: CheckpointRotation) -> dict[Path, str]:
+    """The ``checkpoint-<step>`` directories the rotation does not list (their manifest is damaged or gone), with
+    why: torchrl skips them in silence, and a save at their step would replace them."""
+    known = set(rotation.checkpoints())
+    found = {}
+    for path in sorted(rotation.directory.glob(f"{rotation.prefix}-*")) if rotation.directory.is_dir() else ():
+        if path not in known and path.name.removeprefix(f"{rotation.prefix}-").removesuffix(".torchrl").isdigit():
+            try:
+                Checkpoint.manifest(path)
+                found[path] = "another checkpoint of its step is newer"
+            except Exception as err:  # noqa: BLE001 - why it cannot be read, for the log
+                cause = err.__cause__ or err
+                found[path] = f"its manifest.json cannot be read: {type(cause).__name__}: {cause}"
+    return found
+
+
+def set_aside_unrecognised(rotation: CheckpointRotation) -> list[Path]:
+    """Name in the log and rename ``unreadable-<name>`` every checkpoint the rotation cannot read
+    (:func:`unrecognised`), so no later save overwrites it and no prune deletes it."""
+    moved = []
+    for path, why in unrecognised(rotation).items():
+        target = _aside(path, "unreadable")
+        log.warning("checkpoint %s is unreadable (%s); kept as %s", path, why, target.name)
+        moved.append(target)
+    return moved
 
 
 def retire_later_checkpoints(rotation: CheckpointRotation, step: int) -> list[Path]:
@@ -298,11 +388,7 @@ def retire_later_checkpoints(rotation: CheckpointRotation, step: int) -> list[Pa
     retired = []
     for path in rotation.checkpoints():
         if _step(path) > step:
-            target = path.with_name(f"superseded-{path.name}")
-            n = 1
-            while target.exists():
-                target, n = path.with_name(f"superseded{n}-{path.name}"), n + 1
-            path.rename(target)
+            target = _aside(path, "superseded")
             log.warning("checkpoint %s is ahead of this run (env step %d): moved to %s", path, step, target.name)
             retired.append(target)
     return retired
@@ -315,7 +401,9 @@ def load_latest_good(rotation: CheckpointRotation, checkpoint: Checkpoint, *, re
 
     A load can fail after some components took the checkpoint's state: ``rebuild()`` (returning a fresh
     :class:`Checkpoint` over freshly built components) is then called before the next try, so what is
-    restored comes from one checkpoint or none."""
+    restored comes from one checkpoint or none. A checkpoint whose manifest cannot be read (the rotation does
+    not even list it) is named and set aside the same way."""
+    set_aside_unrecognised(rotation)
     for path in sorted(rotation.checkpoints(), reverse=True):
         refuse_unsafe_files(path)  # not skipped for an older one: the directory is not what this code wrote
         try:
@@ -329,8 +417,9 @@ def load_latest_good(rotation: CheckpointRotation, checkpoint: Checkpoint, *, re
         except Exception as err:  # noqa: BLE001 - any failure means this checkpoint is unusable
             if unsafe_cause(err):
                 raise unsafe_cause(err) from err
-            log.warning("checkpoint %s is unreadable (%s: %s); trying the previous one", path, type(err).__name__, err)
-            path.rename(path.with_name(f"unreadable-{path.name}"))
+            target = _aside(path, "unreadable")
+            log.warning("checkpoint %s is unreadable (%s: %s); kept as %s; trying the previous one", path,
+                        type(err).__name__, err, target.name)
             if rebuild is not None:
                 checkpoint = rebuild()
     return None

@@ -55,6 +55,10 @@ def checkpoint_candidates(rotation, which: str | Path, run_dir: Path) -> list[Pa
     """The checkpoints to try for ``which``, in order: newest first (``latest``), the rotation's kept
     best (``best``), or the one directory named (a path, or a name under ``<run dir>/checkpoints``)."""
     if which == "latest":
+        from ssrs_torchrl.checkpointing import unrecognised
+
+        for path, why in unrecognised(rotation).items():  # named, left in place (read-only)
+            log.warning("checkpoint %s is unreadable (%s); skipped (left in place)", path, why)
         return sorted(rotation.checkpoints(), reverse=True)
     if which == "best":
         best = rotation.best()

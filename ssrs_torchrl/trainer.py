@@ -29,6 +29,9 @@ from ssrs_torchrl import rundir
 from ssrs_torchrl.algos import make_backbone
 from ssrs_torchrl.checkpointing import (
     RunState,
+    check_free_space,
+    clean_interrupted_saves,
+    latest_on_disk,
     load_latest_good,
     make_checkpoint,
     retire_later_checkpoints,
@@ -311,6 +314,9 @@ def _train(cfg: DictConfig, run_dir: Path, history: dict | None) -> dict:
         log.info("%s already finished (%s): nothing to do (a larger total_frames= extends it)",
                  run_dir, result_line(done))
         return done
+    checkpoints = run_dir / "checkpoints"
+    clean_interrupted_saves(checkpoints)  # this session holds the directory: no save of another is under way
+    check_free_space(checkpoints, latest_on_disk(checkpoints))  # refused now, not at the first save
     run = make_run(cfg, run_dir)
     if cfg.resume:
         run, restored = _restore(cfg, run_dir, run)
@@ -345,6 +351,7 @@ def _train(cfg: DictConfig, run_dir: Path, history: dict | None) -> dict:
     def save() -> None:
         nonlocal last_saved
         state.elapsed = elapsed_before + time.perf_counter() - start
+        check_free_space(rotation.directory, latest_on_disk(rotation.directory))
         save_checkpoint(rotation, checkpoint, step=state.env_steps, metadata={"best_eval_return": state.best["eval/return"]})
         last_saved = state.env_steps
 

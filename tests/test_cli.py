@@ -163,11 +163,11 @@ def test_a_sweep_job_that_fails_says_so_in_its_own_train_log(tmp_path):
     where its user looks. The failure here: an env builder that cannot be called with the builder's arguments."""
     env = {**os.environ, "RL_LOGGING_LEVEL": "WARNING"}
     proc = subprocess.run(
-        [sys.executable, str(ROOT / "train.py"), "-m", "seed=0", "env._registry_.builder=builtins:ZeroDivisionError",
+        [sys.executable, str(ROOT / "train.py"), "-m", "seed=0", "env._registry_.builder=ssrs_torchrl.errors:NonFiniteLossError",
          *TINY, f"hydra.sweep.dir={tmp_path}/sweep"],
         cwd=tmp_path, capture_output=True, text=True, env=env, timeout=600,
     )
-    assert proc.returncode != 0 and "ZeroDivisionError() takes no keyword arguments" in proc.stderr
+    assert proc.returncode != 0 and "NonFiniteLossError() takes no keyword arguments" in proc.stderr
     (log,) = (tmp_path / "sweep").glob("*/train.log")
     text = log.read_text()
     assert "this job failed" in text and "Traceback" in text and "takes no keyword arguments" in text
