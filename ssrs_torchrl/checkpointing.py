@@ -309,13 +309,14 @@ def check_free_space(directory: Path, last: Path | None) -> None:
 
 
 def clean_interrupted_saves(directory: Path) -> list[Path]:
-    """Remove what torchrl's saves left when killed (``.checkpoint-….stage-*`` and ``.archive-*``); a
+    """Remove what torchrl's saves left when killed (``.checkpoint-….stage-*``, ``.archive-*``, and the
+    ``.delete-*`` tombstones of its pruning); a
     ``.backup-*`` (the old checkpoint moved aside while a save of the same step was published) is put back
     where its checkpoint is missing, else removed. Run by the session that holds the run directory."""
     cleaned = []
     for path in sorted(Path(directory).glob(".checkpoint-*")) if Path(directory).is_dir() else ():
         name, _, kind = path.name[1:].rpartition(".")
-        if not kind.startswith(("stage-", "archive-", "backup-")):
+        if not kind.startswith(("stage-", "archive-", "backup-", "delete-")):
             continue
         if kind.startswith("backup-") and not (path.parent / name).exists():
             path.rename(path.parent / name)

@@ -86,8 +86,10 @@ def test_stage_directories_of_earlier_sessions_are_removed(finished, tmp_path): 
     (stage / "components").mkdir(parents=True)
     backup = run_dir / "checkpoints" / ".checkpoint-000000000100.backup-0123abcd"
     backup.mkdir()
+    tombstone = run_dir / "checkpoints" / ".checkpoint-000000000050.delete-0123abcd"  # a prune killed mid-way
+    (tombstone / "components").mkdir(parents=True)
     resume(run_dir, "total_frames=300")
-    assert not stage.exists() and not backup.exists()
+    assert not stage.exists() and not backup.exists() and not tombstone.exists()
     assert sorted(p.name for p in (run_dir / "checkpoints").iterdir()) == [
         "checkpoint-000000000200", "checkpoint-000000000300"]
 

@@ -18,6 +18,7 @@ from test_config import make_cfg
 from ssrs_torchrl import rundir
 from ssrs_torchrl.cli import _Unbreakable, refusal
 from ssrs_torchrl.config import ConfigError, prepare_run
+from ssrs_torchrl.checkpointing import write_integrity
 from ssrs_torchrl.trainer import train
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -219,73 +220,132 @@ def test_a_run_says_where_it_is_and_how_it_ended(tmp_path):
     assert "run directory:" in log.read_text() and "done:" in log.read_text()
 
 
-# --- the torture test: damage at random, resume, and every trial ends finished or refused -----------------------
+# --- the torture test: kills aimed at each phase of a save, damage to what will be loaded, a second writer ---------
+#
+# Each trial copies the run stopped at 200 (checkpoints 100 and 200), does one thing to it, resumes it to 400 and
+# checks: every evaluation in its CSV once, and the evaluation history equal to the uninterrupted run's wherever the
+# run is deterministic. A resumed run is bit-identical up to its resume point only (the rebuilt collector resets the
+# env: README, "What a resumed run does not reproduce"), so entries up to the checkpoint the trial must load from
+# are compared; a run that must start over is compared whole. Each guard has trials that fail without it: the lock
+# (a second writer), verify_integrity (a changed history value, a flipped tensor byte) and the all-or-nothing load
+# (every checkpoint failing after some components loaded).
 
-def _damage(run_dir: Path, rng: random.Random) -> str:
-    """Damage one run-directory file at random (or nothing: a plain kill-and-resume); say what."""
-    kind = rng.choice(["none", "tensor", "manifest", "config", "csv_tail", "summary", "integrity"])
-    checkpoints = sorted((run_dir / "checkpoints").glob("checkpoint-*"))
-    if kind in ("tensor", "manifest", "integrity") and checkpoints:
-        target = rng.choice(checkpoints)
-        files = {"tensor": [p for p in target.rglob("*") if p.is_file() and p.suffix not in (".json",)],
-                 "manifest": [target / "manifest.json"], "integrity": [target / "integrity.json"]}[kind]
-        path = rng.choice(files)
-        data = bytearray(path.read_bytes())
-        if data and rng.random() < 0.5:
-            data = data[: rng.randrange(len(data))]  # truncated
-        elif data:
-            data[rng.randrange(len(data))] ^= 0xFF  # one flipped byte
-        path.write_bytes(bytes(data))
-        return f"{kind}:{path.relative_to(run_dir)}"
+KILLER = Path(__file__).with_name("_killer.py")
+
+
+def _session(run_dir, *args, phase=None, cwd):
+    command = [str(KILLER), phase] if phase else [str(ROOT / "train.py")]
+    return subprocess.Popen([sys.executable, *command, f"resume={run_dir}", *args], cwd=cwd, env=ENV,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+
+
+def _edit_state(checkpoint: Path, component: str, edit) -> None:
+    """Apply ``edit`` to a component's decoded state-dict schema (``state.json``)."""
+    (path,) = checkpoint.glob(f"components/*-{component}/state.json")
+    schema = json.loads(path.read_text())
+    edit(schema)
+    path.write_text(json.dumps(schema))
+
+
+def _history_value(schema) -> None:
+    """Change the first evaluation's return in the run component's state (valid JSON, another number)."""
+    items = dict((k["value"], v) for k, v in schema["items"])
+    first = items["history"]["items"][0]
+    for key, value in first["items"]:
+        if key["value"] == "eval/return":
+            value["value"] += 7.0
+
+
+def _break_keys(schema) -> None:
+    schema["items"][0][1] = {"kind": "tensor", "key": "tensor_99999999", "device": "cpu"}
+
+
+def _trial(kind: str, run_dir: Path, rng: random.Random, cwd: Path) -> dict:
+    """Do ``kind`` to the run; returns what to expect: the step whose entries must match, and more."""
+    checkpoints = run_dir / "checkpoints"
+    newest = checkpoints / "checkpoint-000000000200"
+    if kind.startswith("kill_at_"):  # a session resumed from 200, killed in a phase of its first save (at 300)
+        proc = _session(run_dir, phase=kind.removeprefix("kill_at_"), cwd=cwd)
+        assert proc.wait(timeout=600) == -signal.SIGKILL, proc.stderr.read()[-2000:]
+        return {"equal_up_to": 200}
+    if kind == "kill_random":
+        proc = _session(run_dir, cwd=cwd)
+        time.sleep(rng.uniform(4.0, 12.0))
+        proc.kill()
+        proc.wait()
+        return {"equal_up_to": 200}
+    if kind == "second_writer":  # the live run paused while it holds the directory; the second one must be refused
+        live = _session(run_dir, cwd=cwd)
+        deadline = time.time() + 300
+        while "run directory:" not in (run_dir / "train.log").read_text(errors="replace") if (
+                run_dir / "train.log").exists() else True:
+            assert time.time() < deadline and live.poll() is None
+            time.sleep(0.05)
+        live.send_signal(signal.SIGSTOP)
+        try:
+            second = _session(run_dir, cwd=cwd)
+            second.wait(timeout=600)
+        finally:
+            live.send_signal(signal.SIGCONT)
+        assert live.wait(timeout=600) == 0, live.stderr.read()[-2000:]
+        assert second.returncode == 2 and "being written by" in second.stderr.read()
+        return {"equal_up_to": 200, "finished_by_session": True}
+    if kind == "history_value":  # valid JSON, another number: only its SHA-256 tells
+        _edit_state(newest, "run", _history_value)
+        return {"equal_up_to": 100, "set_aside": newest.name}
+    if kind == "tensor_byte":
+        victim = rng.choice(sorted(p for p in newest.rglob("*.memmap") if p.stat().st_size > 0))
+        data = bytearray(victim.read_bytes())
+        data[rng.randrange(len(data))] ^= 0xFF
+        victim.write_bytes(bytes(data))
+        return {"equal_up_to": 100, "set_aside": newest.name}
+    if kind == "manifest":
+        path = newest / "manifest.json"
+        path.write_bytes(path.read_bytes()[: rng.randrange(1, path.stat().st_size)])
+        return {"equal_up_to": 100, "set_aside": newest.name}
+    if kind == "every_load_fails_partway":  # integrity-consistent, the last component refused after the others
+        for checkpoint in sorted(checkpoints.glob("checkpoint-*")):
+            _edit_state(checkpoint, "shaping_rng", _break_keys)
+            write_integrity(checkpoint)
+        return {"equal_up_to": 400}  # started over: the whole run is the uninterrupted one
     if kind == "config":
         path = run_dir / "config.yaml"
         lines = path.read_text().splitlines()
         path.write_text("\n".join(lines[: rng.randrange(1, len(lines))]) + "\n")
-        return kind
-    if kind == "csv_tail":
-        path = run_dir / "metrics" / "scalars" / "eval" / "return.csv"
-        data = path.read_bytes()
-        path.write_bytes(data[: len(data) - rng.randrange(1, 6)])  # a row cut short, as by a kill mid-write
-        return kind
-    if kind == "summary":
-        (run_dir / "summary.json").write_text('{"env_steps": 40')
-        return kind
-    return "none"
+        return {"refused": True}
+    raise AssertionError(kind)
 
 
-def _kill_at_random(run_dir: Path, rng: random.Random, cwd: Path) -> None:
-    """Continue the run in a subprocess and SIGKILL it after a random time (or let it end)."""
-    proc = subprocess.Popen([sys.executable, str(ROOT / "train.py"), f"resume={run_dir}"], cwd=cwd, env=ENV,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    time.sleep(rng.uniform(2.0, 9.0))
-    proc.kill()
-    proc.wait()
+TRIALS = ["kill_at_stage", "kill_at_publish", "kill_at_integrity", "kill_at_config", "kill_random",
+          "kill_random", "second_writer", "history_value", "tensor_byte", "manifest", "every_load_fails_partway",
+          "config"]
 
 
 @pytest.mark.slow
-def test_torture_kill_and_damage_then_resume(reference, tmp_path):
+def test_torture_kills_damage_and_a_second_writer(reference, tmp_path):
+    from ssrs_torchrl.checkpointing import write_integrity  # noqa: F401 (used by _trial)
+
     straight, stopped = reference
-    rng = random.Random(0)
-    outcomes = {"finished": 0, "refused": 0}
-    trials = 60
-    for trial in range(trials):
-        run_dir = copy_run(stopped, tmp_path / f"t{trial}")
-        killed = trial % 6 == 0  # every sixth trial is first killed at a random point of its continuation
-        if killed:
-            _kill_at_random(run_dir, rng, tmp_path)
-        what = _damage(run_dir, rng)
+    rng = random.Random(int(os.environ.get("TORTURE_SEED", "0")))
+    for trial, kind in enumerate(TRIALS):
+        run_dir = copy_run(stopped, tmp_path / f"t{trial}-{kind}")
+        expect = _trial(kind, run_dir, rng, tmp_path)
         logged = eval_steps(run_dir)
-        try:
-            summary = resume(run_dir)
-        except ConfigError as err:  # refused: said why, and touched nothing it had written
-            outcomes["refused"] += 1
-            assert str(err) and eval_steps(run_dir) == logged, (trial, what)
+        if expect.get("refused"):
+            with pytest.raises(ConfigError):
+                resume(run_dir)
+            assert eval_steps(run_dir) == logged, kind
             continue
-        outcomes["finished"] += 1
-        steps = eval_steps(run_dir)
-        assert steps == [100, 200, 300, 400], (trial, what, killed, steps)  # each evaluation exactly once
-        assert summary["env_steps"] == 400 and summary["updates"] == straight["updates"], (trial, what)
-        assert [h["env_steps"] for h in summary["eval_history"]] == [100, 200, 300, 400]
-        json.loads((run_dir / "summary.json").read_text())  # a whole summary
-    print(f"torture: {trials} trials, {outcomes}")
-    assert sum(outcomes.values()) == trials and outcomes["finished"] > trials // 2
+        summary = json.loads((run_dir / "summary.json").read_text()) if expect.get("finished_by_session") \
+            else resume(run_dir)
+        assert eval_steps(run_dir) == [100, 200, 300, 400], (kind, eval_steps(run_dir))  # each evaluation once
+        history = summary["eval_history"]
+        assert [h["env_steps"] for h in history] == [100, 200, 300, 400], kind
+        equal = [h["env_steps"] for h in straight["eval_history"] if h["env_steps"] <= expect["equal_up_to"]]
+        same = [h for h in history if h["env_steps"] in equal]
+        assert same == straight["eval_history"][: len(equal)], (kind, same, straight["eval_history"][: len(equal)])
+        if expect["equal_up_to"] == 400:
+            assert summary["updates"] == straight["updates"], kind
+        if "set_aside" in expect:
+            assert (run_dir / "checkpoints" / f"unreadable-{expect['set_aside']}").is_dir(), kind
+        assert not list((run_dir / "checkpoints").glob(".*")), kind  # no stage directory left
