@@ -274,10 +274,10 @@ def _trial(kind: str, run_dir: Path, rng: random.Random, cwd: Path) -> dict:
         proc.kill()
         proc.wait()
         return {"equal_up_to": 200}
-    if kind == "second_writer":  # the live run paused while it holds the directory; the second one must be refused
+    if kind == "second_writer":  # the live run paused once restored (its state in memory); the second must be refused
         live = _session(run_dir, cwd=cwd)
         deadline = time.time() + 300
-        while "run directory:" not in (run_dir / "train.log").read_text(errors="replace") if (
+        while "resumed from" not in (run_dir / "train.log").read_text(errors="replace") if (
                 run_dir / "train.log").exists() else True:
             assert time.time() < deadline and live.poll() is None
             time.sleep(0.05)
@@ -288,8 +288,8 @@ def _trial(kind: str, run_dir: Path, rng: random.Random, cwd: Path) -> dict:
         finally:
             live.send_signal(signal.SIGCONT)
         assert live.wait(timeout=600) == 0, live.stderr.read()[-2000:]
-        assert second.returncode == 2 and "being written by" in second.stderr.read()
-        return {"equal_up_to": 200, "finished_by_session": True}
+        # checked after the run's own data (below): without the lock it is the data that breaks first
+        return {"equal_up_to": 200, "finished_by_session": True, "second": (second.returncode, second.stderr.read())}
     if kind == "history_value":  # valid JSON, another number: only its SHA-256 tells
         _edit_state(newest, "run", _history_value)
         return {"equal_up_to": 100, "set_aside": newest.name}
@@ -346,6 +346,8 @@ def test_torture_kills_damage_and_a_second_writer(reference, tmp_path):
         assert same == straight["eval_history"][: len(equal)], (kind, same, straight["eval_history"][: len(equal)])
         if expect["equal_up_to"] == 400:
             assert summary["updates"] == straight["updates"], kind
+        if "second" in expect:
+            assert expect["second"][0] == 2 and "being written by" in expect["second"][1], expect["second"]
         if "set_aside" in expect:
             assert (run_dir / "checkpoints" / f"unreadable-{expect['set_aside']}").is_dir(), kind
         assert not list((run_dir / "checkpoints").glob(".*")), kind  # no stage directory left
