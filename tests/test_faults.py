@@ -3,11 +3,10 @@ import logging
 import os
 import shutil
 import subprocess
-from pathlib import Path
 
 import pytest
 from test_config import make_cfg
-from test_trust import TINY, cli, copy_run, finished  # noqa: F401 (finished: the module's fixture)
+from test_trust import cli, copy_run, finished  # noqa: F401 (finished: the module's fixture)
 
 from ssrs_torchrl.config import ConfigError, prepare_run
 from ssrs_torchrl.trainer import train

@@ -323,8 +323,6 @@ TRIALS = ["kill_at_stage", "kill_at_publish", "kill_at_integrity", "kill_at_conf
 
 @pytest.mark.slow
 def test_torture_kills_damage_and_a_second_writer(reference, tmp_path):
-    from ssrs_torchrl.checkpointing import write_integrity  # noqa: F401 (used by _trial)
-
     straight, stopped = reference
     rng = random.Random(int(os.environ.get("TORTURE_SEED", "0")))
     for trial, kind in enumerate(TRIALS):
