@@ -125,8 +125,14 @@ def _compose(overrides: list[str]) -> DictConfig:
     from hydra import compose, initialize_config_module
     from hydra.core.global_hydra import GlobalHydra
 
+    from ssrs_torchrl.registry import trusted_search_paths
+
     if GlobalHydra.instance().is_initialized():
         return compose("config", overrides=overrides)
+    paths = trusted_search_paths()  # evaluate's searchpath=
+    if paths:
+        quoted = ",".join("'" + p.replace("'", "\\'") + "'" for p in paths)
+        overrides = [*overrides, f"hydra.searchpath=[{quoted}]"]
     with initialize_config_module("ssrs_torchrl.conf", version_base="1.3"):
         return compose("config", overrides=overrides)
 

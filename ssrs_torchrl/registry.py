@@ -40,7 +40,7 @@ SECTIONS = ("env", "algo", "shaping", "model")
 
 
 PROJECT = "ssrs_torchrl"
-_trusted = {"roots": (), "packages": ()}  # from the command line's search paths: allow_search_paths
+_trusted = {"roots": (), "packages": (), "searchpaths": ()}  # from the command line's: allow_search_paths
 
 
 def allow_search_paths(searchpaths) -> None:
@@ -51,15 +51,22 @@ def allow_search_paths(searchpaths) -> None:
     ('mypkg',)
     >>> allow_search_paths([])
     """
-    roots, packages = [], []
+    roots, packages, kept = [], [], []
     for entry in map(str, searchpaths or ()):
         scheme, sep, rest = entry.partition("://")
         if sep and scheme == "pkg":
             packages.append(rest.split(".", 1)[0].split("/", 1)[0])
+            kept.append(entry)
         elif not sep or scheme == "file":
             conf = Path(rest if sep else entry).expanduser().resolve()
             roots += [conf, conf.parent]
-    _trusted.update(roots=tuple(roots), packages=tuple(packages))
+            kept.append(f"file://{conf}")
+    _trusted.update(roots=tuple(roots), packages=tuple(packages), searchpaths=tuple(kept))
+
+
+def trusted_search_paths() -> tuple[str, ...]:
+    """The search paths :func:`allow_search_paths` was given (``file://`` ones made absolute)."""
+    return _trusted["searchpaths"]
 
 
 def check_allowed(path: str, where: str) -> None:

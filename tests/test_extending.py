@@ -146,3 +146,11 @@ def test_a_new_kind_of_network_builds_every_network_of_the_run(extension, tmp_pa
     # over N_z = 2 rewards, 128-64-32 (FetchReach's state: 10 observation + 3 achieved + 3 desired goal features)
     assert built == sorted(["None 4 [256, 256]", "None 1 [256, 256]", "20 2 [128, 64, 32]", "16 2 [128, 64, 32]"])
     assert json.loads((tmp_path / "run" / "summary.json").read_text())["env_steps"] == 200
+    # evaluate trusts a method of one's own only when told where its configs are, as train.py does
+    env = {**os.environ, "PYTHONPATH": f"{extension}{os.pathsep}{os.environ.get('PYTHONPATH', '')}"}
+    evaluate = [sys.executable, "-m", "ssrs_torchrl.evaluate", str(tmp_path / "run"), "episodes=1"]
+    proc = subprocess.run(evaluate, capture_output=True, text=True, env=env, cwd=extension, timeout=600)
+    assert proc.returncode == 2 and "model._registry_.builder='toy_methods:make_softsign' names a module" in proc.stderr
+    proc = subprocess.run([*evaluate, f"searchpath={extension / 'conf'}"], capture_output=True, text=True, env=env,
+                          cwd=extension, timeout=600)
+    assert proc.returncode == 0 and "return" in proc.stdout, proc.stderr[-2000:]
