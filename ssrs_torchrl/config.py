@@ -150,18 +150,31 @@ def composed_like(saved: DictConfig, path) -> DictConfig:
 
 
 def check_registry(saved: DictConfig, composed: DictConfig, path) -> None:
-    """Refuse a saved config whose ``_registry_`` (the code that builds each section) is not what this
-    checkout's yaml for the same option says: it is compared as any other key the run cannot change."""
-    from ssrs_torchrl.registry import SECTIONS
+    """Refuse a saved config whose ``_registry_`` builds a section with other code than this checkout's yaml
+    for the same option: compared as any key the run cannot change, by what the entry names. An entry
+    written where the code used to live (``ssrs_torchrl.shaping:SSRSShaping``, re-exported) names the same
+    object and is the same run; one the run predates (a ``schema`` added since) is absent, not changed.
+    Only differing entries are imported, and only once the allowlist admits them."""
+    from ssrs_torchrl.registry import SECTIONS, load
 
     changed = []
     for section in SECTIONS:
         if not (isinstance(saved.get(section), DictConfig) and isinstance(composed.get(section), DictConfig)):
             continue
-        before = _flat(OmegaConf.to_container(saved[section].get("_registry_", {}), resolve=True), f"{section}._registry_")
-        now = _flat(OmegaConf.to_container(composed[section].get("_registry_", {}), resolve=True), f"{section}._registry_")
-        changed += [f"{k} ({before.get(k, '<absent>')} -> {now.get(k, '<absent>')})"
-                    for k in sorted(set(before) | set(now)) if before.get(k, _MISSING) != now.get(k, _MISSING)]
+        before, now = saved[section].get("_registry_") or {}, composed[section].get("_registry_") or {}
+        for key in ("builder", "schema"):
+            old, new = before.get(key), now.get(key)
+            where = f"{section}._registry_.{key}"
+            if old is None or old == new:
+                continue
+            try:
+                same = new is not None and load(old, where) is load(new, where)
+            except ConfigError as err:
+                if "names a module outside" in str(err):
+                    raise
+                same = False
+            if not same:
+                changed.append(f"{where} ({old} -> {new if new is not None else '<absent>'})")
     _check(not changed, f"{path}: {', '.join(changed)}: a run's builders are what its options' yaml says in this "
                         "checkout, and cannot change when it is continued or evaluated. Restore the file (or start a "
                         "new run); nothing was changed.")
@@ -261,11 +274,12 @@ def prepare_run(cfg: DictConfig, output_dir: str, *, overrides=(), multirun: boo
         now = _flat(OmegaConf.to_container(cfg, resolve=True))
         resumed = load_saved_config(saved)
         before = _flat(OmegaConf.to_container(resumed, resolve=True))
-        builders = {k for k in now if "_registry_" in k.split(".") and k.split(".")[0] in resumed}  # sections added: below
-        differ = sorted(k for k in set(before) | builders if k != "resume" and now.get(k, _MISSING) != before.get(k, _MISSING))
+        differ = sorted(k for k in before  # keys added since: below
+                        if k != "resume" and "_registry_" not in k.split(".") and now.get(k, _MISSING) != before[k])
         refused = [f"{k} ({before.get(k, '<absent>')} -> {now.get(k, '<absent>')})" for k in differ if not _may_change(k)]
         if refused:
             _refuse(f"{run_dir} already holds a different run (auto-resume); choose another output directory, or", refused)
+        check_registry(resumed, cfg, saved)  # by the code each entry names, not by where it lived
         new = {key: now[key] for key in differ if key in now}
         session = "auto-resume"
     _check_saved(resumed, cfg, saved)

@@ -341,12 +341,17 @@ def test_auto_resume_continues_only_the_same_run(tmp_path):
         prepare_run(make_cfg(*TINY, "seed=0"), str(run_dir))
     cfg, _, _ = prepare_run(make_cfg(*TINY, "checkpoint.auto_resume=true"), str(run_dir))
     assert cfg.resume == str(run_dir)
-    # a run saved when its builder lived elsewhere is the same run (the registry says where code is, not what runs)
+    # a run saved when its builder lived elsewhere (the same class, re-exported) is the same run
     saved = OmegaConf.load(run_dir / "config.yaml")
-    saved.shaping._registry_.builder = "ssrs_torchrl.shaping:SSRSShaping"
+    saved.shaping._registry_.builder = "ssrs_torchrl.shaping:NoShaping"
     OmegaConf.save(saved, run_dir / "config.yaml")
     cfg, _, entry = prepare_run(make_cfg(*TINY, "seed=0"), str(run_dir), multirun=True)
     assert entry["session"] == "auto-resume"
+    # another builder is another run: compared as any key (a run directory cannot choose the code that runs)
+    saved.shaping._registry_.builder = "ssrs_torchrl.shaping:SSRSShaping"
+    OmegaConf.save(saved, run_dir / "config.yaml")
+    with pytest.raises(ConfigError, match=r"shaping._registry_.builder \(ssrs_torchrl.shaping:SSRSShaping -> "):
+        prepare_run(make_cfg(*TINY, "seed=0"), str(run_dir), multirun=True)
     # a new directory just starts
     cfg, out, entry = prepare_run(make_cfg(*TINY), str(tmp_path / "new"), multirun=True)
     assert (cfg.resume, entry["session"]) == (None, "start")
