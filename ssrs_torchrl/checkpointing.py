@@ -4,7 +4,13 @@ A checkpoint holds the backbone (policy, critics, targets), its optimiser and ex
 shaping plug-in (Z, estimator, its optimiser, the labelled store), the replay buffer (optional), every
 random generator (Python, NumPy, torch, the transforms' own, the envs'), the observation normaliser and
 the loop's counters, history and best scores. Tensors are stored as memory-mapped arrays beside a JSON
-manifest, written atomically by torchrl; nothing is unpickled on load.
+manifest, written atomically by torchrl.
+
+Nothing read from a checkpoint is unpickled: a run directory may come from someone else. Before a load,
+:func:`refuse_unsafe_files` refuses a checkpoint holding any file but memory-mapped tensors and JSON
+(tensordict's ``other.pickle``, torch's ``.pt``, a buffer's ``prefetch.pkl`` or ``transform.t``), and
+state dicts are read by :class:`SafeStateDict`, tensordict's load with pickling off. The SHA-256 record
+(:func:`write_integrity`) catches damage, not tampering: whoever writes the directory can recompute it.
 """
 from __future__ import annotations
 
@@ -13,13 +19,24 @@ import json
 import logging
 import math
 import os
+import shutil
 import sys
 import warnings
 from collections import defaultdict
 from pathlib import Path
 
+import tensordict
 import torch
-from torchrl.checkpoint import Checkpoint, CheckpointRotation, GlobalRNGState
+from torchrl.checkpoint import (
+    Checkpoint,
+    CheckpointRotation,
+    DumpLoadCheckpointAdapter,
+    GlobalRNGState,
+    StateDictCheckpointAdapter,
+)
+from torchrl.checkpoint._checkpoint import _decode_state_dict_value  # the JSON schema -> state dict half of its load
+
+from ssrs_torchrl.errors import ConfigError
 
 log = logging.getLogger(__name__)
 # torchrl warns when a buffer restored from disk is saved before its next write; the cursor it lacks
@@ -79,6 +96,74 @@ class EnvRNGState:
             self._np_random(env).bit_generator.state = state[str(i)]
 
 
+class UnsafeCheckpoint(ConfigError):
+    """A checkpoint holding a file that loading would unpickle (or one no checkpoint of ours holds): refused
+    outright, never skipped for an older one, since the directory is not what this code wrote."""
+
+
+#: every file a checkpoint of ours holds: memory-mapped tensors, JSON, the empty-buffer marker, and the
+#: integrity record's draft (left by a kill between the two writes, never read)
+SAFE_SUFFIXES = (".memmap", ".json")
+SAFE_NAMES = ("EMPTY", ".integrity.json.tmp")
+
+
+def refuse_unsafe_files(path: Path) -> None:
+    """Raise :class:`UnsafeCheckpoint` naming the first file under ``path`` that is not a tensor or JSON.
+
+    >>> import tempfile; d = Path(tempfile.mkdtemp()); (d / "a.memmap").touch(); refuse_unsafe_files(d)
+    >>> (d / "other.pickle").touch(); refuse_unsafe_files(d)
+    Traceback (most recent call last):
+    ...
+    ssrs_torchrl.checkpointing.UnsafeCheckpoint: ...other.pickle: ...
+    """
+    for file in sorted(Path(path).rglob("*")):
+        if (file.is_file() or file.is_symlink()) and not (file.suffix in SAFE_SUFFIXES or file.name in SAFE_NAMES):
+            raise UnsafeCheckpoint(
+                f"{file}: a checkpoint holds only memory-mapped tensors and JSON, and this file would be unpickled "
+                "(or is foreign to it); nothing was loaded from it, and nothing in the run was changed. A run "
+                "directory from someone else cannot run code here: ask its author for a clean copy (or, if you "
+                "wrote it yourself, delete the file and retry).")
+
+
+class SafeStateDict(StateDictCheckpointAdapter):
+    """torchrl's state-dict adapter (same id and format: every checkpoint it wrote loads), reading only the
+    tensordict directory payload, with pickling off. torchrl's own load calls ``tensordict.load`` without
+    ``allow_pickle=False`` (a pickled non-tensor entry runs code) and reads ``state.pt`` with ``torch.load``."""
+
+    def load(self, component, path: Path, *, map_location, tensor_load_kwargs, args, kwargs):
+        directory = path / self.state_directory
+        if not directory.is_dir():
+            raise UnsafeCheckpoint(f"{path}: no {self.state_directory}/ payload (only the tensordict directory "
+                                   "format is read; archives and torch.save files are not)")
+        try:
+            tensors = tensordict.load(directory, allow_pickle=False)
+        except RuntimeError as err:
+            if "pickle" in str(err):
+                raise UnsafeCheckpoint(f"{directory}: holds a pickled entry; refused ({err})") from err
+            raise
+        schema = json.loads((path / self.schema_filename).read_text(encoding="utf-8"))
+        component.load_state_dict(_decode_state_dict_value(schema, tensors, map_location), *args, **kwargs)
+
+
+def safe_checkpoint(**components) -> Checkpoint:
+    """A :class:`Checkpoint` whose components load without unpickling: state dicts through
+    :class:`SafeStateDict`, ``dump`` / ``load`` objects (:class:`BufferDump`) through their own guard."""
+    checkpoint = Checkpoint()
+    for name, value in components.items():
+        dumps = callable(getattr(value, "dump", None)) and callable(getattr(value, "load", None))
+        checkpoint.register(name, value, adapter=DumpLoadCheckpointAdapter() if dumps else SafeStateDict())
+    return checkpoint
+
+
+def unsafe_cause(err: BaseException) -> UnsafeCheckpoint | None:
+    """The :class:`UnsafeCheckpoint` behind ``err`` (torchrl wraps an adapter's error in a ``CheckpointError``)."""
+    while err is not None:
+        if isinstance(err, UnsafeCheckpoint):
+            return err
+        err = err.__cause__ or err.__context__
+    return None
+
+
 # Components added after checkpoints were already being written: a checkpoint without one still loads (the
 # component keeps its fresh state, and the run says so) instead of being set aside as unreadable.
 ADDED_COMPONENTS = ("shaping_rng",)
@@ -104,16 +189,16 @@ def make_checkpoint(*, backbone, shaping, rb, envs, state: RunState, save_buffer
         components["shaping_rng"] = GeneratorStates([shaping_rng])
     if save_buffer:
         components["replay_buffer"] = BufferDump(rb)
-    return Checkpoint(**components)
+    return safe_checkpoint(**components)
 
 
 class BufferDump:
     """A replay buffer as a checkpoint component, tensors only.
 
     torchrl refuses to dump an uninitialised storage (the labelled store is empty until the first
-    rewarded transition), so an empty buffer is a marker file. ``ReplayBuffer.dumps`` also pickles
-    its prefetch queue to ``prefetch.pkl`` and ``loads`` unpickles it: we never prefetch, so the file
-    is not written, and a checkpoint that carries one is refused rather than unpickled.
+    rewarded transition), so an empty buffer is a marker file. ``ReplayBuffer.loads`` unpickles what it
+    finds (a ``prefetch.pkl``, a ``transform.t``, tensordict's ``other.pickle``): we write none of them, and
+    :func:`refuse_unsafe_files` refuses a dump that holds one before torchrl reads anything.
     """
 
     PICKLE = "prefetch.pkl"
@@ -132,8 +217,7 @@ class BufferDump:
 
     def load(self, path) -> None:
         path = Path(path)
-        if (path / self.PICKLE).exists():
-            raise ValueError(f"{path / self.PICKLE}: refusing to unpickle a file from a checkpoint")
+        refuse_unsafe_files(path)
         if not (path / "EMPTY").exists():
             self.rb.loads(path)
 
@@ -192,11 +276,65 @@ def verify_integrity(path: Path) -> None:
             raise ValueError(f"{name} is missing or does not match its recorded SHA-256")
 
 
+class DiskFull(ConfigError):
+    """Too little free space for the next checkpoint: refused before writing it (a memory-mapped write onto a
+    full tmpfs ends in SIGBUS, with no message and a stage directory left)."""
+
+
+def needed_bytes(last_size: int) -> int:
+    """What the next checkpoint may take, going by the last one: its size, half again for the replay buffer's
+    growth since, and 1 MiB for the JSON and the file system's own blocks."""
+    return int(last_size * 1.5) + (1 << 20)
+
+
+def latest_on_disk(directory: Path) -> Path | None:
+    """The newest ``checkpoint-<step>`` directory (by name, read or not)."""
+    found = sorted(p for p in Path(directory).glob("checkpoint-*") if p.is_dir()) if Path(directory).is_dir() else []
+    return found[-1] if found else None
+
+
+def check_free_space(directory: Path, last: Path | None) -> None:
+    """Raise :class:`DiskFull`, with the numbers, when the disk holding ``directory`` has less room than
+    :func:`needed_bytes` of the ``last`` checkpoint's size (nothing to go by without one)."""
+    if last is None or not last.is_dir():
+        return
+    size = sum(f.stat().st_size for f in last.rglob("*") if f.is_file())
+    where = Path(directory) if Path(directory).exists() else Path(directory).parent
+    free, needed = shutil.disk_usage(where).free, needed_bytes(size)
+    if free < needed:
+        raise DiskFull(f"the disk holding {directory} is nearly full: {free / 2**20:.1f} MiB free, and the next "
+                       f"checkpoint needs about {needed / 2**20:.1f} MiB (the last one, {last.name}, takes "
+                       f"{size / 2**20:.1f} MiB; half as much again is kept for the buffer's growth). Nothing was "
+                       "written and the checkpoints on disk are intact: free space (or set checkpoint.save_buffer="
+                       "false on a new run), then continue with resume=<the run directory>.")
+
+
+def clean_interrupted_saves(directory: Path) -> list[Path]:
+    """Remove what torchrl's saves left when killed (``.checkpoint-….stage-*``, ``.archive-*``, and the
+    ``.delete-*`` tombstones of its pruning); a
+    ``.backup-*`` (the old checkpoint moved aside while a save of the same step was published) is put back
+    where its checkpoint is missing, else removed. Run by the session that holds the run directory."""
+    cleaned = []
+    for path in sorted(Path(directory).glob(".checkpoint-*")) if Path(directory).is_dir() else ():
+        name, _, kind = path.name[1:].rpartition(".")
+        if not kind.startswith(("stage-", "archive-", "backup-", "delete-")):
+            continue
+        if kind.startswith("backup-") and not (path.parent / name).exists():
+            path.rename(path.parent / name)
+            log.warning("%s: put back from %s, left by a save that was interrupted", name, path.name)
+            continue
+        shutil.rmtree(path) if path.is_dir() else path.unlink()
+        log.info("removed %s, left by a save that was interrupted", path.name)
+        cleaned.append(path)
+    return cleaned
+
+
 def save_checkpoint(rotation: CheckpointRotation, checkpoint: Checkpoint, *, step: int, metadata: dict) -> Path:
     # the rotation ranks checkpoints by a metric it requires to be finite; one saved before the first
     # evaluation has no score yet (-inf), so it ranks below every evaluated one instead
     metadata = {k: -sys.float_info.max if isinstance(v, float) and not math.isfinite(v) else v for k, v in metadata.items()}
     retire_later_checkpoints(rotation, step)  # else keep_last would prune the save below as the oldest
+    set_aside_unrecognised(rotation)  # damaged since the session started: never replaced by this save
     path = rotation.save(checkpoint, step=step, metadata=metadata)
     write_integrity(path)
     return path
@@ -204,6 +342,42 @@ def save_checkpoint(rotation: CheckpointRotation, checkpoint: Checkpoint, *, ste
 
 def _step(path: Path) -> int:
     return int(path.name.rsplit("-", 1)[-1].split(".", 1)[0])
+
+
+def _aside(path: Path, label: str) -> Path:
+    """Rename ``path`` to ``<label>-<name>`` (``<label>1-<name>``, ... where taken): out of the rotation, kept."""
+    target, n = path.with_name(f"{label}-{path.name}"), 1
+    while target.exists():
+        target, n = path.with_name(f"{label}{n}-{path.name}"), n + 1
+    path.rename(target)
+    return target
+
+
+def unrecognised(rotation: CheckpointRotation) -> dict[Path, str]:
+    """The ``checkpoint-<step>`` directories the rotation does not list (their manifest is damaged or gone), with
+    why: torchrl skips them in silence, and a save at their step would replace them."""
+    known = set(rotation.checkpoints())
+    found = {}
+    for path in sorted(rotation.directory.glob(f"{rotation.prefix}-*")) if rotation.directory.is_dir() else ():
+        if path not in known and path.name.removeprefix(f"{rotation.prefix}-").removesuffix(".torchrl").isdigit():
+            try:
+                Checkpoint.manifest(path)
+                found[path] = "another checkpoint of its step is newer"
+            except Exception as err:  # noqa: BLE001 - why it cannot be read, for the log
+                cause = err.__cause__ or err
+                found[path] = f"its manifest.json cannot be read: {type(cause).__name__}: {cause}"
+    return found
+
+
+def set_aside_unrecognised(rotation: CheckpointRotation) -> list[Path]:
+    """Name in the log and rename ``unreadable-<name>`` every checkpoint the rotation cannot read
+    (:func:`unrecognised`), so no later save overwrites it and no prune deletes it."""
+    moved = []
+    for path, why in unrecognised(rotation).items():
+        target = _aside(path, "unreadable")
+        log.warning("checkpoint %s is unreadable (%s); kept as %s", path, why, target.name)
+        moved.append(target)
+    return moved
 
 
 def retire_later_checkpoints(rotation: CheckpointRotation, step: int) -> list[Path]:
@@ -216,11 +390,7 @@ def retire_later_checkpoints(rotation: CheckpointRotation, step: int) -> list[Pa
     retired = []
     for path in rotation.checkpoints():
         if _step(path) > step:
-            target = path.with_name(f"superseded-{path.name}")
-            n = 1
-            while target.exists():
-                target, n = path.with_name(f"superseded{n}-{path.name}"), n + 1
-            path.rename(target)
+            target = _aside(path, "superseded")
             log.warning("checkpoint %s is ahead of this run (env step %d): moved to %s", path, step, target.name)
             retired.append(target)
     return retired
@@ -233,8 +403,11 @@ def load_latest_good(rotation: CheckpointRotation, checkpoint: Checkpoint, *, re
 
     A load can fail after some components took the checkpoint's state: ``rebuild()`` (returning a fresh
     :class:`Checkpoint` over freshly built components) is then called before the next try, so what is
-    restored comes from one checkpoint or none."""
+    restored comes from one checkpoint or none. A checkpoint whose manifest cannot be read (the rotation does
+    not even list it) is named and set aside the same way."""
+    set_aside_unrecognised(rotation)
     for path in sorted(rotation.checkpoints(), reverse=True):
+        refuse_unsafe_files(path)  # not skipped for an older one: the directory is not what this code wrote
         try:
             verify_integrity(path)
             absent = set(ADDED_COMPONENTS) & set(checkpoint.components) - set(checkpoint.manifest(path)["components"])
@@ -244,8 +417,11 @@ def load_latest_good(rotation: CheckpointRotation, checkpoint: Checkpoint, *, re
                          "they keep their" if len(absent) > 1 else "it keeps its")
             return path
         except Exception as err:  # noqa: BLE001 - any failure means this checkpoint is unusable
-            log.warning("checkpoint %s is unreadable (%s: %s); trying the previous one", path, type(err).__name__, err)
-            path.rename(path.with_name(f"unreadable-{path.name}"))
+            if unsafe_cause(err):
+                raise unsafe_cause(err) from err
+            target = _aside(path, "unreadable")
+            log.warning("checkpoint %s is unreadable (%s: %s); kept as %s; trying the previous one", path,
+                        type(err).__name__, err, target.name)
             if rebuild is not None:
                 checkpoint = rebuild()
     return None

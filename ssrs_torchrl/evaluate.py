@@ -12,6 +12,11 @@ Options (``key=value``):
   video_episodes  how many of the episodes to record, from the first (default 1)
   video_format    pt (default) | memmap | mp4 (mp4 needs torchcodec and the FFmpeg libraries)
   out             where the result (and videos) go (default: <run dir>/evaluate); checked before anything runs
+  searchpath      a config directory of your own methods (as train.py's hydra.searchpath): the modules beside
+                  it may build the run; without it only ssrs_torchrl's own builders are allowed
+
+The run's config.yaml is checked as resume= checks it, and nothing in the checkpoint is unpickled: a run
+directory from someone else cannot choose the code that runs here (README, "What a run directory is trusted with").
 
 The policy runs as in the run's evaluations (``eval_exploration``) on its separately seeded eval env, restored
 with the rest of the checkpoint (read-only: nothing in the run directory but ``evaluate/`` is written).
@@ -31,7 +36,7 @@ from pathlib import Path
 
 from ssrs_torchrl.errors import ConfigError
 
-OPTIONS = {"episodes", "checkpoint", "video", "video_episodes", "video_format", "out"}
+OPTIONS = {"episodes", "checkpoint", "video", "video_episodes", "video_format", "out", "searchpath"}
 VIDEO_FORMATS = ("pt", "memmap", "mp4")
 
 
@@ -65,17 +70,29 @@ def parse_args(argv: list[str]) -> tuple[Path, dict]:
         raise ConfigError(f"video_format={out['video_format']!r}: choose one of {VIDEO_FORMATS}")
     if not (run_dir / "config.yaml").is_file():
         raise ConfigError(f"{run_dir}: no config.yaml there; pass the directory of a run made by train.py")
+    from ssrs_torchrl.config import check_saved_run
+    from ssrs_torchrl.registry import allow_search_paths
+
+    allow_search_paths([opts["searchpath"]] if opts.get("searchpath") else [])
+    check_saved_run(run_dir)  # torch-free: a damaged or edited config is refused in a second
     check_writable(Path(out["out"]) if out["out"] else run_dir / "evaluate")
     return run_dir, out
 
 
 def check_writable(folder: Path) -> None:
-    """Refuse, before any episode runs, an output directory this process cannot create or write in."""
+    """Refuse, before any episode runs, an output directory this process cannot create or write in. Nothing is
+    created: a refusal later on (a damaged checkpoint) leaves no empty directory; the probe is a temporary file
+    in the nearest directory that exists."""
+    import errno
+    import tempfile
+
+    existing = next(p for p in (folder, *folder.absolute().parents) if p.exists())
     try:
-        folder.mkdir(parents=True, exist_ok=True)
-        probe = folder / f".probe-{os.getpid()}"
-        probe.write_text("")
-        probe.unlink()
+        if not existing.is_dir():
+            raise NotADirectoryError(errno.ENOTDIR, os.strerror(errno.ENOTDIR), str(existing))
+        fd, probe = tempfile.mkstemp(dir=existing, prefix=".probe-")
+        os.close(fd)
+        os.unlink(probe)
     except OSError as err:
         raise ConfigError(f"cannot write the evaluation's result to {folder} ({err.strerror}): pass out=<a writable "
                           "directory> (a read-only run is evaluated as it is; only the result goes to out=)") from err

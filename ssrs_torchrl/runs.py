@@ -14,7 +14,7 @@ import logging
 from dataclasses import dataclass, fields
 from pathlib import Path
 
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 
 from ssrs_torchrl.errors import ConfigError
 from ssrs_torchrl.trainer import Run, make_run
@@ -29,11 +29,14 @@ class RunRestoreError(ConfigError):
 
 
 def load_run_config(run_dir: str | Path) -> DictConfig:
-    """The resolved config a run saved in ``<run dir>/config.yaml``."""
-    path = Path(run_dir) / "config.yaml"
-    if not path.is_file():
-        raise RunRestoreError(f"{run_dir}: no config.yaml there; pass the directory of a run made by train.py.")
-    return OmegaConf.load(path)
+    """The resolved config a run saved in ``<run dir>/config.yaml``, checked as ``resume=`` checks it
+    (:func:`~ssrs_torchrl.config.check_saved_run`): a damaged or edited file is refused, naming the key."""
+    from ssrs_torchrl.config import check_saved_run
+
+    try:
+        return check_saved_run(run_dir)
+    except ConfigError as err:
+        raise RunRestoreError(str(err)) from err
 
 
 def named_checkpoint(which: str | Path, run_dir: Path) -> Path:
@@ -52,6 +55,10 @@ def checkpoint_candidates(rotation, which: str | Path, run_dir: Path) -> list[Pa
     """The checkpoints to try for ``which``, in order: newest first (``latest``), the rotation's kept
     best (``best``), or the one directory named (a path, or a name under ``<run dir>/checkpoints``)."""
     if which == "latest":
+        from ssrs_torchrl.checkpointing import unrecognised
+
+        for path, why in unrecognised(rotation).items():  # named, left in place (read-only)
+            log.warning("checkpoint %s is unreadable (%s); skipped (left in place)", path, why)
         return sorted(rotation.checkpoints(), reverse=True)
     if which == "best":
         best = rotation.best()
@@ -64,14 +71,17 @@ def load_checkpoint_readonly(checkpoint, candidates: list[Path], *, components=N
 
     ``fall_back=False`` refuses (rather than skips) a candidate that fails its integrity check.
     """
-    from ssrs_torchrl.checkpointing import verify_integrity
+    from ssrs_torchrl.checkpointing import refuse_unsafe_files, unsafe_cause, verify_integrity
 
     for path in candidates:
+        refuse_unsafe_files(path)  # refused, not skipped: see checkpointing.UnsafeCheckpoint
         try:
             verify_integrity(path)
             checkpoint.load(path, components=components)
             return path
         except Exception as err:  # noqa: BLE001 - any failure means this checkpoint is unusable
+            if unsafe_cause(err):
+                raise unsafe_cause(err) from err
             if not fall_back:
                 raise RunRestoreError(f"checkpoint {path} is unreadable ({type(err).__name__}: {err})") from err
             log.warning("checkpoint %s is unreadable (%s: %s); trying the previous one (left in place)",

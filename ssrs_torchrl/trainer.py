@@ -29,13 +29,16 @@ from ssrs_torchrl import rundir
 from ssrs_torchrl.algos import make_backbone
 from ssrs_torchrl.checkpointing import (
     RunState,
+    check_free_space,
+    clean_interrupted_saves,
+    latest_on_disk,
     load_latest_good,
     make_checkpoint,
     retire_later_checkpoints,
     save_checkpoint,
     truncate_csv_logs,
 )
-from ssrs_torchrl.config import append_config_history, validate_config
+from ssrs_torchrl.config import append_config_history, save_run_config, validate_config
 from ssrs_torchrl.envs import (
     EnvInfo,
     check_base_reward,
@@ -319,6 +322,9 @@ def _train(cfg: DictConfig, run_dir: Path, history: dict | None) -> dict:
         log.info("%s already finished (%s): nothing to do (a larger total_frames= extends it)",
                  run_dir, result_line(done))
         return done
+    checkpoints = run_dir / "checkpoints"
+    clean_interrupted_saves(checkpoints)  # this session holds the directory: no save of another is under way
+    check_free_space(checkpoints, latest_on_disk(checkpoints))  # refused now, not at the first save
     run = make_run(cfg, run_dir)
     if cfg.resume:
         run, restored = _restore(cfg, run_dir, run)
@@ -334,7 +340,7 @@ def _train(cfg: DictConfig, run_dir: Path, history: dict | None) -> dict:
     state, checkpoint, rotation, frame_skip = run.state, run.checkpoint, run.rotation, run.frame_skip
     retire_later_checkpoints(rotation, state.env_steps)  # saves of a timeline left behind never outrank ours
     state.sessions.append({"env_steps": state.env_steps, **code_version()})
-    OmegaConf.save(cfg, run_dir / "config.yaml", resolve=True)
+    save_run_config(cfg, run_dir)  # atomic: write and rename
     if history is not None:
         append_config_history(run_dir, {**history, "env_steps": state.env_steps, "code": code_label(code_version())})
     logger = make_logger(cfg, run_dir)
@@ -354,6 +360,7 @@ def _train(cfg: DictConfig, run_dir: Path, history: dict | None) -> dict:
     def save() -> None:
         nonlocal last_saved
         state.elapsed = elapsed_before + time.perf_counter() - start
+        check_free_space(rotation.directory, latest_on_disk(rotation.directory))
         save_checkpoint(rotation, checkpoint, step=state.env_steps, metadata={"best_eval_return": state.best["eval/return"]})
         last_saved = state.env_steps
 
