@@ -1,7 +1,56 @@
-"""Semi-Supervised Reward Shaping (SSRS) for sparse-reward RL, as a TorchRL pipeline."""
+"""Semi-Supervised Reward Shaping (SSRS) for sparse-reward RL, as a TorchRL pipeline.
+
+The public API, for a TorchRL loop of your own (``docs/own_loop.md``)::
+
+    from ssrs_torchrl import SSRS
+
+    ssrs = SSRS.from_env(env, base_reward=-1.0)   # Z, estimator, loss, optimiser, views, labelled store, cadence
+    for t in ssrs.transforms():
+        rb.append_transform(t)                     # sampled batches carry the shaped reward
+    ssrs.observe(data)                             # after each collection
+    ssrs.step(batch)                               # after each backbone update
+
+and the pieces it is made of, to wire by hand: :class:`RewardSet` (Z), :class:`RewardEstimator`, :class:`SSRSLoss`,
+the replay-buffer transforms :class:`SSRSRelabel`, :class:`BufferRelabel` and :class:`PotentialShaping`, the
+:class:`ShapedFractionController` (φ*), and the views :class:`GaussianNoise` (weak), :class:`EntropyAugmentation`,
+:class:`Cutout`, :class:`Smooth`, :class:`Translate` (strong) with :func:`make_view`. Names load on first use: importing
+the package does not import torch.
+"""
 import sys
+from importlib import import_module
 
 __version__ = "0.1.0"
+
+#: public name -> the module defining it
+_API = {
+    "SSRS": "ssrs_torchrl.ssrs.component",
+    "RewardSet": "ssrs_torchrl.ssrs.estimator",
+    "RewardEstimator": "ssrs_torchrl.ssrs.estimator",
+    "SSRSLoss": "ssrs_torchrl.ssrs.objectives",
+    "SSRSRelabel": "ssrs_torchrl.ssrs.relabel",
+    "BufferRelabel": "ssrs_torchrl.ssrs.relabel",
+    "PotentialShaping": "ssrs_torchrl.ssrs.potential",
+    "ShapedFractionController": "ssrs_torchrl.ssrs.control",
+    "GaussianNoise": "ssrs_torchrl.augment",
+    "EntropyAugmentation": "ssrs_torchrl.augment",
+    "Cutout": "ssrs_torchrl.augment",
+    "Smooth": "ssrs_torchrl.augment",
+    "Translate": "ssrs_torchrl.augment",
+    "ViewTransform": "ssrs_torchrl.augment",
+    "make_view": "ssrs_torchrl.augment",
+    "BufferTransform": "ssrs_torchrl.buffers",
+}
+__all__ = ["__version__", *_API]
+
+
+def __getattr__(name):
+    if name in _API:
+        return getattr(import_module(_API[name]), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))
 
 # The modules that are commands (``python -m <module>``). tests/test_packaging.py checks this against the
 # modules that have a ``__main__`` block.

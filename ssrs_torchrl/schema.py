@@ -36,6 +36,7 @@ class Rule:
     hi_open: bool = False
     choices: tuple = ()
     nullable: bool = False  # ``null`` is allowed too (the feature is off)
+    optional: bool = False  # may be absent (a key added after runs were saved: absent reads as null, the old behaviour)
 
     def allowed(self) -> str:
         if self.kind is list:  # a list of ints (network widths), each >= lo
@@ -52,6 +53,8 @@ class Rule:
     def check(self, node: DictConfig, prefix: str = "") -> None:
         name = prefix + self.key
         value = OmegaConf.select(node, self.key, default=_MISSING)
+        if value is _MISSING and self.optional:
+            return
         check(value is not _MISSING, f"{name} is missing; it must be {self.allowed()}.")
         if value is None and self.nullable:
             return
@@ -189,7 +192,7 @@ def _target_within_p_u(cfg: DictConfig) -> None:
 def _target_can_be_held(cfg: DictConfig) -> None:
     """A φ* whose quantile needs the candidates of more than MAX_WINDOW_BATCHES sampled batches is refused (only
     a dialled config imports the controller, and torch with it, here)."""
-    from ssrs_torchrl.control import MAX_WINDOW_BATCHES, MIN_SHAPED_IN_WINDOW, controller_window
+    from ssrs_torchrl.ssrs.control import MAX_WINDOW_BATCHES, MIN_SHAPED_IN_WINDOW, controller_window
 
     s = cfg.shaping
     if not s.target_shaped_fraction or s.mode != "sample" or s.adaptive_p_u or not s.p_u:
@@ -216,8 +219,8 @@ SSRS = Schema(
     rules=(
         Rule("n_z", int, lo=2), Rule("threshold", float, lo=0, hi=1, lo_open=True), Rule("p_u", float, **PROBABILITY),
         Rule("beta", float, **PROBABILITY), Rule("c", float, **PROBABILITY), Rule("dropout", float, lo=0, hi=1, hi_open=True),
-        Rule("update_every", int, lo=1), Rule("lr", float, lo=0, lo_open=True),
-        Rule("base_supervision", str, choices=("balanced", "uniform", "none")), Rule("mode", str, choices=("sample", "buffer")),
+        Rule("update_every", int, lo=1), Rule("update_every_env_steps", int, lo=1, nullable=True, optional=True),
+        Rule("lr", float, lo=0, lo_open=True), Rule("base_supervision", str, choices=("balanced", "uniform", "none")), Rule("mode", str, choices=("sample", "buffer")),
         Rule("relabel_every", int, lo=1), Rule("adaptive_p_u", bool), Rule("monotonicity", bool), Rule("strong_mask", bool),
         Rule("labelled_confidence_mask", bool), Rule("base_weight", float, **PROBABILITY),
         Rule("target_shaped_fraction", float, **PROBABILITY, nullable=True),

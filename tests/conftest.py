@@ -4,7 +4,7 @@ import pytest
 import torch
 from tensordict import TensorDict
 
-from ssrs_torchrl.estimator import RewardEstimator, RewardSet
+from ssrs_torchrl.ssrs.estimator import RewardEstimator, RewardSet
 
 os.environ.setdefault("RL_LOGGING_LEVEL", "WARNING")
 torch.set_num_threads(1)

@@ -4,7 +4,7 @@ from conftest import make_batch, set_constant_logits
 from test_relabel import decodable_batch, set_feature_decoder
 from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
 
-from ssrs_torchrl.relabel import BufferRelabel, adaptive_p_u
+from ssrs_torchrl.ssrs.relabel import BufferRelabel, adaptive_p_u
 
 N_UNLABELLED, N_LABELLED = 300, 20
 

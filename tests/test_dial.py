@@ -6,10 +6,10 @@ from test_config import make_cfg
 
 from ssrs_torchrl.analysis.inference import Variant, make_pu_task, score, train_estimator
 from ssrs_torchrl.config import ConfigError, validate_config
-from ssrs_torchrl.control import ShapedFractionController, threshold_offsets
+from ssrs_torchrl.ssrs.control import ShapedFractionController, threshold_offsets
 from ssrs_torchrl.diagnostics import landing_metrics, steps_to_next_reward
-from ssrs_torchrl.objectives import SSRSLoss
-from ssrs_torchrl.relabel import BufferRelabel
+from ssrs_torchrl.ssrs.objectives import SSRSLoss
+from ssrs_torchrl.ssrs.relabel import BufferRelabel
 from ssrs_torchrl.trainer import make_replay_buffer
 
 TEST = make_pu_task(20_000, torch.Generator().manual_seed(99))
@@ -54,7 +54,7 @@ def test_the_controller_holds_the_target_share_for_thousands_of_updates(target, 
 def test_threshold_offsets_are_where_decoding_flips(threshold):
     torch.manual_seed(0)
     log_q = (torch.randn(2000, 3).log_softmax(-1) * 3).log_softmax(-1)
-    from ssrs_torchrl.estimator import RewardSet
+    from ssrs_torchrl.ssrs.estimator import RewardSet
 
     z = RewardSet(3, base_reward=0.0)
     z.update(torch.tensor([1.0, 2.0]))
@@ -91,7 +91,7 @@ def _drive(ctrl, z, batches: int, g, *, p_u: float = 0.1, batch_size: int = 256,
 
 
 def _two_value_set(rewarded: bool):
-    from ssrs_torchrl.estimator import RewardSet
+    from ssrs_torchrl.ssrs.estimator import RewardSet
 
     z = RewardSet(2, base_reward=0.0)
     if rewarded:

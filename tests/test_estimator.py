@@ -2,7 +2,7 @@ import pytest
 import torch
 from conftest import make_batch, set_constant_logits
 
-from ssrs_torchrl.estimator import RewardEstimator, RewardSet
+from ssrs_torchrl.ssrs.estimator import RewardEstimator, RewardSet
 
 
 def test_output_shapes_and_probabilities(estimator):

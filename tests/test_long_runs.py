@@ -10,7 +10,7 @@ from omegaconf import OmegaConf
 from test_config import make_cfg
 
 from ssrs_torchrl.envs import EnvInfo
-from ssrs_torchrl.objectives import SSRSLoss
+from ssrs_torchrl.ssrs.objectives import SSRSLoss
 from ssrs_torchrl.seeding import stream_seed
 from ssrs_torchrl.shaping import make_shaping
 from ssrs_torchrl.trainer import make_run, train
@@ -46,7 +46,7 @@ def test_rewards_outside_a_full_reward_set_are_kept_out_counted_and_reported_onc
     assert shaping.labelled["next", "reward"].reshape(-1).tolist() == [20.0, 40.0]  # 60, 80, 100 stay out
     assert int(shaping.rewards_outside_z) == 4
     warnings = [r.getMessage() for r in caplog.records if "reward set Z is full" in r.getMessage()]
-    assert len(warnings) == 1 and "shaping.n_z to 5 or more" in warnings[0]  # 60 and 80 were the values seen by then
+    assert len(warnings) == 1 and "n_z (shaping.n_z) to 5 or more" in warnings[0]  # 60 and 80 were the values seen by then
 
     metrics = shaping.update(rb.sample(), step=0)  # the loss no longer raises on them
     assert torch.isfinite(metrics["ssrs/loss"]) and shaping.counters()["ssrs/rewards_outside_z"] == 4

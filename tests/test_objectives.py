@@ -6,8 +6,8 @@ from tensordict import TensorDict
 from torch import nn
 
 from ssrs_torchrl.augment import EntropyAugmentation, GaussianNoise
-from ssrs_torchrl.estimator import RewardEstimator, RewardSet
-from ssrs_torchrl.objectives import SSRSLoss
+from ssrs_torchrl.ssrs.estimator import RewardEstimator, RewardSet
+from ssrs_torchrl.ssrs.objectives import SSRSLoss
 
 EYE = torch.eye(4)
 STRONG = EYE[[1, 2, 3, 0]]  # the strong view of row i is the one-hot of row i + 1

@@ -6,7 +6,7 @@ from torchrl.data import LazyTensorStorage, TensorDictPrioritizedReplayBuffer, T
 from torchrl.envs import TransformedEnv
 from torchrl.testing.mocking_classes import ContinuousActionVecMockEnv
 
-from ssrs_torchrl.relabel import SSRSRelabel
+from ssrs_torchrl.ssrs.relabel import SSRSRelabel
 
 REWARDS = [0.0] * 12 + [1.0, 5.0, 1.0, 5.0]  # r0 = 0; 4 labelled rows
 
@@ -169,8 +169,8 @@ def test_bad_arguments(estimator, kwargs, match):
 
 def test_lambda_is_the_estimators_for_the_loss_and_both_relabels(estimator):
     """One λ: set on the estimator, the loss's mask and both relabels' decoding follow it."""
-    from ssrs_torchrl.objectives import SSRSLoss
-    from ssrs_torchrl.relabel import BufferRelabel
+    from ssrs_torchrl.ssrs.objectives import SSRSLoss
+    from ssrs_torchrl.ssrs.relabel import BufferRelabel
 
     set_constant_logits(estimator, [0.0, 2.0, 0.0])  # max q = e²/(e² + 2) ≈ 0.79 on every row, on value z1
     loss, relabel, buffer_relabel = SSRSLoss(estimator), SSRSRelabel(estimator, p_u=1.0, seed=0), BufferRelabel(estimator)

@@ -1,7 +1,7 @@
 import pytest
 import torch
 
-from ssrs_torchrl.estimator import RewardSet
+from ssrs_torchrl.ssrs.estimator import RewardSet
 
 
 def test_holds_base_reward_from_the_start():

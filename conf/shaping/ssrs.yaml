@@ -21,6 +21,7 @@ mode: sample            # sample: shaped afresh at every sample | buffer: Algori
 relabel_every: 1000     # buffer mode: env steps between relabelling passes over the stored transitions
 adaptive_p_u: false     # the authors' p_u schedule (0.01 until 50 labelled, then min(10·N_r/|D|, 0.1), 8· after 1/3)
 update_every: 25        # K: one estimator step every K backbone updates (25: once per 50-step Fetch episode at utd 0.5, the paper's once per episode)
+update_every_env_steps: null  # or one estimator step every this many env steps (50: once per Fetch episode, as the paper); null: update_every
 lr: 1e-3                # Adam learning rate of the estimator
 hidden: [128, 64, 32]   # MLP widths of both heads
 dropout: 0.2            # dropout of both heads while training (off at inference)

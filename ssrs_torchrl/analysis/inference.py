@@ -24,10 +24,10 @@ import torch
 from tensordict import TensorDict
 
 from ssrs_torchrl.augment import EntropyAugmentation, GaussianNoise
-from ssrs_torchrl.control import ShapedFractionController
+from ssrs_torchrl.ssrs.control import ShapedFractionController
 from ssrs_torchrl.diagnostics import BINS
-from ssrs_torchrl.estimator import RewardEstimator, RewardSet
-from ssrs_torchrl.objectives import SSRSLoss
+from ssrs_torchrl.ssrs.estimator import RewardEstimator, RewardSet
+from ssrs_torchrl.ssrs.objectives import SSRSLoss
 
 
 @dataclass(frozen=True)

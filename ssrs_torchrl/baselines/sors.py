@@ -18,11 +18,12 @@ from torchrl.envs.transforms import Transform
 
 from ssrs_torchrl.diagnostics import oracle_reward, rank_correlation
 from ssrs_torchrl.envs import STATE_KEY
-from ssrs_torchrl.estimator import encode_action
+from ssrs_torchrl.ssrs.estimator import encode_action
 from ssrs_torchrl.models import DEFAULT_NETWORK, NetworkFactory
 from ssrs_torchrl.optim import make_adam
 from ssrs_torchrl.seeding import stream_seed
-from ssrs_torchrl.shaping.base import BufferTransform, Shaping
+from ssrs_torchrl.buffers import BufferTransform
+from ssrs_torchrl.shaping.base import Shaping
 
 TIES = ("half", "skip")
 
@@ -121,7 +122,7 @@ class TrajectoryStore:
 
 class SORSReward(BufferTransform):
     """Replay-buffer transform: the learned reward replaces the env reward in sampled batches. Its keys
-    mean what :class:`~ssrs_torchrl.relabel.SSRSRelabel`'s do: the env reward is read at ``reward_key``,
+    mean what :class:`~ssrs_torchrl.ssrs.relabel.SSRSRelabel`'s do: the env reward is read at ``reward_key``,
     the learned one written to ``shaped_reward_key`` (both ``("next", "reward")`` by default) and the
     env reward kept at ``reward_env_key``. Refuses to be attached to an env.
 

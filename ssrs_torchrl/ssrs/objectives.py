@@ -7,7 +7,8 @@ import torch
 from tensordict import NestedKey, TensorDict, TensorDictBase
 from torchrl.objectives import LossModule
 
-from ssrs_torchrl.estimator import RewardEstimator
+from ssrs_torchrl.errors import require_keys
+from ssrs_torchrl.ssrs.estimator import RewardEstimator
 
 BASE_SUPERVISION = ("balanced", "uniform", "none")
 
@@ -60,7 +61,7 @@ class SSRSLoss(LossModule):
             read under ``"next"``. Change them with :meth:`set_keys`.
 
     Examples:
-        >>> from ssrs_torchrl.estimator import RewardSet
+        >>> from ssrs_torchrl.ssrs.estimator import RewardSet
         >>> est = RewardEstimator(3, 2, RewardSet(2, base_reward=0.0))
         >>> est.reward_set.update(torch.tensor([1.0]))
         1
@@ -102,12 +103,13 @@ class SSRSLoss(LossModule):
     ):
         super().__init__()
         if not 0.0 <= base_weight <= 1.0:
-            raise ValueError(f"SSRSLoss base_weight={base_weight} must lie in [0, 1]; set shaping.base_weight.")
+            raise ValueError(f"SSRSLoss base_weight={base_weight} must lie in [0, 1] (Hydra: shaping.base_weight).")
         self.base_weight = float(base_weight)
         if not 0.0 <= beta <= 1.0:
-            raise ValueError(f"SSRSLoss beta={beta} must lie in [0, 1]; set shaping.beta.")
+            raise ValueError(f"SSRSLoss beta={beta} must lie in [0, 1] (Hydra: shaping.beta).")
         if base_supervision not in BASE_SUPERVISION:
-            raise ValueError(f"base_supervision={base_supervision!r}; choose one of {BASE_SUPERVISION}.")
+            raise ValueError(f"SSRSLoss base_supervision={base_supervision!r}; choose one of {BASE_SUPERVISION} "
+                             "(Hydra: shaping.base_supervision).")
         self.estimator = estimator
         self.beta = float(beta)
         self.base_supervision = base_supervision
@@ -142,7 +144,24 @@ class SSRSLoss(LossModule):
             weight = torch.where(labelled, weight, self.base_weight * weight)
         return (weight * ce).sum() / weight.sum().clamp_min(1e-12)
 
+    def _check_inputs(self, td: TensorDictBase) -> None:
+        keys = self.tensor_keys
+        views = {keys.weak_state: ("weak", "state", "weak_state"), keys.strong_state: ("strong", "state", "strong_state"),
+                 keys.next_weak_state: ("weak", "next state", "next_weak_state"),
+                 keys.next_strong_state: ("strong", "next state", "next_strong_state")}
+        for key, (view, what, name) in views.items():
+            maker = "GaussianNoise" if view == "weak" else "EntropyAugmentation"
+            require_keys(td, [key], "SSRSLoss",
+                         f"the {view} view of the {what}: a view transform of ssrs_torchrl.augment writes it (e.g. {maker}), "
+                         f"or SSRS.estimator_batch(batch) makes both views; loss.set_keys({name}=...) renames it")
+        require_keys(td, [keys.action], "SSRSLoss", "the action; loss.set_keys(action=...) renames it")
+        reward = ("next", keys.reward)
+        if td.get(("next", keys.reward_env), None) is None:
+            require_keys(td, [reward], "SSRSLoss", "the env reward, read at ('next', 'reward_env') where a relabel "
+                         "transform shaped ('next', 'reward'); loss.set_keys(reward=..., reward_env=...) renames them")
+
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        self._check_inputs(tensordict)
         keys = self.tensor_keys
         z = self.estimator.reward_set
         net = self.estimator.net

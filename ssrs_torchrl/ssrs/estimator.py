@@ -48,8 +48,8 @@ class RewardSet(nn.Module):
         super().__init__()
         if int(capacity) < 2:
             raise ValueError(
-                f"RewardSet capacity N_z={capacity} is below 2: Z needs the base reward and at least one "
-                "other value. Set shaping.n_z >= 2."
+                f"RewardSet capacity={capacity} (N_z) is below 2: Z needs the base reward and at least one "
+                "other value (Hydra: shaping.n_z)."
             )
         self.capacity = int(capacity)
         self.atol = float(atol)
@@ -163,26 +163,41 @@ class RewardNet(nn.Module):
     ):
         super().__init__()
         if not 0.0 <= c <= 1.0:
-            raise ValueError(f"Combination coefficient c={c} must lie in [0, 1].")
+            raise ValueError(f"RewardEstimator c={c} must lie in [0, 1] (Hydra: shaping.c).")
         self.reward_set = reward_set
         self.discrete_actions = discrete_actions
-        self.action_dim = action_dim
+        self.obs_dim, self.action_dim = int(obs_dim), int(action_dim)
         self.c = float(c)
         n_z = reward_set.capacity
         kwargs = dict(out_features=n_z, num_cells=list(hidden), dropout=dropout)
         self.q_head = network(in_features=obs_dim + action_dim, **kwargs)
         self.v_head = network(in_features=obs_dim, **kwargs)
 
+    def _check_obs(self, obs: torch.Tensor) -> None:
+        if obs.shape[-1] != self.obs_dim:
+            raise ValueError(f"RewardEstimator obs_dim={self.obs_dim}, but the state has shape {tuple(obs.shape)}: expected "
+                             f"[..., {self.obs_dim}]. Build the estimator with obs_dim={obs.shape[-1]}, or read the state "
+                             "it was built for (its obs_key).")
+
     def _encode_action(self, action: torch.Tensor, obs: torch.Tensor) -> torch.Tensor:
+        index = self.discrete_actions and (action.ndim < obs.ndim or action.shape[-1] == 1)
+        if not index and action.shape[-1] != self.action_dim:
+            what = ("an index or a one-hot vector of that many actions" if self.discrete_actions
+                    else "that many continuous features")
+            raise ValueError(f"RewardEstimator action_dim={self.action_dim}, but the action has shape {tuple(action.shape)}: "
+                             f"expected [..., {self.action_dim}] ({what}). Build the estimator with action_dim="
+                             f"{action.shape[-1]} (SSRS.from_env reads it from the env's action spec).")
         return encode_action(action, obs, self.discrete_actions, self.action_dim)
 
     def _log_softmax(self, logits: torch.Tensor) -> torch.Tensor:
         return logits.masked_fill(~self.reward_set.mask, MASKED_LOGIT).log_softmax(-1)
 
     def log_rv(self, obs: torch.Tensor) -> torch.Tensor:
+        self._check_obs(obs)
         return self._log_softmax(self.v_head(obs))
 
     def log_rq(self, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
+        self._check_obs(obs)
         return self._log_softmax(self.q_head(torch.cat([obs, self._encode_action(action, obs)], -1)))
 
     def combine(self, log_rq: torch.Tensor, log_rv_next: torch.Tensor) -> torch.Tensor:
@@ -268,7 +283,7 @@ class RewardEstimator(TensorDictModule):
     @threshold.setter
     def threshold(self, value: float) -> None:
         if not 0.0 < float(value) <= 1.0:
-            raise ValueError(f"RewardEstimator threshold λ={value} must lie in (0, 1]; set shaping.threshold.")
+            raise ValueError(f"RewardEstimator threshold={value} (λ) must lie in (0, 1] (Hydra: shaping.threshold).")
         self.__dict__["_threshold"] = float(value)
 
     @property

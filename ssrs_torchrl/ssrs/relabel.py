@@ -11,9 +11,10 @@ import torch
 from tensordict import TensorDictBase
 from torchrl._utils import timeit
 
-from ssrs_torchrl.control import ShapedFractionController
-from ssrs_torchrl.estimator import RewardEstimator
-from ssrs_torchrl.shaping.base import BufferTransform
+from ssrs_torchrl.ssrs.control import ShapedFractionController
+from ssrs_torchrl.ssrs.estimator import RewardEstimator
+from ssrs_torchrl.buffers import BufferTransform
+from ssrs_torchrl.errors import require_keys
 
 
 class SSRSRelabel(BufferTransform):
@@ -46,7 +47,7 @@ class SSRSRelabel(BufferTransform):
 
     Examples:
         >>> from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
-        >>> from ssrs_torchrl.estimator import RewardEstimator, RewardSet
+        >>> from ssrs_torchrl.ssrs.estimator import RewardEstimator, RewardSet
         >>> est = RewardEstimator(3, 2, RewardSet(2, base_reward=-1.0), threshold=0.8)
         >>> rb = TensorDictReplayBuffer(storage=LazyTensorStorage(100), batch_size=8)
         >>> _ = rb.append_transform(SSRSRelabel(est, p_u=0.5, seed=0))
@@ -72,7 +73,7 @@ class SSRSRelabel(BufferTransform):
         seed: int | None = None,
     ):
         if not 0.0 <= p_u <= 1.0:
-            raise ValueError(f"SSRSRelabel p_u={p_u} must lie in [0, 1]; set shaping.p_u.")
+            raise ValueError(f"SSRSRelabel p_u={p_u} must lie in [0, 1] (Hydra: shaping.p_u).")
         super().__init__(in_keys=[reward_key], out_keys=[shaped_reward_key, reward_env_key, shaped_flag_key])
         self.__dict__["_estimator"] = estimator  # unregistered on purpose, see the class docstring
         self.__dict__["_controller"] = controller or ShapedFractionController()  # the plug-in owns and saves it
@@ -100,6 +101,8 @@ class SSRSRelabel(BufferTransform):
 
     @timeit("relabel")
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        require_keys(tensordict, [self.reward_key], type(self).__name__,
+                     "the env reward the collector writes; the argument reward_key names it")
         reward = tensordict.get(self.reward_key)
         z = self.estimator.reward_set
         unlabelled = z.is_base(reward)
@@ -111,6 +114,9 @@ class SSRSRelabel(BufferTransform):
             # infer on the picked rows only (with p_u = 0.1 a tenth of the work), gathering just the three
             # entries the estimator reads, not the whole batch
             est = self.estimator
+            require_keys(tensordict, [est.obs_key, est.action_key, est.next_obs_key], type(self).__name__,
+                         f"the estimator reads obs_key={est.obs_key!r}, action_key={est.action_key!r} and ('next', obs_key): "
+                         "build the RewardEstimator (or SSRS) with the keys the replay buffer stores")
             n = reward.shape[: tensordict.batch_dims].numel()
             obs, action, next_obs = (tensordict.get(k).reshape(n, -1)[rows] if tensordict.get(k).ndim > tensordict.batch_dims
                                      else tensordict.get(k).reshape(n)[rows]
@@ -177,7 +183,7 @@ class BufferRelabel:
                  controller: ShapedFractionController | None = None, chunk_size: int = 65536,
                  seed: int | None = None):
         if not 0.0 <= p_u <= 1.0:
-            raise ValueError(f"BufferRelabel p_u={p_u} must lie in [0, 1]; set shaping.p_u.")
+            raise ValueError(f"BufferRelabel p_u={p_u} must lie in [0, 1] (Hydra: shaping.p_u).")
         self.estimator, self.p_u = estimator, float(p_u)
         self.controller = controller or ShapedFractionController()
         self.reward_key, self.shaped_reward_key, self.shaped_flag_key = reward_key, shaped_reward_key, shaped_flag_key

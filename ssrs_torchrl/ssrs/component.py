@@ -1,0 +1,449 @@
+"""SSRS in any TorchRL loop: one object that owns the reward set Z, the estimator, the labelled store, the weak
+and strong views, the loss, its optimiser and its cadence, and hands the replay buffer its transform.
+
+A loop that already has a collector, a replay buffer and a backbone loss adds four lines::
+
+    ssrs = SSRS.from_env(env, base_reward=-1.0)          # r0: the "nothing happened" reward
+    for t in ssrs.transforms():
+        rb.append_transform(t)                            # sampled batches carry the shaped reward
+    ...
+    for data in collector:
+        ssrs.observe(data)                                # Z grows, rewarded rows go to the labelled store
+        rb.extend(data)
+        for _ in range(updates):
+            batch = rb.sample()
+            ...backbone update on batch...
+            ssrs.step(batch)                              # an estimator step when one is due
+
+The trainer's plug-in (:class:`ssrs_torchrl.shaping.ssrs.SSRSShaping`) is this class, so the loop of
+``train.py`` and a user's own loop run the same code.
+"""
+from __future__ import annotations
+
+import logging
+from collections.abc import Mapping, Sequence
+
+import torch
+from tensordict import NestedKey, TensorDictBase
+from torch import nn
+from torchrl._utils import timeit
+from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
+
+from ssrs_torchrl.augment import make_view
+from ssrs_torchrl.buffers import dump_filled_rows_only
+from ssrs_torchrl.errors import check_finite, require_keys
+from ssrs_torchrl.models import DEFAULT_NETWORK, NetworkFactory
+from ssrs_torchrl.optim import make_adam
+from ssrs_torchrl.seeding import stream_seed
+from ssrs_torchrl.ssrs.control import ShapedFractionController
+from ssrs_torchrl.ssrs.estimator import RewardEstimator, RewardSet
+from ssrs_torchrl.ssrs.objectives import SSRSLoss
+from ssrs_torchrl.ssrs.potential import PotentialShaping
+from ssrs_torchrl.ssrs.relabel import ADAPTIVE_P_U_MAX, BufferRelabel, SSRSRelabel, adaptive_p_u
+
+log = logging.getLogger(__name__)
+
+#: ``sample``: the relabel transform shapes each sampled batch; ``buffer``: Algorithm 1, shaped rewards persisted in
+#: storage; ``potential``: F = γΦ(s') − Φ(s) from the estimator added to every sampled reward
+MODES = ("sample", "buffer", "potential")
+#: the views SSRS makes of the states when none are named: a little Gaussian noise and the paper's entropy augmentation
+DEFAULT_WEAK = {"name": "gaussian", "sigma": 0.1}
+DEFAULT_STRONG = {"name": "entropy", "n_chunks": 16}
+
+
+def _nested(key: NestedKey) -> tuple:
+    return (key,) if isinstance(key, str) else tuple(key)
+
+
+class SSRS(nn.Module):
+    """Semi-Supervised Reward Shaping for a TorchRL loop of your own.
+
+    Owns the reward set Z (:class:`RewardSet`), the estimator (:class:`RewardEstimator`), its loss
+    (:class:`SSRSLoss`) and Adam optimiser, the store of rewarded transitions, the weak and strong views and
+    the replay-buffer transform that shapes sampled rewards (:class:`SSRSRelabel`, or :class:`PotentialShaping`
+    with ``mode="potential"``). Your loop calls three things:
+
+    * ``for t in ssrs.transforms(): rb.append_transform(t)`` once: each ``rb.sample()`` then carries the shaped
+      reward at ``("next", "reward")`` (where torchrl's losses read it), the env reward at
+      ``("next", "reward_env")`` and the flag of the shaped rows at ``("next", "shaped")``.
+    * :meth:`observe` on every collected batch, before or after ``rb.extend``: Z grows from new reward values and
+      rewarded transitions are kept in the labelled store. Without it nothing is ever shaped.
+    * :meth:`step` after every backbone update, with the batch it trained on: it counts the update and, when one is
+      due, takes one estimator step on that batch plus a draw from the labelled store (views made on exactly those
+      rows). The estimator always trains on the env reward, never on its own labels.
+
+    The cadence is one estimator step every ``update_every`` backbone updates (default 25: once per 50-step
+    FetchReach episode at 0.5 updates per env step), or, with ``update_every_env_steps=K``, one step for every K
+    env steps :meth:`observe` has seen (the paper's "once per episode" is ``K`` = the episode length).
+
+    Args:
+        obs_dim (int): features of the state the estimator reads at ``obs_key``.
+        action_dim (int): action features (the number of actions when discrete).
+        base_reward (float): r0, the "nothing happened" reward (0 on Atari and PointMaze, −1 on Fetch).
+
+    Keyword Args:
+        obs_key (NestedKey): the state entry (one flat vector per transition); the next state is read at
+            ``("next", obs_key)``. Defaults to ``"observation"``.
+        action_key (NestedKey): the action entry. Defaults to ``"action"``.
+        discrete_actions (bool): actions are indices or one-hot vectors. Defaults to ``False``.
+        n_z (int): N_z, the capacity of Z (≥ 2). Defaults to ``2`` (a binary reward).
+        threshold (float): λ in (0, 1]. Defaults to ``0.8``.
+        p_u (float): the share of sampled unlabelled transitions that may be shaped. Defaults to ``0.1``.
+        beta, c, base_supervision, monotonicity, strong_mask, labelled_confidence_mask, base_weight: the loss and
+            the estimator, see :class:`SSRSLoss` and :class:`RewardEstimator`.
+        target_shaped_fraction (float, optional): φ*, the share of unlabelled rows to hold shaped
+            (:class:`ShapedFractionController`). Defaults to ``None`` (off).
+        mode (str): one of :data:`MODES`. Defaults to ``"sample"``.
+        relabel_every (int): ``mode="buffer"``: env steps between relabelling passes. Defaults to ``1000``.
+        adaptive_p_u (bool): the authors' p_u schedule (:func:`adaptive_p_u`). Defaults to ``False``.
+        gamma, potential_scale (float): ``mode="potential"``: the backbone's discount and Φ's multiplier.
+        update_every (int): backbone updates per estimator step. Defaults to ``25``.
+        update_every_env_steps (int, optional): env steps per estimator step instead. Defaults to ``None``.
+        lr (float): the estimator's Adam learning rate. Defaults to ``1e-3``.
+        hidden (sequence of int), dropout (float): the estimator's heads. Defaults to ``(128, 64, 32)``, ``0.2``.
+        labelled_capacity (int): size of the labelled store. Defaults to ``100_000``.
+        labelled_batch_size (int): labelled rows added to each estimator batch. Defaults to ``64``.
+        weak, strong (str or mapping): the views, an augmentation name of :data:`ssrs_torchrl.augment.AUGMENTATIONS`
+            or a mapping with ``name`` and its keyword arguments. Defaults to :data:`DEFAULT_WEAK`, :data:`DEFAULT_STRONG`.
+        network (NetworkFactory): builds the estimator's heads. Defaults to ReLU MLPs.
+        seed (int, optional): seeds the views' and the relabel's own generators (the network's initial weights
+            come from torch's global generator, as any module's do).
+
+    Examples:
+        >>> from tensordict import TensorDict
+        >>> ssrs = SSRS(3, 2, base_reward=0.0, update_every=1, labelled_batch_size=4, seed=0)
+        >>> data = TensorDict({"observation": torch.randn(8, 3), "action": torch.randn(8, 2),
+        ...     ("next", "observation"): torch.randn(8, 3),
+        ...     ("next", "reward"): torch.tensor([[1.0]] + [[0.0]] * 7)}, [8])
+        >>> ssrs.observe(data)
+        >>> len(ssrs.reward_set), len(ssrs.labelled)
+        (2, 1)
+        >>> batch = ssrs.transforms()[0](data.clone())  # what rb.sample() does with the transform appended
+        >>> metrics = ssrs.step(batch)
+        >>> int(ssrs.estimator_updates), sorted(k for k in metrics if k.startswith("ssrs/loss_"))
+        (1, ['ssrs/loss_qv', 'ssrs/loss_r', 'ssrs/loss_s'])
+    """
+
+    def __init__(
+        self,
+        obs_dim: int,
+        action_dim: int,
+        base_reward: float,
+        *,
+        obs_key: NestedKey = "observation",
+        action_key: NestedKey = "action",
+        discrete_actions: bool = False,
+        n_z: int = 2,
+        threshold: float = 0.8,
+        beta: float = 0.5,
+        p_u: float = 0.1,
+        c: float = 0.5,
+        base_supervision: str = "balanced",
+        monotonicity: bool = True,
+        strong_mask: bool = False,
+        labelled_confidence_mask: bool = False,
+        base_weight: float = 1.0,
+        target_shaped_fraction: float | None = None,
+        mode: str = "sample",
+        relabel_every: int = 1000,
+        adaptive_p_u: bool = False,
+        gamma: float = 0.99,
+        potential_scale: float = 1.0,
+        update_every: int = 25,
+        update_every_env_steps: int | None = None,
+        lr: float = 1e-3,
+        hidden: Sequence[int] = (128, 64, 32),
+        dropout: float = 0.2,
+        labelled_capacity: int = 100_000,
+        labelled_batch_size: int = 64,
+        weak: str | Mapping | None = None,
+        strong: str | Mapping | None = None,
+        network: NetworkFactory = DEFAULT_NETWORK,
+        seed: int | None = None,
+    ):
+        super().__init__()
+        if base_reward is None:
+            raise ValueError("SSRS base_reward is None: SSRS needs r0, the reward of the transitions where nothing "
+                             "happened (a sparse reward); a dense reward has none (Hydra: env.base_reward).")
+        if int(n_z) < 2:
+            raise ValueError(f"SSRS n_z={n_z} is below 2: Z needs the base reward and at least one other value "
+                             "(Hydra: shaping.n_z).")
+        if mode not in MODES:
+            raise ValueError(f"SSRS mode={mode!r}; choose one of {MODES} (Hydra: shaping.mode).")
+        if int(update_every) < 1:
+            raise ValueError(f"SSRS update_every={update_every} must be >= 1 (Hydra: shaping.update_every).")
+        if update_every_env_steps is not None and int(update_every_env_steps) < 1:
+            raise ValueError(f"SSRS update_every_env_steps={update_every_env_steps} must be >= 1 or None "
+                             "(Hydra: shaping.update_every_env_steps).")
+        if not float(lr) > 0:
+            raise ValueError(f"SSRS lr={lr} must be > 0 (Hydra: shaping.lr).")
+        for name, value in (("labelled_capacity", labelled_capacity), ("labelled_batch_size", labelled_batch_size),
+                            ("relabel_every", relabel_every)):
+            if int(value) < 1:
+                raise ValueError(f"SSRS {name}={value} must be >= 1 (Hydra: shaping.{name}).")
+        self.obs_key, self.action_key = obs_key, action_key
+        self.next_obs_key = ("next", *_nested(obs_key))
+        #: what the estimator reads of a transition (its views are made from these): all the labelled store keeps
+        self.source_keys = [obs_key, action_key, self.next_obs_key, ("next", "reward")]
+        self.reward_set = RewardSet(int(n_z), base_reward)
+        self.estimator = RewardEstimator(
+            obs_dim, action_dim, self.reward_set, obs_key=obs_key, action_key=action_key,
+            discrete_actions=discrete_actions, hidden=list(hidden), dropout=float(dropout), c=float(c),
+            threshold=float(threshold), network=network,  # λ is held here, read by the loss and the relabel
+        )
+        self.loss = SSRSLoss(
+            self.estimator, beta=float(beta), base_supervision=base_supervision, monotonicity=bool(monotonicity),
+            strong_mask=bool(strong_mask), labelled_confidence_mask=bool(labelled_confidence_mask),
+            base_weight=float(base_weight),
+        )
+        leaf = _nested(obs_key)[-1]
+        self.loss.set_keys(weak_state=f"{leaf}_weak", strong_state=f"{leaf}_strong", next_weak_state=("next", f"{leaf}_weak"),
+                           next_strong_state=("next", f"{leaf}_strong"), action=action_key)
+        # the window is sized for the smallest candidate share, so for the adaptive schedule's largest p_u
+        target = None if target_shaped_fraction is None else float(target_shaped_fraction)
+        self.controller = ShapedFractionController(target, p_u=ADAPTIVE_P_U_MAX if adaptive_p_u else float(p_u))
+        self.optimizer = make_adam(self.estimator.parameters(), lr=float(lr))
+        self.update_every = int(update_every)
+        self.update_every_env_steps = None if update_every_env_steps is None else int(update_every_env_steps)
+        weak, strong = weak if weak is not None else DEFAULT_WEAK, strong if strong is not None else DEFAULT_STRONG
+        self._views = [self._make_views(weak, strong, seed, "main"), self._make_views(weak, strong, seed, "labelled")]
+        self.mode = mode
+        self.adaptive = bool(adaptive_p_u)
+        self.relabel_every = int(relabel_every)
+        # schedules and counters are buffers, so they are in the checkpoint with the rest of the module
+        self.register_buffer("next_relabel", torch.tensor(self.relabel_every))
+        self.register_buffer("estimator_updates", torch.zeros((), dtype=torch.long))
+        self.register_buffer("relabel_passes", torch.zeros((), dtype=torch.long))
+        self.register_buffer("rewards_outside_z", torch.zeros((), dtype=torch.long))
+        # the cadence's own counts (a loop that passes its update count to step() needs only the env-step ones)
+        self.register_buffer("backbone_updates", torch.zeros((), dtype=torch.long))
+        self.register_buffer("env_steps", torch.zeros((), dtype=torch.long))
+        self.register_buffer("estimator_steps_due", torch.zeros((), dtype=torch.long))
+        self._outside_values: set[float] = set()
+        self._warned_outside = False
+        if mode == "potential":
+            self.relabel = PotentialShaping(self.estimator, gamma=float(gamma), scale=float(potential_scale))
+        else:
+            relabel_cls = SSRSRelabel if mode == "sample" else BufferRelabel
+            self.relabel = relabel_cls(self.estimator, p_u=float(p_u), controller=self.controller,
+                                       seed=None if seed is None else stream_seed(seed, "relabel"))
+        #: the reward the backbone's loss must read: ``("next", "reward")`` unless ``mode="buffer"``
+        self.backbone_reward_key = self.relabel.shaped_reward_key
+        self.labelled = dump_filled_rows_only(
+            TensorDictReplayBuffer(storage=LazyTensorStorage(int(labelled_capacity)), batch_size=int(labelled_batch_size)))
+
+    @classmethod
+    def from_env(cls, env, base_reward: float, *, obs_key: NestedKey = "observation", action_key: NestedKey | None = None,
+                 **kwargs) -> SSRS:
+        """An :class:`SSRS` sized from a TorchRL env's specs: ``obs_dim`` from ``env.observation_spec[obs_key]``,
+        ``action_dim`` and ``discrete_actions`` from its action spec (one-hot or categorical: discrete).
+        ``kwargs`` go to the constructor.
+
+        Examples:
+            >>> from torchrl.testing.mocking_classes import ContinuousActionVecMockEnv
+            >>> ssrs = SSRS.from_env(ContinuousActionVecMockEnv(), base_reward=0.0)
+            >>> ssrs.estimator.net.obs_dim, ssrs.estimator.net.action_dim
+            (7, 7)
+        """
+        from torchrl.data import Categorical, OneHot
+
+        if _nested(obs_key) not in {_nested(k) for k in env.observation_spec.keys(True, True)}:
+            raise KeyError(f"SSRS.from_env: the env has no observation {obs_key!r} (argument obs_key); its observations "
+                           f"are {sorted(str(k) for k in env.observation_spec.keys(True, True))}. A dict observation "
+                           "must first be flattened into one vector (e.g. torchrl's CatTensors).")
+        action_key = env.action_key if action_key is None else action_key
+        action_spec = env.full_action_spec[action_key]
+        discrete = isinstance(action_spec, (OneHot, Categorical))
+        action_dim = int(action_spec.space.n) if discrete else int(action_spec.shape[-1])
+        obs_dim = int(env.observation_spec[obs_key].shape[-1])
+        return cls(obs_dim, action_dim, base_reward, obs_key=obs_key, action_key=action_key, discrete_actions=discrete,
+                   **kwargs)
+
+    def _make_views(self, weak, strong, seed: int | None, buffer: str) -> list:
+        def view(spec, kind):
+            spec = {"name": spec} if isinstance(spec, str) else dict(spec)
+            name = spec.pop("name")
+            return make_view(name, self.obs_key, view=kind, seed=None if seed is None else stream_seed(seed, f"views/{buffer}/{kind}"),
+                             **spec)
+
+        return [view(weak, "weak"), view(strong, "strong")]
+
+    # ---- what a loop calls -------------------------------------------------------------------------------------
+
+    def transforms(self) -> list:
+        """The replay-buffer transforms to append, in order (none in ``mode="buffer"``: call :meth:`after_extend`)."""
+        return [] if self.mode == "buffer" else [self.relabel]
+
+    def observe(self, data: TensorDictBase) -> None:
+        """Call on each collected batch: Z grows from its rewards, its rewarded transitions are kept in the labelled
+        store, its env steps count towards ``update_every_env_steps``. In ``mode="buffer"`` it also gives ``data``
+        the shaped-reward keys, so call it before ``rb.extend(data)``."""
+        require_keys(data, self.source_keys, "SSRS.observe",
+                     f"SSRS reads obs_key={self.obs_key!r}, ('next', obs_key), action_key={self.action_key!r} and "
+                     "('next', 'reward') of each collected transition: pass the collector's batch, and build SSRS with "
+                     "the keys your env writes")
+        if self.mode == "buffer":
+            self.relabel.init_keys(data)
+        if self.update_every_env_steps:
+            before = int(self.env_steps)
+            self.env_steps += data.numel()
+            k = self.update_every_env_steps
+            self.estimator_steps_due += int(self.env_steps) // k - before // k
+        else:
+            self.env_steps += data.numel()
+        reward = data.get(("next", "reward")).reshape(-1)
+        self.reward_set.update(reward)
+        outside = self.reward_set.index_of(reward) < 0  # Z was full when this value first came
+        if outside.any():
+            self._count_outside(reward[outside])
+        labelled = ~self.reward_set.is_base(reward) & ~outside
+        if labelled.any():
+            self.labelled.extend(data.select(*self.source_keys).reshape(-1)[labelled])
+
+    def step(self, batch: TensorDictBase, update: int | None = None) -> dict:
+        """Call after each backbone update with the batch it trained on: the shaped share of the batch and, when an
+        estimator step is due, that step's losses (``ssrs/loss_*``). ``update``: the loop's own count of backbone
+        updates before this one (the trainer's); by default SSRS counts them itself."""
+        if update is None:
+            update = int(self.backbone_updates)
+        self.backbone_updates.fill_(update + 1)
+        metrics = self.shaped_metrics(batch)
+        if not self._estimator_step_due(update):
+            return metrics
+        metrics.update(self.train_estimator(batch, update))
+        return metrics
+
+    def _estimator_step_due(self, update: int) -> bool:
+        if self.update_every_env_steps:
+            if int(self.estimator_steps_due) <= 0:
+                return False
+            self.estimator_steps_due -= 1
+            return True
+        return update % self.update_every == 0
+
+    def estimator_batch(self, batch: TensorDictBase) -> TensorDictBase:
+        """``batch`` and a draw from the labelled store, each with its weak and strong views: what :class:`SSRSLoss`
+        reads. ``batch`` must hold the env reward at ``("next", "reward_env")`` when its reward is shaped."""
+        keys = self.source_keys + [("next", "reward_env")]  # reward_env exists where a transform shaped the reward
+        return torch.cat([self._with_views(batch.select(*keys, strict=False), 0),
+                          self._with_views(self._labelled_sample().select(*keys, strict=False), 1)])
+
+    def train_estimator(self, batch: TensorDictBase, update: int | None = None) -> dict:
+        """One estimator step now, on ``batch`` plus a draw from the labelled store; ``{}`` while the store is empty
+        (no rewarded transition observed yet)."""
+        if len(self.labelled) == 0:
+            return {}
+        require_keys(batch, self.source_keys[:3], "SSRS.train_estimator",
+                     f"the estimator reads obs_key={self.obs_key!r}, ('next', obs_key) and action_key={self.action_key!r}: "
+                     "pass the batch rb.sample() gave")
+        with timeit("estimator_update"):
+            est_batch = self.estimator_batch(batch)
+            self.estimator.train()
+            out = self.loss(est_batch)
+            terms = {k: v for k, v in out.items() if k.startswith("loss_")}  # torchrl's rule: L is their sum
+            check_finite(terms, "SSRS estimator", int(self.estimator_updates) if update is None else update)
+            self.optimizer.zero_grad(set_to_none=True)
+            loss = sum(terms.values())
+            loss.backward()
+            self.optimizer.step()
+            self.estimator.eval()  # inference mode between steps: relabelling skips the mode round trip
+        self.estimator_updates += 1
+        metrics = {f"ssrs/{k}": v.detach() for k, v in out.items()}
+        metrics["ssrs/loss"] = loss.detach()
+        metrics["ssrs/reward_set_size"] = torch.tensor(float(len(self.reward_set)))
+        return metrics
+
+    def after_extend(self, rb, env_steps: int, progress: float) -> dict:
+        """Call after ``rb.extend`` where ``mode="buffer"`` (a relabelling pass every ``relabel_every`` env steps) or
+        ``adaptive_p_u`` (the schedule reads the buffer); ``progress``: the share of the run done, in [0, 1]."""
+        metrics = {}
+        if self.adaptive:  # N_r: the labelled rows in the buffer now (not ever: the buffer wraps)
+            reward = rb.storage.get(slice(0, len(rb))).get(("next", "reward"))
+            n_labelled = int((~self.reward_set.is_base(reward) & (self.reward_set.index_of(reward) >= 0)).sum())
+            self.relabel.p_u = adaptive_p_u(n_labelled, len(rb), progress)
+            metrics["ssrs/p_u"] = self.relabel.p_u
+        if self.mode == "buffer" and env_steps >= int(self.next_relabel) and len(self.labelled):
+            self.next_relabel.fill_((env_steps // self.relabel_every + 1) * self.relabel_every)  # on schedule, no catch-up burst
+            self.relabel_passes += 1
+            chosen = self.relabel(rb)
+            flags = rb.storage.get(slice(0, len(rb))).get(self.relabel.shaped_flag_key)
+            metrics["ssrs/buffer_relabelled"] = float(chosen.numel())
+            metrics["ssrs/buffer_shaped_fraction"] = flags.float().mean().item()
+        return metrics
+
+    # ---- what it reports ---------------------------------------------------------------------------------------
+
+    def shaped_metrics(self, batch: TensorDictBase) -> dict:
+        """How much of a sampled batch is shaped: all rows and the unlabelled ones (what φ* sets); in
+        ``mode="potential"``, the mean F and mean |F|."""
+        if self.mode == "potential":
+            f = batch.get(self.relabel.bonus_key)
+            return {"ssrs/potential_bonus": f.mean(), "ssrs/potential_bonus_abs": f.abs().mean()}
+        require_keys(batch, [("next", "shaped")], "SSRS.step",
+                     "the flag the relabel transform writes: append ssrs.transforms() to the replay buffer and pass the "
+                     "batch rb.sample() gave")
+        shaped = batch.get(("next", "shaped"))
+        env_reward = batch.get(("next", "reward_env") if self.mode == "sample" else ("next", "reward"))
+        unlabelled = self.reward_set.is_base(env_reward)
+        return {
+            "ssrs/shaped_fraction": shaped.float().mean(),
+            "ssrs/unlabelled_shaped_fraction": (shaped & unlabelled).sum() / unlabelled.sum().clamp_min(1),
+            "ssrs/logit_offset": self.controller.offset.clamp(-1e4, 1e4).clone(),
+        }
+
+    def counters(self) -> dict:
+        """Running counts, those above 0: estimator steps, buffer relabelling passes, rewards a full Z could not hold."""
+        counts = {"ssrs/estimator_updates": self.estimator_updates, "ssrs/relabel_passes": self.relabel_passes,
+                  "ssrs/rewards_outside_z": self.rewards_outside_z}
+        return {k: float(v) for k, v in counts.items() if v > 0}
+
+    # ---- state -------------------------------------------------------------------------------------------------
+
+    def generators(self) -> list[torch.Generator]:
+        """Every random generator SSRS draws from (views of both buffers, then the relabel's), for checkpoints."""
+        views = [v.generator for views in self._views for v in views]
+        return views + ([self.relabel.generator] if hasattr(self.relabel, "generator") else [])
+
+    def checkpoint_components(self) -> dict:
+        """State beside the module's own ``state_dict`` (Z, estimator, controller, counters): its optimiser and the
+        labelled store, as :class:`torchrl.checkpoint.Checkpoint` components."""
+        from ssrs_torchrl.checkpointing import BufferDump
+
+        return {"shaping_optimizer": self.optimizer, "labelled_store": BufferDump(self.labelled)}
+
+    def _load_from_state_dict(self, state_dict, prefix, *args, **kwargs):
+        # a checkpoint written before the cadence counts existed keeps their fresh values
+        for name in ("backbone_updates", "env_steps", "estimator_steps_due"):
+            state_dict.setdefault(prefix + name, getattr(self, name).clone())
+        super()._load_from_state_dict(state_dict, prefix, *args, **kwargs)
+
+    # ---- internals ---------------------------------------------------------------------------------------------
+
+    def _with_views(self, td: TensorDictBase, which: int) -> TensorDictBase:
+        """The weak and strong views of ``td``'s states, by the view transforms of buffer ``which``
+        (0: the replay buffer, 1: the labelled store)."""
+        for view in self._views[which]:
+            td = view.forward(td)
+        return td
+
+    def _labelled_sample(self) -> TensorDictBase:
+        sample = self.labelled.sample()
+        if self.mode != "buffer":  # the store holds env rewards only: its reward *is* the env reward
+            sample.set(("next", "reward_env"), sample.get(("next", "reward")))
+        return sample
+
+    def _count_outside(self, rewards: torch.Tensor) -> None:
+        """Rewards that a full Z cannot hold: kept out of the labelled store, the loss and relabelling
+        (the backbone still gets them), counted, and reported once with the N_z that would hold them."""
+        self.rewards_outside_z += rewards.numel()
+        new = {round(float(r), 6) for r in rewards.unique()} - self._outside_values
+        self._outside_values |= new
+        if new and not self._warned_outside:
+            self._warned_outside = True
+            log.warning(
+                "the reward set Z is full (N_z=%d: %s) and reward %s is not in it: such transitions are not "
+                "used to train the estimator or relabelled (the backbone still gets their reward; ssrs/rewards_outside_z "
+                "counts them). Set n_z (shaping.n_z) to %d or more to include the values seen so far.",
+                self.reward_set.capacity, self.reward_set.values[self.reward_set.mask].tolist(), sorted(new),
+                self.reward_set.capacity + len(self._outside_values),
+            )

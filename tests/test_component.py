@@ -1,0 +1,186 @@
+"""The SSRS component (ssrs_torchrl.ssrs.SSRS) and the public API: what a TorchRL user's own loop relies on --
+the wiring, the cadence (backbone updates or env steps), errors that name the missing key or the wrong argument,
+and checkpoints written before the component existed."""
+import pytest
+import torch
+from tensordict import TensorDict
+from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
+from torchrl.testing.mocking_classes import ContinuousActionVecMockEnv, DiscreteActionVecMockEnv
+
+import ssrs_torchrl
+from ssrs_torchrl import SSRS, SSRSLoss, SSRSRelabel
+from ssrs_torchrl.ssrs import RewardEstimator, RewardSet
+
+
+def transitions(n=32, obs_dim=3, action_dim=2, rewarded=4, obs_key="observation", seed=0):
+    g = torch.Generator().manual_seed(seed)
+    reward = torch.zeros(n, 1)
+    reward[:rewarded] = 1.0
+    return TensorDict({obs_key: torch.randn(n, obs_dim, generator=g), "action": torch.randn(n, action_dim, generator=g),
+                       ("next", obs_key): torch.randn(n, obs_dim, generator=g), ("next", "reward"): reward}, [n])
+
+
+def make_ssrs(**kwargs):
+    torch.manual_seed(0)
+    return SSRS(3, 2, base_reward=0.0, **{"labelled_batch_size": 4, "seed": 0, **kwargs})
+
+
+def test_the_public_api_is_importable_from_the_package_and_lists_its_names():
+    for name in ssrs_torchrl.__all__:
+        assert getattr(ssrs_torchrl, name) is not None, name
+    assert {"SSRS", "RewardSet", "RewardEstimator", "SSRSLoss", "SSRSRelabel", "PotentialShaping", "GaussianNoise",
+            "EntropyAugmentation"} <= set(ssrs_torchrl.__all__)
+    with pytest.raises(AttributeError):
+        ssrs_torchrl.NotAName  # noqa: B018
+
+
+def test_importing_the_package_does_not_import_torch():
+    import subprocess
+    import sys
+
+    code = "import sys, ssrs_torchrl, ssrs_torchrl.schema; print('torch' in sys.modules)"
+    assert subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip() == "False"
+
+
+def test_from_env_reads_the_specs():
+    ssrs = SSRS.from_env(ContinuousActionVecMockEnv(), base_reward=0.0)
+    assert (ssrs.estimator.net.obs_dim, ssrs.estimator.net.action_dim, ssrs.estimator.net.discrete_actions) == (7, 7, False)
+    discrete = SSRS.from_env(DiscreteActionVecMockEnv(), base_reward=0.0)
+    assert discrete.estimator.net.discrete_actions and discrete.estimator.net.action_dim == 7
+    with pytest.raises(KeyError, match=r"no observation 'state' \(argument obs_key\).*observation"):
+        SSRS.from_env(ContinuousActionVecMockEnv(), base_reward=0.0, obs_key="state")
+
+
+def test_observe_grows_z_and_keeps_the_rewarded_transitions():
+    ssrs = make_ssrs()
+    ssrs.observe(transitions(rewarded=0))
+    assert len(ssrs.reward_set) == 1 and len(ssrs.labelled) == 0
+    ssrs.observe(transitions(rewarded=5))
+    assert len(ssrs.reward_set) == 2 and len(ssrs.labelled) == 5 and int(ssrs.env_steps) == 64
+
+
+def test_a_buffer_with_the_transform_gives_batches_the_step_trains_on():
+    ssrs = make_ssrs(update_every=1, p_u=1.0, threshold=0.5)
+    rb = TensorDictReplayBuffer(storage=LazyTensorStorage(100), batch_size=16)
+    for t in ssrs.transforms():
+        rb.append_transform(t)
+    data = transitions()
+    ssrs.observe(data)
+    rb.extend(data)
+    batch = rb.sample()
+    assert {("next", "reward_env"), ("next", "shaped")} <= set(batch.keys(True))
+    before = [p.clone() for p in ssrs.estimator.parameters()]
+    metrics = ssrs.step(batch)
+    assert int(ssrs.estimator_updates) == 1 and all(torch.isfinite(metrics[f"ssrs/loss_{k}"]) for k in ("r", "s", "qv"))
+    assert any(not torch.equal(a, b) for a, b in zip(before, ssrs.estimator.parameters()))
+    assert not ssrs.estimator.training  # eval between steps: relabelling needs no mode round trip
+
+
+def test_cadence_in_backbone_updates():
+    ssrs = make_ssrs(update_every=3)
+    ssrs.observe(transitions())
+    batch = ssrs.transforms()[0](transitions())
+    for _ in range(7):
+        ssrs.step(batch)
+    assert int(ssrs.estimator_updates) == 3  # updates 0, 3 and 6
+    assert int(ssrs.backbone_updates) == 7
+
+
+def test_cadence_in_env_steps():
+    ssrs = make_ssrs(update_every_env_steps=50)
+    batch = ssrs.transforms()[0](transitions())
+    ssrs.observe(transitions(n=120))  # 120 env steps: two estimator steps due
+    for _ in range(10):
+        ssrs.step(batch)
+    assert int(ssrs.estimator_updates) == 2
+    ssrs.observe(transitions(n=30))  # 150: one more
+    for _ in range(10):
+        ssrs.step(batch)
+    assert int(ssrs.estimator_updates) == 3
+
+
+def test_no_estimator_step_before_a_rewarded_transition():
+    ssrs = make_ssrs(update_every=1)
+    ssrs.observe(transitions(rewarded=0))
+    ssrs.step(ssrs.transforms()[0](transitions(rewarded=0)))
+    assert int(ssrs.estimator_updates) == 0
+
+
+# ---- errors that name what is missing -------------------------------------------------------------------------
+
+def test_the_loss_without_the_views_names_the_missing_key():
+    z = RewardSet(2, base_reward=0.0)
+    z.update(torch.tensor([1.0]))
+    loss = SSRSLoss(RewardEstimator(3, 2, z))
+    data = transitions(obs_key="state")
+    with pytest.raises(KeyError, match=r"no entry 'state_weak' \(the weak view of the state.*GaussianNoise"):
+        loss(data)
+
+
+def test_a_wrong_observation_key_is_named_by_the_relabel():
+    z = RewardSet(2, base_reward=0.0)
+    z.update(torch.tensor([1.0]))
+    est = RewardEstimator(3, 2, z, obs_key="state")
+    with pytest.raises(KeyError, match=r"SSRSRelabel: the batch has no entry 'state' .*obs_key='state'.*observation"):
+        SSRSRelabel(est, p_u=1.0, seed=0)(transitions())
+
+
+def test_a_wrong_observation_key_is_named_by_observe():
+    ssrs = make_ssrs(obs_key="state")
+    with pytest.raises(KeyError, match=r"SSRS.observe: the batch has no entry 'state'.*obs_key='state'"):
+        ssrs.observe(transitions())
+
+
+def test_a_wrong_action_size_names_the_argument_and_the_shape():
+    ssrs = make_ssrs(update_every=1)
+    ssrs.observe(transitions())
+    with pytest.raises(ValueError, match=r"action_dim=2, but the action has shape \(\d+, 5\): expected \[\.\.\., 2\]"):
+        ssrs.step(ssrs.transforms()[0](transitions(action_dim=5)))
+    est = RewardEstimator(3, 4, RewardSet(2, base_reward=0.0), discrete_actions=True)
+    with pytest.raises(ValueError, match=r"action_dim=4.*one-hot"):
+        est.net.log_rq(torch.zeros(5, 3), torch.zeros(5, 3))
+    with pytest.raises(ValueError, match=r"obs_dim=3, but the state has shape \(5, 6\)"):
+        est.net.log_rv(torch.zeros(5, 6))
+
+
+def test_a_batch_without_the_transform_is_named_by_step():
+    ssrs = make_ssrs()
+    with pytest.raises(KeyError, match=r"no entry \('next', 'shaped'\).*append ssrs.transforms\(\)"):
+        ssrs.step(transitions())
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"n_z": 1}, r"SSRS n_z=1 .*\(Hydra: shaping.n_z\)"),
+    ({"p_u": 1.5}, r"SSRSRelabel p_u=1.5 must lie in \[0, 1\] \(Hydra: shaping.p_u\)"),
+    ({"threshold": 0.0}, r"threshold=0.0 .*\(Hydra: shaping.threshold\)"),
+    ({"beta": 2.0}, r"SSRSLoss beta=2.0 .*\(Hydra: shaping.beta\)"),
+    ({"update_every": 0}, r"SSRS update_every=0"),
+    ({"update_every_env_steps": 0}, r"SSRS update_every_env_steps=0"),
+    ({"mode": "nope"}, r"SSRS mode='nope'"),
+    ({"target_shaped_fraction": 2.0}, r"target=2.0 .*\(Hydra: shaping.target_shaped_fraction\)"),
+])
+def test_range_errors_name_the_constructor_argument_then_the_hydra_key(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        make_ssrs(**kwargs)
+
+
+# ---- state ------------------------------------------------------------------------------------------------------
+
+def test_a_state_dict_without_the_cadence_counts_still_loads():
+    """Checkpoints written before the component had its own counts (the trainer's, until then) load unchanged."""
+    ssrs = make_ssrs()
+    ssrs.observe(transitions())
+    state = ssrs.state_dict()
+    for name in ("backbone_updates", "env_steps", "estimator_steps_due"):
+        state.pop(name)
+    fresh = make_ssrs()
+    fresh.load_state_dict(state)  # strict
+    assert len(fresh.reward_set) == 2 and int(fresh.env_steps) == 0
+
+
+def test_the_trainer_plugin_is_the_component():
+    from ssrs_torchrl.shaping.her_ssrs import HERSSRSShaping
+    from ssrs_torchrl.shaping.potential import SSRSPotentialShaping
+    from ssrs_torchrl.shaping.ssrs import SSRSShaping
+
+    assert all(issubclass(cls, SSRS) for cls in (SSRSShaping, SSRSPotentialShaping, HERSSRSShaping))
