@@ -1,9 +1,9 @@
-"""Speed and cost of training, plain vs SSRS, in one sitting: the figures of issue 10 and the README.
+"""Speed and cost of training, plain vs SSRS, measured in interleaved rounds: the tables of docs/performance.md.
 
     python benchmarks/perf.py                 # the full benchmark (~15-25 min on 2 busy cores)
     python benchmarks/perf.py --smoke         # a tiny budget: checks that every part runs (~1-2 min)
-    python benchmarks/perf.py --markdown      # also print the README's performance section
-    python benchmarks/perf.py --readme        # ... and rewrite it between the README's perf markers
+    python benchmarks/perf.py --markdown      # also print the performance tables
+    python benchmarks/perf.py --docs          # ... and rewrite them between docs/performance.md's perf markers
     python benchmarks/perf.py --tree /path/to/other/checkout   # the same figures for another tree, interleaved
     python benchmarks/perf.py --only fetch_ddpg --settings issue --sb3 DIR    # ... and Stable-Baselines3's DDPG
     python benchmarks/perf.py --project 25000 [--tree OTHER]  # the paper's 250k Venture run, projected (two at once)
@@ -44,7 +44,8 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-README_BEGIN, README_END = "<!-- perf:begin (python benchmarks/perf.py --readme) -->", "<!-- perf:end -->"
+README_BEGIN, README_END = "<!-- perf:begin (python benchmarks/perf.py --docs) -->", "<!-- perf:end -->"
+PAGE = "docs/performance.md"  # the page whose tables --docs rewrites
 
 #: evaluation as the presets run it: (name, overrides); the ``*_varied`` ones by a RAM-following policy
 #: (see ``_ram_policy``)
@@ -669,10 +670,11 @@ def main() -> None:
     parser.add_argument("--project", type=int, default=None, metavar="STEPS",
                         help="only project the paper's 250k Venture run from STEPS env steps of it, two runs side "
                              "by side (this tree and the first --tree, or two of this tree), swapped each round")
-    parser.add_argument("--markdown", action="store_true", help="print the README section")
-    parser.add_argument("--readme", action="store_true", help="rewrite the README section between its markers")
+    parser.add_argument("--markdown", action="store_true", help="print the performance tables")
+    parser.add_argument("--docs", "--readme", dest="readme", action="store_true",
+                        help="rewrite the tables between docs/performance.md's markers (--readme: its former name)")
     parser.add_argument("--json", default=None, help="write every figure to this file")
-    parser.add_argument("--from-json", default=None, help="measure nothing: print / write the README section of a saved --json")
+    parser.add_argument("--from-json", default=None, help="measure nothing: print / write the performance tables of a saved --json")
     parser.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     parser.add_argument("--one-shot", default=None, help=argparse.SUPPRESS)
     parser.add_argument("--kwargs", default="{}", help=argparse.SUPPRESS)
@@ -860,14 +862,14 @@ def report(results: dict, args) -> None:
     if args.markdown or args.readme:
         print(md)
     if args.readme:
-        readme = ROOT / "README.md"
+        readme = ROOT / PAGE
         text = readme.read_text()
         if README_BEGIN not in text:
-            raise SystemExit(f"README.md has no {README_BEGIN!r} marker")
+            raise SystemExit(f"{PAGE} has no {README_BEGIN!r} marker")
         head, rest = text.split(README_BEGIN, 1)
         tail = rest.split(README_END, 1)[1]
         readme.write_text(f"{head}{README_BEGIN}\n{md}\n{README_END}{tail}")
-        print("README.md performance section rewritten")
+        print(f"{PAGE} performance tables rewritten")
 
 
 def _mean(xs):

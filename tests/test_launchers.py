@@ -86,8 +86,8 @@ def test_submitit_local_sweep_of_two_cells(tmp_path):
 
 
 def test_the_readme_slurm_sweep_composes_to_a_requeueing_slurm_launcher():
-    # no SLURM here: the README's command, composed as Hydra would launch it
-    readme = (ROOT / "README.md").read_text()
+    # no SLURM cluster in the tests: the documented command (docs/clusters.md), composed as Hydra would launch it
+    readme = (ROOT / "docs" / "clusters.md").read_text()
     line = next(x for x in readme.splitlines() if x.startswith("python train.py -m hydra/launcher=slurm "))
     overrides = [a.split(",")[0] for a in shlex.split(line)[3:] if not a.startswith("hydra.sweep")]  # one cell of it
     with initialize_config_dir(str(CONF), version_base="1.3"):

@@ -1,5 +1,5 @@
-"""The README's sweep on a running Ray cluster, on a real one: a local head on the loopback address, the
-README's command as written (a smaller budget added), and Ray's own task records to show where the jobs ran."""
+"""The documented sweep (docs/clusters.md) on a running Ray cluster, on a real one: a local head on the loopback address, the
+command as written (a smaller budget added), and Ray's own task records to show where the jobs ran."""
 import json
 import os
 import shlex
@@ -15,7 +15,7 @@ pytest.importorskip("hydra_plugins.hydra_ray_launcher")
 state = pytest.importorskip("ray.util.state")
 
 ROOT = Path(__file__).resolve().parents[1]
-README = (ROOT / "README.md").read_text()
+CLUSTERS = (ROOT / "docs" / "clusters.md").read_text()  # where the README sends cluster users
 BUDGET = ["total_frames=200", "init_random_frames=100", "eval_every=100", "eval_episodes=1", "batch_size=32",
           "env.eval_max_steps=100", "progress=false"]
 
@@ -27,9 +27,9 @@ def free_port() -> int:
 
 
 def readme_command(launcher: str) -> list[str]:
-    lines = [line for line in README.splitlines()
+    lines = [line for line in CLUSTERS.splitlines()
              if line.startswith("python train.py -m") and f"hydra/launcher={launcher} " in line]
-    assert len(lines) == 1, f"the README should show one hydra/launcher={launcher} sweep"
+    assert len(lines) == 1, f"docs/clusters.md should show one hydra/launcher={launcher} sweep"
     return shlex.split(lines[0], comments=True)
 
 
