@@ -96,7 +96,7 @@ def _sync_eval_normaliser(env, eval_env) -> None:
         dst.scale.data.copy_(src.scale.data)
 
 
-@dataclass
+@dataclass(kw_only=True)  # after Run's defaulted fields (probe): built by keyword only
 class RestoredRun(Run):
     """A :class:`~ssrs_torchrl.trainer.Run` restored from disk, with where it came from."""
 

@@ -99,6 +99,17 @@ def test_cadence_in_env_steps():
     assert int(ssrs.estimator_updates) == 3
 
 
+def test_env_steps_observed_without_updates_do_not_pile_up():
+    ssrs = make_ssrs(update_every_env_steps=50)
+    batch = ssrs.transforms()[0](transitions())
+    for _ in range(10):  # a warm-up of 1000 env steps, no backbone update yet
+        ssrs.observe(transitions(n=100))
+    ssrs.observe(transitions(n=50))  # learning starts: one step due, not 21
+    for _ in range(25):
+        ssrs.step(batch)
+    assert int(ssrs.estimator_updates) == 1
+
+
 def test_no_estimator_step_before_a_rewarded_transition():
     ssrs = make_ssrs(update_every=1)
     ssrs.observe(transitions(rewarded=0))

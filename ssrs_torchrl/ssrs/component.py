@@ -74,7 +74,9 @@ class SSRS(nn.Module):
 
     The cadence is one estimator step every ``update_every`` backbone updates (default 25: once per 50-step
     FetchReach episode at 0.5 updates per env step), or, with ``update_every_env_steps=K``, one step for every K
-    env steps :meth:`observe` has seen (the paper's "once per episode" is ``K`` = the episode length).
+    env steps :meth:`observe` has seen (the paper's "once per episode" is ``K`` = the episode length), taken at the
+    next :meth:`step` calls, at most one per call; steps a batch made due but no :meth:`step` took before the next
+    :meth:`observe` are dropped, so a warm-up of collection without updates does not end in a burst.
 
     Args:
         obs_dim (int): features of the state the estimator reads at ``obs_key``.
@@ -263,8 +265,8 @@ class SSRS(nn.Module):
         def view(spec, kind):
             spec = {"name": spec} if isinstance(spec, str) else dict(spec)
             name = spec.pop("name")
-            return make_view(name, self.obs_key, view=kind, seed=None if seed is None else stream_seed(seed, f"views/{buffer}/{kind}"),
-                             **spec)
+            view_seed = None if seed is None else stream_seed(seed, f"views/{buffer}/{kind}")
+            return make_view(name, self.obs_key, view=kind, seed=view_seed, **spec)
 
         return [view(weak, "weak"), view(strong, "strong")]
 
@@ -284,13 +286,11 @@ class SSRS(nn.Module):
                      "the keys your env writes")
         if self.mode == "buffer":
             self.relabel.init_keys(data)
-        if self.update_every_env_steps:
-            before = int(self.env_steps)
-            self.env_steps += data.numel()
-            k = self.update_every_env_steps
-            self.estimator_steps_due += int(self.env_steps) // k - before // k
-        else:
-            self.env_steps += data.numel()
+        before = int(self.env_steps)
+        self.env_steps += data.numel()
+        if self.update_every_env_steps:  # the steps this batch made due; what earlier ones left undone is dropped,
+            k = self.update_every_env_steps  # so a warm-up without step() calls does not end in a burst
+            self.estimator_steps_due.fill_(int(self.env_steps) // k - before // k)
         reward = data.get(("next", "reward")).reshape(-1)
         self.reward_set.update(reward)
         outside = self.reward_set.index_of(reward) < 0  # Z was full when this value first came
