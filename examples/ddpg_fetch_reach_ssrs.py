@@ -16,7 +16,7 @@ from tensordict.nn import TensorDictModule, TensorDictSequential
 from torch import nn
 from torchrl.collectors import Collector
 from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
-from torchrl.envs import CatTensors, Compose, DoubleToFloat, GymEnv, TransformedEnv
+from torchrl.envs import CatTensors, Compose, DoubleToFloat, GymEnv, ObservationNorm, TransformedEnv
 from torchrl.modules import MLP, AdditiveGaussianModule, ValueOperator
 from torchrl.objectives import DDPGLoss, SoftUpdate, ValueEstimators
 
@@ -28,8 +28,12 @@ GOAL_KEYS = ["observation", "achieved_goal", "desired_goal"]
 
 def make_env(seed: int) -> TransformedEnv:
     gym.register_envs(gymnasium_robotics)
-    env = TransformedEnv(GymEnv("FetchReach-v4"), Compose(DoubleToFloat(), CatTensors(GOAL_KEYS, "state", del_keys=False)))
+    norm = ObservationNorm(in_keys=["state"], standard_normal=True)  # DDPG needs it on Fetch
+    env = TransformedEnv(GymEnv("FetchReach-v4"),
+                         Compose(DoubleToFloat(), CatTensors(GOAL_KEYS, "state", del_keys=False), norm))
     env.set_seed(seed)
+    norm.init_stats(num_iter=1000, reduce_dim=0, cat_dim=0)  # statistics of 1000 random steps
+    norm.scale.data.clamp_(min=0.01)  # a near-constant feature is not blown up
     return env
 
 
