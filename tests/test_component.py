@@ -195,3 +195,19 @@ def test_the_trainer_plugin_is_the_component():
     from ssrs_torchrl.shaping.ssrs import SSRSShaping
 
     assert all(issubclass(cls, SSRS) for cls in (SSRSShaping, SSRSPotentialShaping, HERSSRSShaping))
+
+
+def test_the_env_step_cadence_is_a_config_key_off_by_default_and_checked():
+    from ssrs_torchrl.config import validate_config
+    from ssrs_torchrl.errors import ConfigError
+    from omegaconf import open_dict
+    from test_config import make_cfg
+
+    assert make_cfg().shaping.update_every_env_steps is None
+    validate_config(make_cfg("shaping.update_every_env_steps=50"))
+    with pytest.raises(ConfigError, match="shaping.update_every_env_steps=0"):
+        validate_config(make_cfg("shaping.update_every_env_steps=0"))
+    saved = make_cfg()  # a config saved before the key existed still validates
+    with open_dict(saved):
+        del saved.shaping["update_every_env_steps"]
+    validate_config(saved)
