@@ -163,3 +163,14 @@ def test_runs_of_two_code_versions_or_protocols_are_never_pooled(tmp_path):
     labels = sorted(k[3] for k in groups)
     assert labels == ["code=aaaaaaa, protocol=fresh-paired-v2", "code=bbbbbbb, protocol=fresh-paired-v2",
                       "code=unrecorded, protocol=unrecorded"]
+
+
+def test_the_grid_composes_the_oracle_on_the_dense_twin_and_every_other_arm_on_the_sparse_task():
+    """The sweep's order: the sweeper's params (seed) first, then the command line (+experiment=, then +arm=)."""
+    for arm, env, shaping in (("oracle", "pointmaze_medium_dense", "none"), ("plain", "pointmaze_medium", "none"),
+                              ("her_ssrs", "pointmaze_medium", "her_ssrs"), ("ssrs_potential", "pointmaze_medium", "ssrs_potential")):
+        cfg = make_cfg("seed=0", "+experiment=testbed_pointmaze_medium", f"+arm={arm}")
+        assert (cfg.env.name, cfg.shaping.name, cfg.total_frames) == (env, shaping, 300000)
+    assert make_cfg("+experiment=testbed_pointmaze_medium", "+arm=ssrs_potential").shaping.potential_scale == 50
+    # an arm composed before the experiment (as a sweeper param would be) loses its env: why the arms are not listed there
+    assert make_cfg("seed=0", "+arm=oracle", "+experiment=testbed_pointmaze_medium").env.name == "pointmaze_medium"

@@ -3,7 +3,11 @@
 # one tagged code version and one evaluation protocol (fresh start states at each evaluation, the same ones for
 # every arm at one seed), paired by seed. Seeds outermost, so that a partial grid is balanced.
 #   python train.py -m hydra/launcher=local hydra.launcher.n_jobs=2 +experiment=testbed_pointmaze_medium \
+#     +arm=plain,oracle,ssrs,ssrs_target_0.02,supervised,ssrs_potential,her,her_ssrs \
 #     hydra.sweep.dir=multirun/testbed_pointmaze_medium
+# The arms go on the command line, after +experiment=: a sweeper puts its own params first, so an arm listed here
+# would be composed before this file and the oracle arm's env (the dense twin) would lose to the env below.
+# plain = the floor, oracle = plain on the dense twin, ssrs_potential at the pilot's scale (conf/arm/).
 # Rerun the same command to continue an interrupted grid (sweep jobs auto-resume their directory), from a checkout
 # of the same tag: summary.json records the code of every session, and RESULTS.md splits cells by it.
 #
@@ -22,6 +26,7 @@
 defaults:
   - override /env: pointmaze_medium
   - override /algo: ddpg
+  - override /shaping: none  # the floor, where no +arm= is given
 
 total_frames: 300000
 eval_every: 10000
@@ -32,6 +37,4 @@ checkpoint:
 hydra:
   sweeper:
     params:
-      seed: 0,1,2,3,4
-      # plain = the floor (sparse), oracle = plain on the dense twin; ssrs_potential at the pilot's scale (conf/arm/)
-      +arm: plain,oracle,ssrs,ssrs_target_0.02,supervised,ssrs_potential,her,her_ssrs
+      seed: 0,1,2,3,4  # outermost: the command line's +arm= list (above) varies inside each seed
