@@ -139,6 +139,11 @@ def _flat(d: dict, prefix: str = "") -> dict:
 
 
 COMMITTED = sorted((ROOT / "results").glob("*/*/config_history.yaml"))
+#: presets renamed since a committed grid ran from them (results folder -> {the override then: the override now})
+RENAMED = {"testbed_pointmaze_medium": {"+experiment=testbed_pointmaze_medium": "+experiment=testbed_pointmaze_medium_v1"}}
+#: arm values changed since a committed grid ran (results folder -> {arm override: what reproduces it today}):
+#: the first test bed's ssrs_potential ran before its arm named the pilot's scale
+PINNED = {"testbed_pointmaze_medium": {"+arm=ssrs_potential": ["shaping.potential_scale=1"]}}
 
 
 @pytest.mark.skipif(not COMMITTED, reason="no committed results in this checkout")
@@ -153,6 +158,10 @@ def test_a_preset_still_composes_to_the_runs_committed_from_it():
     checked = 0
     for path in COMMITTED:
         overrides = yaml.safe_load(path.read_text())[0]["overrides"]
+        renamed = RENAMED.get(path.parent.parent.name, {})
+        overrides = [renamed.get(o, o) for o in overrides]
+        pinned = PINNED.get(path.parent.parent.name, {})
+        overrides += [extra for o in overrides for extra in pinned.get(o, [])]
         if not any(o.startswith("+experiment=") for o in overrides):
             continue
         then = _flat(yaml.safe_load((path.parent / "config.yaml").read_text()))
