@@ -9,6 +9,7 @@ from omegaconf import OmegaConf
 from tensordict.nn import TensorDictModule
 from torchrl.envs import GymEnv, RenameTransform, TransformedEnv
 
+from ssrs_torchrl import registry
 from ssrs_torchrl.envs import gym_base, gym_envs, make_env, make_eval_env
 from ssrs_torchrl.trainer import episode_returns, episode_successes, evaluate
 
@@ -34,6 +35,15 @@ def cartpole(builder):
 
 
 CARTPOLE = cartpole("make_cartpole")
+
+
+@pytest.fixture(autouse=True)
+def trust_this_module():
+    """The builders above live beside no config directory of ours: trust them as a user's method is trusted,
+    by passing this directory as a search path (``hydra.searchpath=[file://...]``)."""
+    registry.allow_search_paths([f"file://{Path(__file__).resolve().parent}"])
+    yield
+    registry.allow_search_paths([])
 
 
 def lean(state):  # a fixed deterministic policy that keeps the pole up for a while: varied episode lengths
