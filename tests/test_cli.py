@@ -37,6 +37,7 @@ def read_scalar(path):
     return [(int(step), float(value)) for step, value in csv.reader(path.open())]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("algo", ["ddpg", "sac"])
 @pytest.mark.parametrize("shaping", ["ssrs", "none", "sors", "her"])
 def test_train_writes_finite_summary_and_metrics(tmp_path, algo, shaping):

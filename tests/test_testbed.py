@@ -23,18 +23,19 @@ TINY = ["total_frames=300", "init_random_frames=100", "eval_every=100", "eval_ep
 @pytest.fixture(scope="module")
 def two_arms(tmp_path_factory):
     """Two arms at one seed, each evaluated 3 times; the goals each evaluation's episodes started from."""
-    played, real = {}, trainer.evaluate
+    played, real, now = {}, trainer.evaluate, {}
 
     def recording(env, policy, episodes, *args, evaluation=0, **kwargs):
         metrics, rollout = real(env, policy, episodes, *args, evaluation=evaluation, **kwargs)
         starts = torch.cat([torch.ones(1, dtype=torch.bool), rollout["next", "episode_end"].reshape(-1)[:-1]])
-        played.setdefault(arm, []).append((evaluation, rollout["desired_goal"][starts].clone()))
+        played.setdefault(now["arm"], []).append((evaluation, rollout["desired_goal"][starts].clone()))
         return metrics, rollout
 
     summaries = {}
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(trainer, "evaluate", recording)
         for arm in ("none", "ssrs"):
+            now["arm"] = arm  # the arm whose run is evaluating, read by the recorder above
             summaries[arm] = trainer.train(make_cfg(f"shaping={arm}", *TINY), tmp_path_factory.mktemp(arm))
     return played, summaries
 
