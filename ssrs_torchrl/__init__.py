@@ -61,6 +61,7 @@ COMMANDS = (
     "ssrs_torchrl.analysis.aggregate",
     "ssrs_torchrl.analysis.consensus",
     "ssrs_torchrl.analysis.inference",
+    "ssrs_torchrl.analysis.paired",
     "ssrs_torchrl.analysis.pilot",
     "ssrs_torchrl.analysis.results",
     "ssrs_torchrl.analysis.stats",

@@ -175,3 +175,39 @@ def test_the_grid_composes_the_oracle_on_the_dense_twin_and_every_other_arm_on_t
     assert make_cfg("+experiment=testbed_pointmaze_medium", "+arm=ssrs_potential").shaping.potential_scale == 50
     # an arm composed before the experiment (as a sweeper param would be) loses its env: why the arms are not listed there
     assert make_cfg("seed=0", "+arm=oracle", "+experiment=testbed_pointmaze_medium").env.name == "pointmaze_medium"
+
+
+def test_the_paired_command_prints_the_verdicts_and_the_runs_the_rule_asks_for_next(tmp_path, capsys):
+    import json
+
+    from ssrs_torchrl.analysis import paired
+
+    def run(name, seed, auc, shaping="none", dense=False):
+        d = tmp_path / f"{name}-seed{seed}"
+        d.mkdir()
+        history = [{"env_steps": 100 * (i + 1), "eval/success_rate": auc} for i in range(3)]
+        (d / "summary.json").write_text(json.dumps({
+            "env": "pointmaze_medium_dense" if dense else "pointmaze_medium", "algo": "ddpg", "shaping": shaping,
+            "seed": seed, "env_steps": 300, "eval_history": history, "code": "abc1234",
+            "eval_protocol": {"id": "fresh-paired-v2"}}))
+        twin = "  sparse_twin: pointmaze_medium\n" if dense else ""
+        (d / "config.yaml").write_text(f"total_frames: 300\nenv:\n  name: {name}\n{twin}shaping:\n  name: {shaping}\n")
+        (d / "config_history.yaml").write_text(f"- overrides: [seed={seed}, +experiment=testbed_pointmaze_medium]\n")
+
+    for seed in range(5):
+        run("floor", seed, 0.2)
+        run("oracle", seed, 0.6, dense=True)
+        run("ssrs", seed, 0.2 + (0.2 if seed % 2 == 0 else -0.1), shaping="ssrs")  # d: +.2 −.1 +.2 −.1 +.2
+    for seed in range(2):
+        run("her", seed, 0.9, shaping="her")
+    paired.main([str(tmp_path), "--reps", "2000"])
+    out = capsys.readouterr().out
+    ssrs_row = next(line for line in out.splitlines() if line.startswith("| ssrs |"))
+    assert "| 5 |" in ssrs_row and "0.2 [" in ssrs_row and "undecided: go on to 10 seeds" in ssrs_row  # G = 0.08 / 0.4
+    her_row = next(line for line in out.splitlines() if line.startswith("| her |"))
+    assert "| 2 |" in her_row and "too few seeds (2 of 5)" in her_row
+    assert "- her: 2 of 5 seeds (0, 1)" in out
+    assert ("+experiment=testbed_pointmaze_medium hydra.sweep.dir=multirun/testbed_pointmaze_medium_seeds5-9 "
+            "seed=5,6,7,8,9 +arm=plain,oracle,ssrs") in out
+    with pytest.raises(SystemExit, match="no floor and oracle runs"):
+        paired.main([str(tmp_path / "nothing")])

@@ -1,5 +1,10 @@
 """Paired statistics of the oracle test bed and its verdict rule, fixed before the runs (DESIGN.md §5.1).
 
+    python -m ssrs_torchrl.analysis.paired results/testbed_pointmaze_medium_v2 [multirun/testbed_pointmaze_medium ...]
+
+prints the paired table of every block (task, code version, protocol) under the given directories and what the rule
+asks for next: the seeds a cell still lacks, and the command that takes its undecided cells to 10 seeds.
+
 The test bed pairs its runs by seed: at one seed every arm plays the same evaluation episodes (``provenance.py``'s
 protocol) from the same agent draws. So an arm is judged by its per-seed differences from the floor at the same
 seed, d_i = S_arm,i − S_floor,i, and its gain recovered G = mean(d) / mean(S_oracle − S_floor) over the seeds that
@@ -21,6 +26,7 @@ not go below 0.0625, which is why the rule is one-sided, in the direction each v
 """
 from __future__ import annotations
 
+import argparse
 import itertools
 from dataclasses import dataclass
 
@@ -253,3 +259,65 @@ def paired_section(runs, reps: int = 10_000) -> str:
         return ("_No test-bed runs with a recorded code version and evaluation protocol have both references (floor "
                 "and oracle) yet._")
     return "\n\n".join(block_table(b, reps) for b in blocks)
+
+
+def arm_option(arm: str) -> str:
+    """The ``+arm=`` option (``conf/arm/``) that runs the arm :func:`arm_name` calls ``arm``."""
+    return {"floor": "plain"}.get(arm, arm.split(" (", 1)[0])
+
+
+def next_steps(block: Block, reps: int = 10_000) -> list[str]:
+    """What the rule asks of this block next: the seeds each cell lacks below :data:`MIN_PAIRS`, and for the cells
+    it leaves undecided at :data:`MIN_PAIRS` or more pairs (but fewer than :data:`MAX_PAIRS`), the sweep that takes
+    them, with the floor and the oracle, to :data:`MAX_PAIRS` seeds."""
+    lines, undecided = [], []
+    floor, oracle = block.arms["floor"], block.arms["oracle"]
+    for arm in sorted(block.arms):
+        seeds = sorted(block.arms[arm])
+        if len(seeds) < MIN_PAIRS:
+            lines.append(f"{arm}: {len(seeds)} of {MIN_PAIRS} seeds ({', '.join(map(str, seeds))})")
+    auc = lambda by_seed: {s: run_scores(r)["auc"] for s, r in by_seed.items()}  # noqa: E731
+    for arm in sorted(set(block.arms) - {"floor", "oracle"}):
+        refs = ["floor"] + (["her"] if arm == "her_ssrs" and "her" in block.arms else [])
+        for ref in refs:
+            result = compare(auc(block.arms[arm]), auc(block.arms[ref]), auc(floor), auc(oracle), reps)
+            if result and result.verdict.startswith("undecided:") and arm_option(arm) not in undecided:
+                undecided.append(arm_option(arm))
+    if undecided:
+        experiment = started_from(next(iter(floor.values())))
+        seeds = ",".join(map(str, range(MIN_PAIRS, MAX_PAIRS)))
+        lines.append(f"undecided at {MIN_PAIRS} pairs, to go on to {MAX_PAIRS} seeds ({', '.join(undecided)}), from a "
+                     f"checkout of code {block.code}:\n  python train.py -m hydra/launcher=local hydra.launcher.n_jobs=2 "
+                     f"+experiment={experiment} hydra.sweep.dir=multirun/{experiment}_seeds{MIN_PAIRS}-{MAX_PAIRS - 1} "
+                     f"seed={seeds} +arm=plain,oracle,{','.join(undecided)}")
+    return lines
+
+
+def started_from(run) -> str:
+    """The ``+experiment=`` preset a run was started from (its ``config_history.yaml``; read as data, safely)."""
+    import yaml
+
+    path = run.path / "config_history.yaml"
+    history = yaml.safe_load(path.read_text()) if path.is_file() else None
+    overrides = (history or [{}])[0].get("overrides", []) if isinstance(history, list) else []
+    return next((o.split("=", 1)[1] for o in overrides if str(o).startswith("+experiment=")), f"testbed_{run.env}")
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(description="The test bed's paired table, verdicts and next runs.")
+    parser.add_argument("roots", nargs="+", help="directories holding finished runs (a sweep directory, results/...)")
+    parser.add_argument("--reps", type=int, default=10_000, help="bootstrap replications (default 10000)")
+    args = parser.parse_args(argv)
+    from ssrs_torchrl.analysis.stats import load_runs
+
+    blocks = find_blocks(load_runs(*args.roots))
+    if not blocks:
+        raise SystemExit(f"error: no floor and oracle runs at a recorded code version under {', '.join(args.roots)}")
+    for block in blocks:
+        print(block_table(block, args.reps), "", "Next, by the rule:", sep="\n")
+        print("\n".join(f"- {line}" for line in next_steps(block, args.reps)) or "- nothing: every cell has its verdict")
+        print()
+
+
+if __name__ == "__main__":
+    main()
