@@ -81,6 +81,16 @@ def test_fast_probability_of_improvement_is_rliables():
     assert stats._probability_of_improvement(x, x) == pytest.approx(metrics.probability_of_improvement(x, x))
 
 
+def test_fast_score_distribution_is_rliables():
+    from rliable import library
+
+    rng = np.random.default_rng(3)
+    for shape in [(1, 1), (5, 1), (4, 3)]:
+        x = rng.integers(0, 4, size=shape).astype(float)  # ties with τ on purpose: "above" is strict in both
+        taus = np.array([-1.0, 0.0, 1.0, 1.5, 3.0, 4.0])
+        np.testing.assert_array_equal(stats._score_distribution(x, taus), library.score_distributions(x, taus))
+
+
 def test_probability_of_improvement_and_profile():
     hi_scores, lo_scores = np.array([10.0, 11.0, 12.0, 13.0]), np.array([0.0, 1.0, 2.0, 3.0])
     p, lo, hi = stats.probability_of_improvement(hi_scores, lo_scores, reps=REPS)

@@ -213,24 +213,36 @@ def _cell(t: tuple) -> str:
     return f"{fmt(t[0])} [{fmt(t[1])}, {fmt(t[2])}]"
 
 
-def block_table(block: Block, reps: int = 10_000) -> str:
+def block_comparisons(block: Block, reps: int = 10_000) -> list[tuple[str, str, dict[str, PairedResult]]]:
+    """Every comparison the rule makes in ``block``: each arm against the floor, and ``her_ssrs`` also against
+    ``her``, as ``(arm, reference, {score: PairedResult})``; comparisons without a shared seed are left out."""
+    scores = {arm: {s: run_scores(r) for s, r in by_seed.items()} for arm, by_seed in block.arms.items()}
+
+    def of(arm: str, kind: str) -> dict[int, float]:
+        return {s: v[kind] for s, v in scores.get(arm, {}).items()}
+
+    pairs = [(arm, "floor") for arm in sorted(block.arms) if arm not in ("floor", "oracle")]
+    if {"her", "her_ssrs"} <= set(block.arms):
+        pairs.append(("her_ssrs", "her"))
+    out = []
+    for arm, ref in pairs:
+        results = {kind: compare(of(arm, kind), of(ref, kind), of("floor", kind), of("oracle", kind), reps)
+                   for kind in SCORES}
+        if results[PRIMARY] is not None:
+            out.append((arm, ref, results))
+    return out
+
+
+def block_table(block: Block, reps: int = 10_000, comparisons=None) -> str:
     """The block's paired table: each arm against the floor (``her_ssrs`` also against ``her``), the verdict by
-    the rule above, final-10 and final-3 beside it, and the probe-set ρ."""
+    the rule above, final-10 and final-3 beside it, and the probe-set ρ. ``comparisons``: those of
+    :func:`block_comparisons`, where the caller has them already."""
     from ssrs_torchrl.analysis.results import _table
     from ssrs_torchrl.analysis.stats import fmt
 
-    scores = {arm: {s: run_scores(r) for s, r in by_seed.items()} for arm, by_seed in block.arms.items()}
-    of = lambda arm, kind: {s: v[kind] for s, v in scores.get(arm, {}).items()}  # noqa: E731
-    floor, oracle = (lambda kind: of("floor", kind)), (lambda kind: of("oracle", kind))
     rows = []
-    comparisons = [(arm, "floor") for arm in sorted(block.arms) if arm not in ("floor", "oracle")]
-    if {"her", "her_ssrs"} <= set(block.arms):
-        comparisons.append(("her_ssrs", "her"))
-    for arm, ref in comparisons:
-        results = {kind: compare(of(arm, kind), of(ref, kind), floor(kind), oracle(kind), reps) for kind in SCORES}
+    for arm, ref, results in comparisons if comparisons is not None else block_comparisons(block, reps):
         primary = results[PRIMARY]
-        if primary is None:
-            continue
         rho = np.array([probe_rho(block.arms[arm][s]) for s in primary.seeds])
         rho_cell = "–" if np.isnan(rho).all() else f"{fmt(np.nanmean(rho[:, 0]))} / {fmt(np.nanmean(rho[:, 1]))}"
         rows.append([arm if ref == "floor" else f"{arm} vs her", str(len(primary.seeds)), fmt(primary.arm_mean),
@@ -266,23 +278,19 @@ def arm_option(arm: str) -> str:
     return {"floor": "plain"}.get(arm, arm.split(" (", 1)[0])
 
 
-def next_steps(block: Block, reps: int = 10_000) -> list[str]:
+def next_steps(block: Block, reps: int = 10_000, comparisons=None) -> list[str]:
     """What the rule asks of this block next: the seeds each cell lacks below :data:`MIN_PAIRS`, and for the cells
     it leaves undecided at :data:`MIN_PAIRS` or more pairs (but fewer than :data:`MAX_PAIRS`), the sweep that takes
-    them, with the floor and the oracle, to :data:`MAX_PAIRS` seeds."""
+    them, with the floor and the oracle, to :data:`MAX_PAIRS` seeds. ``comparisons`` as in :func:`block_table`."""
     lines, undecided = [], []
-    floor, oracle = block.arms["floor"], block.arms["oracle"]
+    floor = block.arms["floor"]
     for arm in sorted(block.arms):
         seeds = sorted(block.arms[arm])
         if len(seeds) < MIN_PAIRS:
             lines.append(f"{arm}: {len(seeds)} of {MIN_PAIRS} seeds ({', '.join(map(str, seeds))})")
-    auc = lambda by_seed: {s: run_scores(r)["auc"] for s, r in by_seed.items()}  # noqa: E731
-    for arm in sorted(set(block.arms) - {"floor", "oracle"}):
-        refs = ["floor"] + (["her"] if arm == "her_ssrs" and "her" in block.arms else [])
-        for ref in refs:
-            result = compare(auc(block.arms[arm]), auc(block.arms[ref]), auc(floor), auc(oracle), reps)
-            if result and result.verdict.startswith("undecided:") and arm_option(arm) not in undecided:
-                undecided.append(arm_option(arm))
+    for arm, _, results in comparisons if comparisons is not None else block_comparisons(block, reps):
+        if results[PRIMARY].verdict.startswith("undecided:") and arm_option(arm) not in undecided:
+            undecided.append(arm_option(arm))
     if undecided:
         experiment = started_from(next(iter(floor.values())))
         seeds = ",".join(map(str, range(MIN_PAIRS, MAX_PAIRS)))
@@ -314,8 +322,10 @@ def main(argv=None) -> None:
     if not blocks:
         raise SystemExit(f"error: no floor and oracle runs at a recorded code version under {', '.join(args.roots)}")
     for block in blocks:
-        print(block_table(block, args.reps), "", "Next, by the rule:", sep="\n")
-        print("\n".join(f"- {line}" for line in next_steps(block, args.reps)) or "- nothing: every cell has its verdict")
+        comparisons = block_comparisons(block, args.reps)  # one bootstrap per cell, for the table and the next steps
+        print(block_table(block, comparisons=comparisons), "", "Next, by the rule:", sep="\n")
+        steps = next_steps(block, comparisons=comparisons)
+        print("\n".join(f"- {line}" for line in steps) or "- nothing: every cell has its verdict")
         print()
 
 

@@ -347,6 +347,11 @@ def _probability_of_improvement(x: np.ndarray, y: np.ndarray) -> float:
     return float(((diff > 0) + 0.5 * (diff == 0)).mean(axis=(0, 1)).mean())
 
 
+def _score_distribution(scores: np.ndarray, taus: np.ndarray) -> np.ndarray:
+    """rliable's ``score_distributions(scores, taus)`` (the share of all entries above each τ) in one comparison."""
+    return (scores.reshape(-1, 1) > taus.reshape(1, -1)).mean(axis=0)
+
+
 class _bootstrap:
     """An rliable bootstrap whose ``conf_int`` runs under ``np.random.seed(seed)``: rliable draws its resampling
     indices from NumPy's global generator (``np.random.choice``) and ignores arch's ``seed`` / ``random_state``.
@@ -403,8 +408,8 @@ def performance_profile(scores, taus, reps: int = DEFAULT_REPS, seed: int = 0, s
     library, _ = _require_rliable()
     x, taus = _matrix(scores), np.asarray(taus, dtype=float)
 
-    def func(s):
-        return library.score_distributions(s, taus)
+    def func(s):  # rliable's score_distributions, broadcast over τ instead of np.vectorize's Python loop
+        return _score_distribution(s, taus)
 
     lo, hi = _bootstrap(library.StratifiedBootstrap(x), seed).conf_int(
         func, reps=reps, size=size, method="percentile")
