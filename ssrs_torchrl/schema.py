@@ -192,11 +192,10 @@ def _target_within_p_u(cfg: DictConfig) -> None:
 def _target_can_be_held(cfg: DictConfig) -> None:
     """A φ* whose quantile needs the candidates of more than MAX_WINDOW_BATCHES sampled batches is refused (only
     a dialled config imports the controller, and torch with it, here)."""
-    from ssrs_torchrl.ssrs.control import MAX_WINDOW_BATCHES, MIN_SHAPED_IN_WINDOW, controller_window
-
     s = cfg.shaping
     if not s.target_shaped_fraction or s.mode != "sample" or s.adaptive_p_u or not s.p_u:
         return  # buffer mode decodes a p_u share of the whole buffer at once: any φ* has rows enough
+    from ssrs_torchrl.ssrs.control import MAX_WINDOW_BATCHES, MIN_SHAPED_IN_WINDOW, controller_window
     per_batch = int(cfg.batch_size) * s.p_u
     lowest = MIN_SHAPED_IN_WINDOW / (MAX_WINDOW_BATCHES * int(cfg.batch_size))
     scale = 10 ** (1 - math.floor(math.log10(lowest)))

@@ -1,4 +1,5 @@
 import os
+import re
 
 import pytest
 import torch
@@ -15,6 +16,16 @@ def _obs_stats_cache(tmp_path_factory):
     """The observation-statistics cache of the tests (and of the runs they start) lives in a fresh directory,
     not the user's ~/.cache."""
     os.environ["SSRS_TORCHRL_CACHE"] = str(tmp_path_factory.mktemp("ssrs_cache"))
+
+
+#: run a child Python with these flags and pass its stderr to :func:`imported_torch`: a check that a refusal came
+#: "before anything heavy starts" without a clock (a timed assertion fails on a loaded machine)
+IMPORT_LOG = ["-X", "importtime"]
+
+
+def imported_torch(stderr: str) -> bool:
+    """Whether a child run with :data:`IMPORT_LOG` imported torch (at any depth of its import tree)."""
+    return re.search(r"^import time:.*\|\s+torch$", stderr, flags=re.M) is not None
 
 
 def set_constant_logits(estimator: RewardEstimator, logits) -> None:

@@ -5,20 +5,20 @@ import math
 import os
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
+from conftest import IMPORT_LOG, imported_torch
 
 ROOT = Path(__file__).resolve().parents[1]
 TINY = ["total_frames=400", "init_random_frames=100", "frames_per_batch=50", "eval_every=200",
         "eval_episodes=1", "batch_size=32", "progress=false"]
 
 
-def run_train(tmp_path, *overrides):
+def run_train(tmp_path, *overrides, python_flags=()):
     env = {**os.environ, "RL_LOGGING_LEVEL": "WARNING"}
     return subprocess.run(
-        [sys.executable, str(ROOT / "train.py"), *overrides, f"hydra.run.dir={tmp_path}"],
+        [sys.executable, *python_flags, str(ROOT / "train.py"), *overrides, f"hydra.run.dir={tmp_path}"],
         cwd=tmp_path.parent, capture_output=True, text=True, env=env, timeout=600,
     )
 
@@ -125,15 +125,15 @@ def test_bad_input_exits_with_a_clear_error_and_keeps_existing_files(tmp_path, o
     keep = {run_dir / "summary.json": '{"previous": true}', run_dir / "checkpoints" / "note": "saved"}
     for path, text in keep.items():
         path.write_text(text)
-    start = time.perf_counter()
-    proc = run_train(run_dir, *TINY, override)
+    proc = run_train(run_dir, *TINY, override, python_flags=IMPORT_LOG)
     assert proc.returncode != 0
     assert message in proc.stderr
     assert all(path.read_text() == text for path, text in keep.items())
     added = {p.relative_to(run_dir).parts[0] for p in run_dir.rglob("*")} - {"checkpoints", "summary.json"}
     assert added <= {"train.log", ".lock"}  # the log says why; Hydra's record of a session that never ran is gone
-    if override != "env.base_reward=3.0":  # that check needs the env; the others come first
-        assert time.perf_counter() - start < 30  # generous for a loaded CI box; ~5 s when idle
+    # "before anything heavy starts", checked without a clock: the refusal comes before torch is even imported
+    # (env.base_reward is the exception: it is checked against the env's own rewards, so the env is built)
+    assert imported_torch(proc.stderr) == (override == "env.base_reward=3.0"), override
 
 
 def test_a_kept_run_directory_loses_only_the_refused_sessions_hydra_record(tmp_path):

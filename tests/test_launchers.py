@@ -12,6 +12,7 @@ import types
 from pathlib import Path
 
 import pytest
+from conftest import IMPORT_LOG, imported_torch
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 from torchrl.checkpoint import CheckpointRotation
@@ -28,12 +29,13 @@ TINY = ["total_frames=400", "init_random_frames=100", "frames_per_batch=50", "ev
         "eval_episodes=1", "batch_size=32", "progress=false", "shaping=none"]
 
 
-def train_cmd(*overrides):
-    return [sys.executable, str(ROOT / "train.py"), *overrides]
+def train_cmd(*overrides, python_flags=()):
+    return [sys.executable, *python_flags, str(ROOT / "train.py"), *overrides]
 
 
-def run(cwd, *overrides, timeout=600):
-    return subprocess.run(train_cmd(*overrides), cwd=cwd, capture_output=True, text=True, env=ENV, timeout=timeout)
+def run(cwd, *overrides, timeout=600, python_flags=()):
+    return subprocess.run(train_cmd(*overrides, python_flags=python_flags), cwd=cwd, capture_output=True, text=True,
+                          env=ENV, timeout=timeout)
 
 
 def make_cfg(*overrides):
@@ -307,13 +309,12 @@ def _saved_run(run_dir: Path, *overrides) -> Path:
 def test_resume_refuses_overrides_that_change_the_run(tmp_path):
     run_dir = _saved_run(tmp_path / "run", *TINY)
     before = (run_dir / "config.yaml").read_text()
-    start = time.perf_counter()
-    proc = run(tmp_path, f"resume={run_dir}", "algo=sac", "seed=3", "total_frames=800")
+    proc = run(tmp_path, f"resume={run_dir}", "algo=sac", "seed=3", "total_frames=800", python_flags=IMPORT_LOG)
     assert proc.returncode == 2
     assert "algo=sac, seed=3 cannot change when a run is continued" in proc.stderr
     assert "total_frames, eval_every, eval_episodes, eval_envs, checkpoint.*, logger.*, progress" in proc.stderr
     assert (run_dir / "config.yaml").read_text() == before
-    assert time.perf_counter() - start < 30  # refused before torch loads (~3 s when idle)
+    assert not imported_torch(proc.stderr)  # refused before torch loads
 
 
 def test_prepare_run_applies_only_the_keys_that_may_change(tmp_path):
