@@ -233,15 +233,15 @@ def block_comparisons(block: Block, reps: int = 10_000) -> list[tuple[str, str, 
     return out
 
 
-def block_table(block: Block, reps: int = 10_000, comparisons=None) -> str:
+def block_table(block: Block, comparisons: list) -> str:
     """The block's paired table: each arm against the floor (``her_ssrs`` also against ``her``), the verdict by
-    the rule above, final-10 and final-3 beside it, and the probe-set ρ. ``comparisons``: those of
-    :func:`block_comparisons`, where the caller has them already."""
+    the rule above, final-10 and final-3 beside it, and the probe-set ρ. ``comparisons``:
+    :func:`block_comparisons` of the block (one bootstrap per cell, shared with :func:`next_steps`)."""
     from ssrs_torchrl.analysis.results import _table
     from ssrs_torchrl.analysis.stats import fmt
 
     rows = []
-    for arm, ref, results in comparisons if comparisons is not None else block_comparisons(block, reps):
+    for arm, ref, results in comparisons:
         primary = results[PRIMARY]
         rho = np.array([probe_rho(block.arms[arm][s]) for s in primary.seeds])
         rho_cell = "–" if np.isnan(rho).all() else f"{fmt(np.nanmean(rho[:, 0]))} / {fmt(np.nanmean(rho[:, 1]))}"
@@ -270,7 +270,7 @@ def paired_section(runs, reps: int = 10_000) -> str:
     if not blocks:
         return ("_No test-bed runs with a recorded code version and evaluation protocol have both references (floor "
                 "and oracle) yet._")
-    return "\n\n".join(block_table(b, reps) for b in blocks)
+    return "\n\n".join(block_table(b, block_comparisons(b, reps)) for b in blocks)
 
 
 def arm_option(arm: str) -> str:
@@ -278,7 +278,7 @@ def arm_option(arm: str) -> str:
     return {"floor": "plain"}.get(arm, arm.split(" (", 1)[0])
 
 
-def next_steps(block: Block, reps: int = 10_000, comparisons=None) -> list[str]:
+def next_steps(block: Block, comparisons: list) -> list[str]:
     """What the rule asks of this block next: the seeds each cell lacks below :data:`MIN_PAIRS`, and for the cells
     it leaves undecided at :data:`MIN_PAIRS` or more pairs (but fewer than :data:`MAX_PAIRS`), the sweep that takes
     them, with the floor and the oracle, to :data:`MAX_PAIRS` seeds. ``comparisons`` as in :func:`block_table`."""
@@ -288,7 +288,7 @@ def next_steps(block: Block, reps: int = 10_000, comparisons=None) -> list[str]:
         seeds = sorted(block.arms[arm])
         if len(seeds) < MIN_PAIRS:
             lines.append(f"{arm}: {len(seeds)} of {MIN_PAIRS} seeds ({', '.join(map(str, seeds))})")
-    for arm, _, results in comparisons if comparisons is not None else block_comparisons(block, reps):
+    for arm, _, results in comparisons:
         if results[PRIMARY].verdict.startswith("undecided:") and arm_option(arm) not in undecided:
             undecided.append(arm_option(arm))
     if undecided:
@@ -323,8 +323,8 @@ def main(argv=None) -> None:
         raise SystemExit(f"error: no floor and oracle runs at a recorded code version under {', '.join(args.roots)}")
     for block in blocks:
         comparisons = block_comparisons(block, args.reps)  # one bootstrap per cell, for the table and the next steps
-        print(block_table(block, comparisons=comparisons), "", "Next, by the rule:", sep="\n")
-        steps = next_steps(block, comparisons=comparisons)
+        print(block_table(block, comparisons), "", "Next, by the rule:", sep="\n")
+        steps = next_steps(block, comparisons)
         print("\n".join(f"- {line}" for line in steps) or "- nothing: every cell has its verdict")
         print()
 
