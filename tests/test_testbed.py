@@ -145,25 +145,32 @@ def test_runs_of_two_code_versions_or_protocols_are_never_pooled(tmp_path):
 
     from ssrs_torchrl.analysis import stats
 
-    def run(name, seed, code, protocol):
+    def run(name, seed, code, protocol, env="pointmaze_medium"):
         d = tmp_path / name
         d.mkdir()
-        summary = {"env": "pointmaze_medium", "algo": "ddpg", "shaping": "none", "seed": seed, "env_steps": 100,
+        summary = {"env": env, "algo": "ddpg", "shaping": "none", "seed": seed, "env_steps": 100,
                    "eval_history": [{"env_steps": 100, "eval/return": 1.0, "eval/success_rate": 0.5}]}
         if code:
             summary.update(code=code, eval_protocol={"id": protocol})
         (d / "summary.json").write_text(json.dumps(summary))
-        (d / "config.yaml").write_text("total_frames: 100\nenv: {name: pointmaze_medium}\n")
+        (d / "config.yaml").write_text(f"total_frames: 100\nenv: {{name: {env}}}\n")
 
     run("old", 0, None, None)
     run("a0", 0, "aaaaaaa", "fresh-paired-v2")
     run("a1", 1, "aaaaaaa", "fresh-paired-v2")
     run("b0", 0, "bbbbbbb", "fresh-paired-v2")
+    run("other_env", 0, None, None, env="fetch_reach")  # one code version on its env: nothing to tell apart
+    run("hero_old", 0, None, None, env="hero")  # two versions on one Atari game: every game's label names them,
+    run("hero_new", 0, "aaaaaaa", "fresh-paired-v2", env="hero")  # as the aggregate matches labels across games
+    run("seaquest_old", 0, None, None, env="seaquest")
     groups = stats.group_runs(stats.load_runs(tmp_path))
-    assert sorted(len(g) for g in groups.values()) == [1, 1, 2]
-    labels = sorted(k[3] for k in groups)
-    assert labels == ["code=aaaaaaa, protocol=fresh-paired-v2", "code=bbbbbbb, protocol=fresh-paired-v2",
-                      "code=unrecorded, protocol=unrecorded"]
+    labels = {(k[0], k[3]): len(g) for k, g in groups.items()}
+    unrecorded = "code=unrecorded, protocol=unrecorded"
+    assert labels == {("pointmaze_medium", "code=aaaaaaa, protocol=fresh-paired-v2"): 2,
+                      ("pointmaze_medium", "code=bbbbbbb, protocol=fresh-paired-v2"): 1,
+                      ("pointmaze_medium", unrecorded): 1, ("fetch_reach", ""): 1,
+                      ("hero", "code=aaaaaaa, protocol=fresh-paired-v2"): 1, ("hero", unrecorded): 1,
+                      ("seaquest", unrecorded): 1}
 
 
 def test_the_grid_composes_the_oracle_on_the_dense_twin_and_every_other_arm_on_the_sparse_task():

@@ -422,7 +422,9 @@ def build(roots: list[str], out: str | Path, k: int = stats.DEFAULT_K, reps: int
         "buffer size, update intervals) is named in *variant* only where it differs between runs of one budget. "
         "An Atari run's ALE semantics (`ALE v5 (sticky 0.25, skip 4)`, the default; `ALE v4 (sticky 0, skip 2–4)`, "
         "the paper's code's, `+experiment=paper_protocol_<game>`) are named in every Atari run's *variant* as soon as "
-        "two runs differ in them, and beside each game in the Atari aggregate.",
+        "two runs differ in them, and beside each game in the Atari aggregate. The code version and evaluation "
+        "protocol a run's `summary.json` names (`code=`, `protocol=`; `unrecorded` in runs from before it named "
+        "them) are named where runs of one env (on Atari, of any game) differ in them: such runs never pool.",
         "",
         "## Main comparison",
         "",

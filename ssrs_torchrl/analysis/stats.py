@@ -20,7 +20,9 @@ env/algo/shaping that differ in some config key (besides the seed and the bookke
 ``IGNORED_KEYS``) are told apart by a ``variant`` label of those keys, e.g. ``β=0.3`` or ``aug=cutout``.
 An Atari run's ALE semantics (``env.sticky_actions`` and ``env.frame_skip``: v5's 0.25 and 4, v4's 0 and 2–4)
 are one key, ``env.ale``, in every Atari run's label as soon as two runs differ in it, so that runs of
-different semantics never share a group, on a game or in the Atari aggregate, unnamed.
+different semantics never share a group, on a game or in the Atari aggregate, unnamed. The code version and
+evaluation protocol a ``summary.json`` names are compared like config keys (runs of two versions never pool) and
+named where runs of one env (on Atari, of any game) differ in them.
 The budget is not part of the label: a preset sets its schedule (``SCHEDULE_KEYS``: evaluation interval,
 warm-up, buffer size, ...) with its budget, so a schedule key joins the label only where it differs between
 runs of the same budget. A key absent from some runs' ``config.yaml`` (an older run, before the key
@@ -204,6 +206,9 @@ def comparable_config(cfg: dict) -> dict[str, str]:
     return flat
 
 
+PROVENANCE_KEYS = ("code", "protocol")
+
+
 def provenance_items(summary: dict) -> dict[str, str]:
     """The code version and evaluation protocol a run's ``summary.json`` names (``unrecorded`` in older runs)."""
     from ssrs_torchrl.provenance import UNRECORDED
@@ -216,24 +221,36 @@ def _differs(flats: list[dict[str, str]], key: str) -> bool:
     return len({f[key] for f in flats if key in f}) > 1
 
 
+def _provenance_domain(env: str) -> str:
+    """Where runs' code versions and protocols must read alike: every Atari game (the aggregate matches a method's
+    label across games), or one env alone (no other table pools runs across envs)."""
+    return "atari" if env in ATARI_REFERENCE_SCORES else env
+
+
 def label_variants(runs: list[Run]) -> None:
     """Set each run's ``variant_items``: the config keys that differ between runs of one env/algo/shaping
     (a ``SCHEDULE_KEYS`` key only where it differs between runs of the same budget).
 
-    The keys found for a shaping label all its runs, on every env, so that one variant reads the same on every
-    game. A run lacking a key takes the value every other run of its group has (``–`` if they disagree).
+    The config keys found for a shaping label all its runs, on every env, so that one variant reads the same on
+    every game. The code version and evaluation protocol (``provenance_items``) are compared like config keys, so
+    runs of two code versions never pool, but label only the runs of their ``_provenance_domain``: a task
+    rerun at a tagged version does not print ``code=unrecorded`` on every other env's rows. A run lacking a key
+    takes the value every other run of its group has (``–`` if they disagree).
     """
     groups = defaultdict(list)
-    for r in runs:  # what made the numbers is compared like a config key: runs of two code versions never pool
+    for r in runs:
         groups[(r.env, r.algo, r.shaping)].append((r, {**comparable_config(r.config), **provenance_items(r.summary)}))
-    varying = defaultdict(set)
-    for (_, _, shaping), members in groups.items():
+    varying = defaultdict(set)  # by shaping; the provenance keys by (domain, shaping)
+    for (env, _, shaping), members in groups.items():
         flats = [f for _, f in members]
         by_budget = defaultdict(list)
         for r, f in members:
             by_budget[r.budget].append(f)
         for k in {k for f in flats for k in f}:
-            if k in SCHEDULE_KEYS:
+            if k in PROVENANCE_KEYS:
+                if _differs(flats, k):
+                    varying[(_provenance_domain(env), shaping)].add(k)
+            elif k in SCHEDULE_KEYS:
                 if any(_differs(same_budget, k) for same_budget in by_budget.values()):
                     varying[shaping].add(k)
             elif _differs(flats, k):
@@ -241,10 +258,11 @@ def label_variants(runs: list[Run]) -> None:
     if _differs([f for members in groups.values() for _, f in members], ALE_KEY):  # never pool v5 and v4 unnamed:
         for (_, _, shaping) in groups:  # where any two runs differ in it, every Atari run's label names its semantics
             varying[shaping].add(ALE_KEY)
-    for (_, _, shaping), members in groups.items():
+    for (env, _, shaping), members in groups.items():
+        keys = varying[shaping] | varying[(_provenance_domain(env), shaping)]
         for r, f in members:
             items = {}
-            for k in sorted(varying[shaping]):
+            for k in sorted(keys):
                 present = {g[k] for _, g in members if k in g}
                 if present:  # a key no run of this group has stays out of its label
                     items[k] = f[k] if k in f else present.pop() if len(present) == 1 else "–"
