@@ -2,6 +2,11 @@
 failed or not started, with its env steps, its latest evaluation and, while it runs, the time it has left.
 
     python -m ssrs_torchrl.status multirun/testbed_pointmaze_medium
+    python -m ssrs_torchrl.status multirun/testbed_pointmaze_medium --collect results/testbed_pointmaze_medium_v2
+
+``--collect DEST`` copies each finished job's records (``summary.json``, its config files and metric CSVs, never
+checkpoints or logs) into ``DEST/<job dir name>/``: what ``results/`` commits, and all a later machine needs to
+count the cell as finished when they are copied back into a sweep directory (docs/clusters.md).
 
 Read-only and lock-free: a job is *running* when the process named in its ``.lock`` is alive on this host, so
 looking never blocks a job that starts at that moment. The jobs a sweep has are those of its ``multirun.yaml``
@@ -13,6 +18,8 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import os
+import shutil
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -120,11 +127,63 @@ def format_status(statuses: list[JobStatus]) -> str:
     return "\n".join(lines)
 
 
+RECORDS = ("summary.json", "config.yaml", "config_history.yaml")  # besides metrics/**/*.csv
+
+
+def _records(run_dir: Path) -> list[Path]:
+    """A run's small records, relative to it: regular files only, no link followed (the directory may be another's)."""
+    found = [Path(name) for name in RECORDS if (run_dir / name).is_file() and not (run_dir / name).is_symlink()]
+    for root, _, files in os.walk(run_dir / "metrics"):  # followlinks=False: a linked folder is not entered
+        for name in sorted(files):
+            path = Path(root) / name
+            if name.endswith(".csv") and path.is_file() and not path.is_symlink():
+                found.append(path.relative_to(run_dir))
+    return found
+
+
+def collect_finished(statuses: list[JobStatus], dest: str | Path) -> list[Path]:
+    """Copy each finished job's :func:`_records` into ``dest/<its directory name>/``; return the cells copied.
+
+    A cell already in ``dest`` with the same ``summary.json`` is left as it is; a folder of that name holding
+    anything else (another run's summary, none) refuses the whole collection before anything is copied, so
+    nothing already there is lost. Each cell is copied into a hidden folder first and renamed into place: a kill
+    mid-copy leaves no half cell that would count as finished."""
+    dest = Path(dest)
+    finished = [s.path for s in statuses if s.state == "finished"]
+
+    def same(run_dir: Path) -> bool:
+        there = dest / run_dir.name / "summary.json"
+        return there.is_file() and there.read_bytes() == (run_dir / "summary.json").read_bytes()
+
+    clash = [d.name for d in finished if (dest / d.name).exists() and not same(d)]
+    if clash:
+        raise SystemExit(f"error: {dest} already holds other folders named {', '.join(clash)} (not these runs): "
+                         f"collect into another directory, or remove those folders from it first")
+    copied = []
+    for run_dir in finished:
+        if same(run_dir):
+            continue
+        tmp = dest / f".{run_dir.name}.tmp"
+        shutil.rmtree(tmp, ignore_errors=True)
+        for rel in _records(run_dir):
+            (tmp / rel).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copyfile(run_dir / rel, tmp / rel)
+        tmp.replace(dest / run_dir.name)
+        copied.append(dest / run_dir.name)
+    return copied
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(prog="python -m ssrs_torchrl.status", description=__doc__.split("\n\n")[0])
     parser.add_argument("sweep_dir", type=Path, help="the directory a sweep wrote (its hydra.sweep.dir)")
+    parser.add_argument("--collect", type=Path, metavar="DEST",
+                        help="copy each finished job's summary.json, config files and metric CSVs into DEST/<job>/")
     args = parser.parse_args(argv)
-    print(format_status(sweep_status(args.sweep_dir)))
+    statuses = sweep_status(args.sweep_dir)
+    print(format_status(statuses))
+    if args.collect is not None:
+        copied = collect_finished(statuses, args.collect)
+        print(f"collected {len(copied)} finished job(s) into {args.collect}" + "".join(f"\n  {c.name}" for c in copied))
 
 
 if __name__ == "__main__":

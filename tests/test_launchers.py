@@ -19,7 +19,7 @@ from torchrl.checkpoint import CheckpointRotation
 
 from ssrs_torchrl.checkpointing import RunState, save_checkpoint, verify_integrity
 from ssrs_torchrl.config import ConfigError, prepare_run
-from ssrs_torchrl.status import format_status, sweep_status
+from ssrs_torchrl.status import collect_finished, format_status, sweep_status
 from ssrs_torchrl.stopping import LocalSweep, StopRequested, local_sweep_job
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -187,6 +187,43 @@ def test_the_status_of_a_sweep_names_each_jobs_state(tmp_path):
     gone = {"pid": 2 ** 22 + 7, "host": socket.gethostname(), "since": "then"}  # above Linux's pid_max default
     (tmp_path / "1-x-ddpg-ssrs-seed0" / ".lock").write_text(json.dumps(gone))
     assert sweep_status(tmp_path)[1].state == "stopped"  # its process has gone: the rerun resumes it
+
+
+def test_collecting_a_sweep_copies_the_finished_jobs_records_only(tmp_path):
+    sweep, dest = tmp_path / "sweep", tmp_path / "results"
+    sweep.mkdir()
+    (sweep / "multirun.yaml").write_text("hydra:\n  overrides:\n    task:\n    - seed=0,1,2\n")
+    for num, done in enumerate((True, True, False)):
+        d = sweep / f"{num}-x-ddpg-none-seed{num}"
+        (d / "metrics" / "scalars" / "eval").mkdir(parents=True)
+        (d / "checkpoints").mkdir()
+        (d / "config.yaml").write_text("total_frames: 1000\n")
+        (d / "metrics" / "scalars" / "eval" / "return.csv").write_text(f"1000,{num}.5\n")
+        (d / "metrics" / "scalars" / "eval" / "notes.txt").write_text("not a metric")
+        (d / "checkpoints" / "step_1000.pt").write_bytes(b"weights")
+        (d / "train.log").write_text("log")
+        if done:
+            (d / "summary.json").write_text(json.dumps({"env_steps": 1000, "seed": num}))
+    secret = tmp_path / "secret.csv"
+    secret.write_text("someone else's file")
+    (sweep / "0-x-ddpg-none-seed0" / "metrics" / "scalars" / "linked.csv").symlink_to(secret)
+
+    copied = collect_finished(sweep_status(sweep), dest)
+    assert [c.name for c in copied] == ["0-x-ddpg-none-seed0", "1-x-ddpg-none-seed1"]  # the unfinished job stays
+    files = sorted(str(f.relative_to(dest)) for f in dest.rglob("*") if f.is_file())
+    assert files == [f"{n}-x-ddpg-none-seed{n}/{f}" for n in (0, 1)
+                     for f in ("config.yaml", "metrics/scalars/eval/return.csv", "summary.json")]
+    assert (dest / "1-x-ddpg-none-seed1" / "metrics" / "scalars" / "eval" / "return.csv").read_text() == "1000,1.5\n"
+    assert [s.state for s in sweep_status(sweep)] == ["finished", "finished", "stopped"]  # the sweep is untouched
+
+    (sweep / "2-x-ddpg-none-seed2" / "summary.json").write_text(json.dumps({"env_steps": 1000, "seed": 2}))
+    assert [c.name for c in collect_finished(sweep_status(sweep), dest)] == ["2-x-ddpg-none-seed2"]  # only the new
+
+    (dest / "0-x-ddpg-none-seed0" / "summary.json").write_text(json.dumps({"env_steps": 1000, "seed": 7}))
+    (sweep / "3-x").mkdir()  # not a job of multirun.yaml: ignored
+    with pytest.raises(SystemExit, match="already holds other folders named 0-x-ddpg-none-seed0"):
+        collect_finished(sweep_status(sweep), dest)
+    assert json.loads((dest / "0-x-ddpg-none-seed0" / "summary.json").read_text())["seed"] == 7  # nothing replaced
 
 
 def test_a_stop_caught_while_a_sweep_job_starts_up_reaches_the_training_loop(tmp_path):
