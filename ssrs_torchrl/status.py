@@ -155,14 +155,13 @@ def collect_finished(statuses: list[JobStatus], dest: str | Path) -> list[Path]:
         there = dest / run_dir.name / "summary.json"
         return there.is_file() and there.read_bytes() == (run_dir / "summary.json").read_bytes()
 
-    clash = [d.name for d in finished if (dest / d.name).exists() and not same(d)]
+    todo = [d for d in finished if not same(d)]
+    clash = [d.name for d in todo if (dest / d.name).exists()]
     if clash:
         raise SystemExit(f"error: {dest} already holds other folders named {', '.join(clash)} (not these runs): "
                          f"collect into another directory, or remove those folders from it first")
     copied = []
-    for run_dir in finished:
-        if same(run_dir):
-            continue
+    for run_dir in todo:
         tmp = dest / f".{run_dir.name}.tmp"
         shutil.rmtree(tmp, ignore_errors=True)
         for rel in _records(run_dir):
