@@ -205,16 +205,23 @@ def test_the_paired_command_prints_the_verdicts_and_the_runs_the_rule_asks_for_n
         run("floor", seed, 0.2)
         run("oracle", seed, 0.6, dense=True)
         run("ssrs", seed, 0.2 + (0.2 if seed % 2 == 0 else -0.1), shaping="ssrs")  # d: +.2 −.1 +.2 −.1 +.2
+        run("her", seed, 0.6, shaping="her")  # G = 1 at every seed: helps
+        run("her_ssrs", seed, 0.6 + {0: 0.3, 1: -0.3}.get(seed, 0.0), shaping="her_ssrs")  # vs her: undecided
     for seed in range(2):
-        run("her", seed, 0.9, shaping="her")
+        run("sors", seed, 0.1, shaping="sors")
     paired.main([str(tmp_path), "--reps", "2000"])
     out = capsys.readouterr().out
     ssrs_row = next(line for line in out.splitlines() if line.startswith("| ssrs |"))
     assert "| 5 |" in ssrs_row and "0.2 [" in ssrs_row and "undecided: go on to 10 seeds" in ssrs_row  # G = 0.08 / 0.4
     her_row = next(line for line in out.splitlines() if line.startswith("| her |"))
-    assert "| 2 |" in her_row and "too few seeds (2 of 5)" in her_row
-    assert "- her: 2 of 5 seeds (0, 1)" in out
+    assert "| 5 |" in her_row and "helps" in her_row
+    sors_row = next(line for line in out.splitlines() if line.startswith("| sors |"))
+    assert "| 2 |" in sors_row and "too few seeds (2 of 5)" in sors_row
+    assert "- sors: 2 of 5 seeds (0, 1)" in out
+    vs_her = next(line for line in out.splitlines() if line.startswith("| her_ssrs vs her |"))
+    assert "undecided: go on to 10 seeds" in vs_her
+    # her itself is decided, but her_ssrs − her at seeds 5–9 needs her's runs there: the sweep takes both
     assert ("+experiment=testbed_pointmaze_medium hydra.sweep.dir=multirun/testbed_pointmaze_medium_seeds5-9 "
-            "seed=5,6,7,8,9 +arm=plain,oracle,ssrs") in out
+            "seed=5,6,7,8,9 +arm=plain,oracle,ssrs,her_ssrs,her\n") in out
     with pytest.raises(SystemExit, match="no floor and oracle runs"):
         paired.main([str(tmp_path / "nothing")])

@@ -281,16 +281,20 @@ def arm_option(arm: str) -> str:
 def next_steps(block: Block, comparisons: list) -> list[str]:
     """What the rule asks of this block next: the seeds each cell lacks below :data:`MIN_PAIRS`, and for the cells
     it leaves undecided at :data:`MIN_PAIRS` or more pairs (but fewer than :data:`MAX_PAIRS`), the sweep that takes
-    them, with the floor and the oracle, to :data:`MAX_PAIRS` seeds. ``comparisons`` as in :func:`block_table`."""
+    them, with the floor and the oracle (and the reference arm of an undecided arm-vs-arm comparison), to
+    :data:`MAX_PAIRS` seeds. ``comparisons`` as in :func:`block_table`."""
     lines, undecided = [], []
     floor = block.arms["floor"]
     for arm in sorted(block.arms):
         seeds = sorted(block.arms[arm])
         if len(seeds) < MIN_PAIRS:
             lines.append(f"{arm}: {len(seeds)} of {MIN_PAIRS} seeds ({', '.join(map(str, seeds))})")
-    for arm, _, results in comparisons:
-        if results[PRIMARY].verdict.startswith("undecided:") and arm_option(arm) not in undecided:
-            undecided.append(arm_option(arm))
+    for arm, ref, results in comparisons:
+        if results[PRIMARY].verdict.startswith("undecided:"):
+            # a comparison against another arm (her_ssrs vs her) pairs with that arm's runs at the new seeds too
+            for option in [arm_option(arm)] + ([arm_option(ref)] if ref not in ("floor", "oracle") else []):
+                if option not in undecided:
+                    undecided.append(option)
     if undecided:
         experiment = started_from(next(iter(floor.values())))
         seeds = ",".join(map(str, range(MIN_PAIRS, MAX_PAIRS)))
