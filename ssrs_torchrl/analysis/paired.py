@@ -291,10 +291,8 @@ def next_steps(block: Block, comparisons: list) -> list[str]:
             lines.append(f"{arm}: {len(seeds)} of {MIN_PAIRS} seeds ({', '.join(map(str, seeds))})")
     for arm, ref, results in comparisons:
         if results[PRIMARY].verdict.startswith("undecided:"):
-            # a comparison against another arm (her_ssrs vs her) pairs with that arm's runs at the new seeds too
-            for option in [arm_option(arm)] + ([arm_option(ref)] if ref not in ("floor", "oracle") else []):
-                if option not in undecided:
-                    undecided.append(option)
+            # the reference goes too (her for her_ssrs vs her); the floor's "plain" is in the command already
+            undecided += [o for o in (arm_option(arm), arm_option(ref)) if o != "plain" and o not in undecided]
     if undecided:
         experiment = started_from(next(iter(floor.values())))
         seeds = ",".join(map(str, range(MIN_PAIRS, MAX_PAIRS)))
