@@ -60,6 +60,20 @@ def test_iqm_and_ci_match_a_hand_computation():
     assert stats.iqm([1.0, 2.0, 6.0]) == pytest.approx(3.0)  # below 4 runs nothing is trimmed
 
 
+def test_the_center_is_the_mean_below_five_runs_and_the_iqm_from_five():
+    four = np.array([0.0, 0.2, 0.4, 1.0])
+    assert stats.iqm(four) == pytest.approx(0.3)  # what an "IQM of 4" is: the mean of the middle 2
+    assert stats.center(four) == pytest.approx(0.4)  # the mean of all 4
+    assert stats.interval_estimate(four, reps=REPS)[0] == pytest.approx(0.4)
+    five = np.array([0.0, 0.2, 0.4, 1.0, 1.0])
+    assert stats.center(five) == pytest.approx(stats.iqm(five)) == pytest.approx(np.mean([0.2, 0.4, 1.0]))
+    # per step of a curve, over the runs (rows): 4 runs are averaged, 8 trimmed
+    np.testing.assert_allclose(stats._center(np.stack([four, 2 * four], axis=1), axis_last=True), [0.4, 0.8])
+    eight = np.arange(8.0)[:, None]
+    np.testing.assert_allclose(stats._center(eight, axis_last=True), [3.5])
+    assert stats._center(np.array([0.0, 1.0, 2.0, 3.0, 4.0, 100.0])) == pytest.approx(2.5)  # IQM: trims 0 and 100
+
+
 def test_fast_iqm_is_rliables_iqm():
     from rliable import metrics
 
@@ -216,9 +230,9 @@ def test_results_md_has_the_expected_rows_and_numbers(tmp_path):
         return next(line for line in lines if all(f"| {c} |" in line for c in cells))
 
     main = row("venture", "discrete_sac", "ssrs", "aug=entropy, β=0.5, ST")
-    # best: 300, 400, 500 -> 400 ± 100 (ddof 1); final-2 = 250, 300, 350 -> IQM (= mean below 4 seeds) 300
+    # best: 300, 400, 500 -> 400 ± 100 (ddof 1); final-2 = 250, 300, 350 -> mean/IQM (= mean below 5 seeds) 300
     assert "| 3 | 4,000 | return | 400.0 ± 100.0 | 300.0 [" in main
-    assert f"| {300 / 1187.5:.3g} [" in main and "| 1.00 |" in main  # human-normalised IQM; wall time 1 h
+    assert f"| {300 / 1187.5:.3g} [" in main and "| 1.00 |" in main  # human-normalised mean/IQM; wall time 1 h
     assert "success rate | 0.9 ± 0 | 0.7 [0.7, 0.7]" in row("fetch_push", "ddpg", "her")
     p_row = row("venture", "discrete_sac", "ssrs (aug=entropy, β=0.5, ST)", "discrete_sac/none")
     assert "| 3 vs 3 | 1.00 [" in p_row
@@ -268,7 +282,7 @@ def test_empty_and_unfinished_inputs(tmp_path, capsys):
     assert "Fewer than two Atari games" in text and "no aggregate" in text
     assert "No group has a plain-backbone" in text
     assert stats.load_runs(tmp_path / "nowhere") == []
-    assert stats.mean_std([]) == "–" and stats.iqm_ci([]) == "–"
+    assert stats.mean_std([]) == "–" and stats.center_ci([]) == "–"
     with pytest.raises(SystemExit, match="no summary.json"):
         stats.main([str(tmp_path / "results")])
 
@@ -411,7 +425,7 @@ def test_the_testbed_calibrates_and_measures_the_gain_recovered(tmp_path):
     assert (task.env, task.algo, task.budget) == ("maze", "ddpg", 5000) and task.separates
     assert oracle.first_separated(task) == 4000  # running means of 3 evaluations: oracle 0.967 · 5/6 ≥ 0.8 at the 4th
     assert oracle.auc_score(task.floor.runs[2]) == pytest.approx((0 + 0.1 + 0.2 * 3) / 5)
-    # G on final-3: (0.6 − 0.1) / (0.9667 − 0.1) = 0.5769, the means of 3 seeds being their IQMs
+    # G on final-3: (0.6 − 0.1) / (0.9667 − 0.1) = 0.5769, the means of the 3 seeds
     g, lo, hi = oracle.gain_recovered(scores[("maze", "ddpg", "her", "", 5000)].final, task.floor.final,
                                       task.oracle.final, REPS)
     assert g == pytest.approx(0.5 / (2.9 / 3 - 0.1)) and lo < g < hi

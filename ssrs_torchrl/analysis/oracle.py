@@ -4,7 +4,8 @@ For each sparse task with a dense twin (``env.dense_twin``), the plain backbone 
 task is the *floor* and on the dense twin the *oracle*. :func:`calibration_table` says at which budget the two
 separate; :func:`gain_table` gives each arm's share of the dense-reward gain it recovers,
 G = (S − S_sparse) / (S_dense − S_sparse), on final-k success and on the area under the success curve (AUC, the
-mean success over a run's evaluations), as an IQM over seeds with a 95 % stratified-bootstrap interval that
+mean success over a run's evaluations), as a mean/IQM over seeds (:func:`stats.center`) with a 95 %
+stratified-bootstrap interval that
 resamples the arm's seeds and both references' (rliable's ``StratifiedIndependentBootstrap``).
 """
 from __future__ import annotations
@@ -15,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from ssrs_torchrl.analysis import stats
-from ssrs_torchrl.analysis.stats import GroupScores, Run, fmt
+from ssrs_torchrl.analysis.stats import CENTER, GroupScores, Run, fmt
 
 SUCCESS = "eval/success_rate"
 #: a task separates when the oracle reaches this final success while the floor stays at or below FLOOR_MAX
@@ -27,7 +28,7 @@ NOTE = (
     "Each sparse task with a dense twin (`env.dense_twin`): the plain backbone (`shaping=none`) on the sparse task "
     "is the *floor*, on the dense twin (`env=<task>_dense`, same maze or arm, episodes and success rule) the "
     "*oracle*. Both are scored by the same success rate (the goal reached on the episode's last step). A task "
-    f"*separates* when the oracle's final-k success IQM is ≥ {ORACLE_MIN} and the floor's ≤ {FLOOR_MAX}. One that "
+    f"*separates* when the oracle's final-k success {CENTER} is ≥ {ORACLE_MIN} and the floor's ≤ {FLOOR_MAX}. One that "
     "misses those lines but whose two 95 % intervals do not overlap is *borderline*: the gain table uses it, "
     "marked, since G still has a gap to measure against, but its G is noisier. One whose intervals overlap cannot "
     "judge a shaping, whatever it does. *first separated* is the first evaluation at which the "
@@ -35,7 +36,8 @@ NOTE = (
     "success over a run's evaluations (the normalised area under its success curve).")
 GAIN_NOTE = (
     "*G* = (S − S_floor) / (S_oracle − S_floor): 0 = no help over the plain sparse run, 1 = as good as the designer's "
-    "dense reward, above 1 possible. IQM over seeds with a 95 % stratified-bootstrap interval that resamples the "
+    "dense reward, above 1 possible. Mean/IQM over seeds (the mean below 5 seeds, the IQM from 5) with a 95 % "
+    "stratified-bootstrap interval that resamples the "
     "arm's seeds and both references' (so the references' own spread widens it). Rows only for tasks that "
     "separate or are borderline (marked), at the references' budget. *oracle ρ*: Spearman rank correlation, on "
     "held-out evaluation "
@@ -74,15 +76,15 @@ class Task:
 
     @property
     def separates(self) -> bool:
-        return (self.floor is not None and stats.iqm(self.oracle.final) >= ORACLE_MIN
-                and stats.iqm(self.floor.final) <= FLOOR_MAX)
+        return (self.floor is not None and stats.center(self.oracle.final) >= ORACLE_MIN
+                and stats.center(self.floor.final) <= FLOOR_MAX)
 
     @property
     def oracle_best_case(self) -> float:
-        """The oracle's final-k IQM if each of its missing seeds (up to :data:`MIN_SEEDS`) scored 1: below
+        """The oracle's final-k mean/IQM if each of its missing seeds (up to :data:`MIN_SEEDS`) scored 1: below
         :data:`ORACLE_MIN`, no seed still to come can make the task separate."""
         final = self.oracle.final
-        return stats.iqm(np.concatenate([final, np.ones(max(0, MIN_SEEDS - len(final)))]))
+        return stats.center(np.concatenate([final, np.ones(max(0, MIN_SEEDS - len(final)))]))
 
     def verdict(self, reps: int) -> str:
         """``separates``, ``borderline`` (the lines missed, the two final-k intervals disjoint), ``no``, or, while
@@ -131,7 +133,7 @@ VERDICTS = {"separates": "separates",
             "borderline": f"borderline: misses {ORACLE_MIN} / {FLOOR_MAX}, intervals disjoint; used, marked",
             "no": "does not separate: cannot judge shaping",
             "few_seeds": f"not judged: fewer than {MIN_SEEDS} seeds per reference",
-            "unreachable": f"does not separate: the oracle's final-k IQM stays below {ORACLE_MIN} even if its "
+            "unreachable": f"does not separate: the oracle's final-k {CENTER} stays below {ORACLE_MIN} even if its "
                            f"missing seeds (of {MIN_SEEDS}) all scored 1"}
 
 
@@ -145,23 +147,23 @@ def calibration_table(tasks: list[Task], k: int, reps: int) -> str:
             floor_cells = ["0", "– (not run)", "–", "–"]
         else:
             first = first_separated(t, k)
-            floor_cells = [str(len(t.floor.runs)), stats.iqm_ci(t.floor.final, reps),
+            floor_cells = [str(len(t.floor.runs)), stats.center_ci(t.floor.final, reps),
                            fmt(float(np.mean(t.scores(t.floor, "auc")))), f"{first:,}" if first is not None else "never"]
         n_floor, floor_final, floor_auc, first_cell = floor_cells
         rows.append([t.name, t.algo, f"{t.budget:,}", f"{n_floor} / {len(t.oracle.runs)}", floor_final,
-                     stats.iqm_ci(t.oracle.final, reps), floor_auc, oracle_auc, first_cell, VERDICTS[t.verdict(reps)]])
-    return _table(["task", "algo", "budget", "seeds floor / oracle", f"floor final-{k} IQM [95% CI]",
-                   f"oracle final-{k} IQM [95% CI]", "floor AUC", "oracle AUC", "first separated", "verdict"], rows)
+                     stats.center_ci(t.oracle.final, reps), floor_auc, oracle_auc, first_cell, VERDICTS[t.verdict(reps)]])
+    return _table(["task", "algo", "budget", "seeds floor / oracle", f"floor final-{k} {CENTER} [95% CI]",
+                   f"oracle final-{k} {CENTER} [95% CI]", "floor AUC", "oracle AUC", "first separated", "verdict"], rows)
 
 
 def gain_recovered(scores: np.ndarray, floor: np.ndarray, oracle: np.ndarray, reps: int, seed: int = 0):
-    """G of the arm's IQM between the floor's and the oracle's IQM, with a bootstrap CI over all three's seeds."""
+    """G of the arm's mean/IQM between the floor's and the oracle's, with a bootstrap CI over all three's seeds."""
     library, _ = stats._require_rliable()
     x, f, o = (stats._matrix(s) for s in (scores, floor, oracle))
 
     def func(a, b, c):
-        gap = stats._iqm(c) - stats._iqm(b)
-        return np.array([(stats._iqm(a) - stats._iqm(b)) / gap if abs(gap) > 1e-9 else np.nan])
+        gap = stats._center(c) - stats._center(b)
+        return np.array([(stats._center(a) - stats._center(b)) / gap if abs(gap) > 1e-9 else np.nan])
 
     point = func(x, f, o)
     lo, hi = stats._bootstrap(library.StratifiedIndependentBootstrap(x, f, o), seed).conf_int(
@@ -191,34 +193,34 @@ def gain_table(tasks: list[Task], scores: dict[tuple, GroupScores], k: int, reps
             gains = [gain_recovered(t.scores(g, kind), t.scores(t.floor, kind), t.scores(t.oracle, kind), reps)
                      for kind in ("final", "auc")]
             arm = f"{key[2]} ({key[3]})" if key[3] else key[2]
-            rows.append([task, t.algo, f"{t.budget:,}", arm, str(len(g.runs)), stats.iqm_ci(g.final, reps),
+            rows.append([task, t.algo, f"{t.budget:,}", arm, str(len(g.runs)), stats.center_ci(g.final, reps),
                          *(f"{fmt(p)} [{fmt(lo)}, {fmt(hi)}]" for p, lo, hi in gains), fmt(oracle_rank_corr(g.runs))])
     if not rows:
         return "_No task separates yet: no gain can be measured._"
-    return _table(["task", "algo", "budget", "arm", "seeds", f"final-{k} success IQM [95% CI]",
-                   f"G final-{k} IQM [95% CI]", "G AUC IQM [95% CI]", "oracle ρ"], rows)
+    return _table(["task", "algo", "budget", "arm", "seeds", f"final-{k} success {CENTER} [95% CI]",
+                   f"G final-{k} {CENTER} [95% CI]", f"G AUC {CENTER} [95% CI]", "oracle ρ"], rows)
 
 
 def testbed_figure(task: Task, scores: dict[tuple, GroupScores], reps: int, path: Path) -> None:
-    """Success curves (IQM, 95 % CI) of every arm on a task, with the floor and the oracle as grey bands."""
+    """Success curves (mean/IQM, 95 % CI) of every arm on a task, with the floor and the oracle as grey bands."""
     from ssrs_torchrl.analysis.results import _plt
 
     plt = _plt()
     fig, ax = plt.subplots(figsize=(8, 4.5))
     for ref, name, shade in ((task.floor, "floor: plain, sparse", "0.55"), (task.oracle, "oracle: plain, dense twin", "0.2")):
-        steps, point, lo, hi = stats.iqm_curve(ref.runs, SUCCESS, reps=min(reps, 500))
+        steps, point, lo, hi = stats.center_curve(ref.runs, SUCCESS, reps=min(reps, 500))
         ax.fill_between(steps, lo, hi, color=shade, alpha=0.3, label=f"{name} (n={len(ref.runs)})")
         ax.plot(steps, point, color=shade, lw=1, ls="--")
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     arms = [(key, g) for key, g in scores.items() if key[0] == task.env and key[1] == task.algo
             and key[4] == task.budget and key[2] != "none" and provenance(g) == task.provenance]
     for i, (key, g) in enumerate(arms):
-        steps, point, lo, hi = stats.iqm_curve(g.runs, SUCCESS, reps=min(reps, 500))
+        steps, point, lo, hi = stats.center_curve(g.runs, SUCCESS, reps=min(reps, 500))
         label = f"{key[2]} ({key[3]})" if key[3] else key[2]
         ax.plot(steps, point, color=colors[i % len(colors)], label=f"{label} (n={len(g.runs)})")
         ax.fill_between(steps, lo, hi, color=colors[i % len(colors)], alpha=0.15)
     ax.set(xlabel="env steps", ylabel="eval success rate", ylim=(-0.02, 1.02),
-           title=f"{task.env} ({task.algo}): IQM over seeds, 95% CI")
+           title=f"{task.env} ({task.algo}): {CENTER} over seeds, 95% CI")
     ax.legend(fontsize=7, loc="upper left", frameon=False)
     fig.tight_layout()
     fig.savefig(path, dpi=110)

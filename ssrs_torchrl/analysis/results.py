@@ -18,7 +18,7 @@ import numpy as np
 
 from ssrs_torchrl import schema
 from ssrs_torchrl.analysis import oracle, paired, stats
-from ssrs_torchrl.analysis.stats import ATARI_REFERENCE_SOURCE, Run, fmt, iqm_ci, mean_std, variant_label
+from ssrs_torchrl.analysis.stats import ATARI_REFERENCE_SOURCE, CENTER, Run, center_ci, fmt, mean_std, variant_label
 
 # The paper's Table "Average best score of SSRS with (SSRS-ST) and without (SSRS-NST) the monotonicity
 # constraint". Its caption says "mean ± std over 3 seeds", but the ± is over the augmentation variants
@@ -121,10 +121,10 @@ def main_table(scores: dict, k: int, reps: int) -> str:
         dial = dial_state(g.runs)
         variant = f"{key[3]} ({dial})" if dial and dial != "dial engaged" else key[3]
         rows.append([key[0], key[1], key[2], variant or "–", str(len(g.runs)), _steps(g.runs), _metric_name(g.metric),
-                     mean_std(g.best), iqm_ci(g.final, reps), iqm_ci(hns, reps) if hns is not None else "–",
+                     mean_std(g.best), center_ci(g.final, reps), center_ci(hns, reps) if hns is not None else "–",
                      _wall(g.runs)])
     header = ["env", "algo", "shaping", "variant", "seeds", "env steps", "metric", "best (mean ± std)",
-              f"final-{k} IQM [95% CI]", f"final-{k} human-norm. IQM [95% CI]", "wall h / run"]
+              f"final-{k} {CENTER} [95% CI]", f"final-{k} human-norm. {CENTER} [95% CI]", "wall h / run"]
     return _table(header, rows)
 
 
@@ -159,10 +159,10 @@ def _verdict(lo: float, hi: float, n_x: int, n_y: int) -> str:
 def _aggregate_rows(matrices: dict, reps: int) -> str:
     rows = []
     for method, x in matrices.items():
-        iqm = stats.interval_estimate(x, reps=reps)
+        center = stats.interval_estimate(x, reps=reps)
         mean = stats.interval_estimate(x, func=lambda s: np.array([np.mean(s)]), reps=reps)
-        rows.append([method, str(x.shape[0]), *(f"{fmt(p)} [{fmt(lo)}, {fmt(hi)}]" for p, lo, hi in (iqm, mean))])
-    return _table(["method", "runs per game", "IQM [95% CI]", "mean [95% CI]"], rows)
+        rows.append([method, str(x.shape[0]), *(f"{fmt(p)} [{fmt(lo)}, {fmt(hi)}]" for p, lo, hi in (center, mean))])
+    return _table(["method", "runs per game", f"{CENTER} [95% CI]", "mean [95% CI]"], rows)
 
 
 def atari_aggregate(scores: dict, reps: int) -> tuple[str, dict, list]:
@@ -194,7 +194,7 @@ def atari_aggregate(scores: dict, reps: int) -> tuple[str, dict, list]:
                       "method adds scores of both. "
                       for g in games if len(semantics[g]) > 1)
             + f"Final-k scores human-normalised, (score − random) / (human − random), "
-            f"with the reference scores of {ATARI_REFERENCE_SOURCE}; IQM and mean over all runs × games, "
+            f"with the reference scores of {ATARI_REFERENCE_SOURCE}; mean/IQM and mean over all runs × games, "
             "stratified bootstrap over runs within each game.\n\n"
             + (_aggregate_rows(matrices, reps) if matrices else "_No method has runs on every one of these games._"))
     for subset in subsets:
@@ -282,11 +282,11 @@ def ablation_table(runs: list[Run], key: str, name: str, value_of, k: int, reps:
             best = [stats.best_score(r, m) for r in members]
             final = [stats.final_k_score(r, m, k) for r in members]
             rows.append([env, algo, f"{budget:,}", rest or "–", v, str(len(members)), _metric_name(m) if members else "–",
-                         mean_std(best), iqm_ci(final, reps), numbers.get(v, "–")])
+                         mean_std(best), center_ci(final, reps), numbers.get(v, "–")])
     if not rows:
         return f"_No SSRS runs with more than one value of `{key}`._"
     return _table(["env", "algo", "budget", "other settings", name, "seeds", "metric", "best (mean ± std)",
-                   f"final-{k} IQM [95% CI]", paper_header], rows)
+                   f"final-{k} {CENTER} [95% CI]", paper_header], rows)
 
 
 def _as_the_paper_ran(group: tuple, by_value: dict) -> bool:
@@ -321,8 +321,8 @@ def _plt():
 
 
 def env_figure(env: str, scores: dict, k: int, reps: int, path: Path) -> bool:
-    """Three panels for one env: IQM learning curves with 95 % CI bands (dashed: mean best-so-far, the paper's
-    curve), final-k IQM with its CI per group, and the performance profile of the final-k scores."""
+    """Three panels for one env: mean/IQM learning curves with 95 % CI bands (dashed: mean best-so-far, the paper's
+    curve), final-k mean/IQM with its CI per group, and the performance profile of the final-k scores."""
     plt = _plt()
     groups = {key: g for key, g in scores.items() if key[0] == env and np.isfinite(g.final).all()}
     if not groups:  # runs never evaluated: nothing to draw
@@ -336,7 +336,7 @@ def env_figure(env: str, scores: dict, k: int, reps: int, path: Path) -> bool:
     for i, (key, g) in enumerate(groups.items()):
         label = "/".join(p for p in key[1:4] if p) + f" @ {key[4]:,} steps (n={len(g.runs)})"
         color = colors[i % len(colors)]
-        steps, point, lo, hi = stats.iqm_curve(g.runs, g.metric, reps=min(reps, 500))
+        steps, point, lo, hi = stats.center_curve(g.runs, g.metric, reps=min(reps, 500))
         if steps.size:
             ax_c.plot(steps, point, color=color, label=label)
             ax_c.fill_between(steps, lo, hi, color=color, alpha=0.2)
@@ -348,8 +348,8 @@ def env_figure(env: str, scores: dict, k: int, reps: int, path: Path) -> bool:
         ax_p.plot(taus, prof, color=color)
         ax_p.fill_between(taus, plo, phi, color=color, alpha=0.15)
     name = _metric_name(next(iter(groups.values())).metric)
-    ax_c.set(xlabel="env steps", ylabel=f"eval {name}", title=f"{env}: IQM over seeds, 95% CI")
-    ax_i.set(yticks=[], ylim=(-0.5, len(groups) - 0.5), xlabel=f"final-{k} {name}", title=f"final-{k} IQM [95% CI]")
+    ax_c.set(xlabel="env steps", ylabel=f"eval {name}", title=f"{env}: {CENTER} over seeds, 95% CI")
+    ax_i.set(yticks=[], ylim=(-0.5, len(groups) - 0.5), xlabel=f"final-{k} {name}", title=f"final-{k} {CENTER} [95% CI]")
     ax_i.invert_yaxis()
     ax_p.set(xlabel=f"final-{k} {name} τ", ylabel="fraction of runs > τ", title="performance profile")
     ax_p.locator_params(axis="x", nbins=5)
@@ -375,7 +375,7 @@ def atari_figure(matrices: dict, reps: int, path: Path) -> None:
         prof, plo, phi = stats.performance_profile(x, taus, reps=min(reps, 500))
         ax_p.plot(taus, prof, color=color, label=f"{method} (n={x.shape[0]} × {x.shape[1]} games)")
         ax_p.fill_between(taus, plo, phi, color=color, alpha=0.15)
-    ax_i.set(yticks=[], ylim=(-0.5, len(matrices) - 0.5), xlabel="human-normalised score", title="Atari: IQM [95% CI]")
+    ax_i.set(yticks=[], ylim=(-0.5, len(matrices) - 0.5), xlabel="human-normalised score", title=f"Atari: {CENTER} [95% CI]")
     ax_i.invert_yaxis()
     ax_p.set(xlabel="human-normalised score τ", ylabel="fraction of runs > τ", title="performance profile")
     fig.legend(*ax_p.get_legend_handles_labels(), loc="lower center", ncol=min(3, len(matrices)), fontsize=8,
@@ -412,7 +412,8 @@ def build(roots: list[str], out: str | Path, k: int = stats.DEFAULT_K, reps: int
         f"**How to read the numbers.** *best* is the best evaluation over a run (the paper's \"best score\"), "
         "shown as mean ± sample std (ddof = 1) over seeds as the paper prints it. Best-so-far is biased upwards "
         f"and noisy, so beside it is *final-{k}*: each run's mean over its last {k} evaluations, summarised over "
-        "seeds by the interquartile mean (IQM, the 25 %-trimmed mean; below 4 seeds it equals the mean) with a "
+        "seeds by the *mean/IQM*: the plain mean below 5 seeds (a 25 % trim of 4 would keep 2 of them), the "
+        "interquartile mean (IQM, the 25 %-trimmed mean) from 5 seeds on, with a "
         f"95 % stratified-bootstrap percentile interval (rliable, {reps} replications, seeded). With 3 seeds the "
         "interval spans little more than the seeds' range: read it as a lower bound on the uncertainty. "
         "Fetch is scored by success rate, Atari by return; human-normalised Atari scores use the random / human "
@@ -489,7 +490,8 @@ def build(roots: list[str], out: str | Path, k: int = stats.DEFAULT_K, reps: int
             for env in sorted({key[0] for key in scores}):
                 path = figures / f"{env}.png"
                 if env_figure(env, scores, k, reps, path):
-                    md.append(f"- `{_rel(path, out)}`: {env}: IQM learning curves with 95 % CIs, final-{k} IQM [CI] "
+                    md.append(f"- `{_rel(path, out)}`: {env}: mean/IQM learning curves with 95 % CIs, "
+                              f"final-{k} mean/IQM [CI] "
                               "per group, performance profile.")
             for task in (t for t in tasks if t.floor is not None):
                 tag = "" if task.name == task.env else f"_{task.provenance[0]}"
@@ -500,7 +502,7 @@ def build(roots: list[str], out: str | Path, k: int = stats.DEFAULT_K, reps: int
             if matrices:
                 path = figures / "atari_human_normalised.png"
                 atari_figure(matrices, reps, path)
-                md.append(f"- `{_rel(path, out)}`: Atari human-normalised IQM [CI] and performance profile.")
+                md.append(f"- `{_rel(path, out)}`: Atari human-normalised mean/IQM [CI] and performance profile.")
         md.append("")
     text = "\n".join(md)
     out.parent.mkdir(parents=True, exist_ok=True)

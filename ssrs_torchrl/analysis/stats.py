@@ -1,4 +1,4 @@
-"""Statistics over run directories: final-k scores, IQM with stratified-bootstrap CIs, probability of
+"""Statistics over run directories: final-k scores, mean/IQM with stratified-bootstrap CIs, probability of
 improvement, performance profiles, Atari human-normalised scores, and one merged long-format file.
 
     python -m ssrs_torchrl.analysis.stats results/ [--k 3] [--reps 2000] [--merged results.csv [--all-metrics]]
@@ -10,8 +10,9 @@ env_steps,metric,value,run`` rows that pandas (``pd.read_csv``), rliable or marl
 Scores. Each run gives two numbers per evaluation metric: ``best`` (the best evaluation so far at the
 end, the paper's "best score") and ``final-k`` (the mean of its last ``k`` evaluations, fewer where the
 run has fewer; Agarwal et al. 2021 recommend final rather than best scores). Across seeds we report
-the interquartile mean (rliable's ``aggregate_iqm``: the 25 %-trimmed mean, which equals the plain
-mean below 4 runs) with a 95 % percentile stratified-bootstrap interval (rliable's
+the *mean/IQM* (:func:`center`): the plain mean below ``MIN_IQM_RUNS`` = 5 runs, where a 25 % trim would drop a
+quarter of 4 seeds on either side and call the mean of 2 values an "IQM", and from 5 runs on the interquartile
+mean (rliable's ``aggregate_iqm``), with a 95 % percentile stratified-bootstrap interval (rliable's
 ``StratifiedBootstrap``; it resamples with NumPy's global generator, which each call seeds and then restores,
 so every regeneration prints the same numbers).
 
@@ -74,6 +75,10 @@ KNOWN_DEFAULTS = {"ssrs": {"shaping.base_weight": 1.0, "shaping.target_shaped_fr
 ALE_KEY = "env.ale"
 DEFAULT_K = 3
 DEFAULT_REPS = 2000
+#: below this many scores :func:`center` is the plain mean, from it on the IQM
+MIN_IQM_RUNS = 5
+#: what a table's header calls :func:`center`
+CENTER = "mean/IQM"
 
 
 def _require_rliable():
@@ -358,6 +363,20 @@ def _iqm(scores: np.ndarray, axis_last: bool = False):
     return np.sort(x, axis=0)[cut:n - cut].mean(axis=0)
 
 
+def center(scores) -> float:
+    """The mean/IQM over all entries: the mean below ``MIN_IQM_RUNS`` entries, the IQM from there on."""
+    return float(_center(np.asarray(scores, dtype=float)))
+
+
+def _center(scores: np.ndarray, axis_last: bool = False):
+    """:func:`center` on an array (with ``axis_last``, one value per index of the last axis, over the runs of the
+    first). A bootstrap resample keeps its sample's size, so a group's resamples and its point share one rule."""
+    n = scores.shape[0] if axis_last else scores.size
+    if n >= MIN_IQM_RUNS:
+        return _iqm(scores, axis_last)
+    return scores.reshape(-1, scores.shape[-1]).mean(axis=0) if axis_last else scores.mean()
+
+
 def _probability_of_improvement(x: np.ndarray, y: np.ndarray) -> float:
     """rliable's ``probability_of_improvement`` (Mann–Whitney U / (n_x·n_y) per task, averaged over tasks) by
     counting pairs: P(x > y) + ½ P(x = y). scipy's test is ~100× slower inside the bootstrap."""
@@ -394,13 +413,14 @@ def _matrix(scores) -> np.ndarray:
 
 
 def interval_estimate(scores, func=None, reps: int = DEFAULT_REPS, seed: int = 0, size: float = 0.95):
-    """Point estimate and 95 % stratified-bootstrap percentile CI of ``func`` (default: IQM) on (runs × tasks) scores.
+    """Point estimate and 95 % stratified-bootstrap percentile CI of ``func`` (default: :func:`center`) on
+    (runs × tasks) scores.
 
     Returns ``(point, lower, upper)`` as floats (or arrays where ``func`` returns several values).
     """
     library, _ = _require_rliable()
     x = _matrix(scores)
-    func = func or (lambda s: np.array([_iqm(s)]))
+    func = func or (lambda s: np.array([_center(s)]))
     point = func(x)
     lo, hi = _bootstrap(library.StratifiedBootstrap(x), seed).conf_int(
         func, reps=reps, size=size, method="percentile")
@@ -434,8 +454,8 @@ def performance_profile(scores, taus, reps: int = DEFAULT_REPS, seed: int = 0, s
     return func(x), lo, hi
 
 
-def iqm_curve(runs: list[Run], metric: str, reps: int = DEFAULT_REPS, seed: int = 0):
-    """IQM over runs of ``metric`` at each evaluation step they all share, with its bootstrap CI band."""
+def center_curve(runs: list[Run], metric: str, reps: int = DEFAULT_REPS, seed: int = 0):
+    """The mean/IQM over runs of ``metric`` at each evaluation step they all share, with its bootstrap CI band."""
     library, _ = _require_rliable()
     histories = [dict(zip(*map(np.ndarray.tolist, r.history(metric)))) for r in runs]
     steps = sorted(set.intersection(*(set(h) for h in histories))) if histories else []
@@ -444,7 +464,7 @@ def iqm_curve(runs: list[Run], metric: str, reps: int = DEFAULT_REPS, seed: int 
     x = np.array([[h[s] for s in steps] for h in histories])[:, None, :]  # runs × 1 task × steps
 
     def func(s):
-        return _iqm(s, axis_last=True)
+        return _center(s, axis_last=True)
 
     lo, hi = _bootstrap(library.StratifiedBootstrap(x), seed).conf_int(
         func, reps=reps, size=0.95, method="percentile")
@@ -613,17 +633,17 @@ def mean_std(values) -> str:
     return f"{fmt(v.mean())} ± {fmt(std) if std is not None else '–'}"
 
 
-def iqm_ci(values, reps: int = DEFAULT_REPS, seed: int = 0) -> str:
-    """``IQM [lower, upper]`` over seeds."""
+def center_ci(values, reps: int = DEFAULT_REPS, seed: int = 0) -> str:
+    """``mean/IQM [lower, upper]`` over seeds."""
     v = np.asarray(values, dtype=float)
     v = v[np.isfinite(v)]
     if not v.size:
         return "–"
-    return _iqm_ci_text(tuple(v.tolist()), reps, seed)
+    return _center_ci_text(tuple(v.tolist()), reps, seed)
 
 
 @lru_cache(maxsize=4096)
-def _iqm_ci_text(values: tuple, reps: int, seed: int) -> str:  # one bootstrap per distinct cell
+def _center_ci_text(values: tuple, reps: int, seed: int) -> str:  # one bootstrap per distinct cell
     point, lo, hi = interval_estimate(np.array(values), reps=reps, seed=seed)
     return f"{fmt(point)} [{fmt(lo)}, {fmt(hi)}]"
 
@@ -641,12 +661,12 @@ def main(argv=None) -> None:
     if not runs:
         raise SystemExit(f"no summary.json under {args.roots}")
     header = ["env", "algo", "shaping", "variant", "budget", "seeds", "metric", "best (mean ± std)",
-              f"final-{args.k} IQM [95% CI]", f"final-{args.k} HNS IQM [95% CI]"]
+              f"final-{args.k} {CENTER} [95% CI]", f"final-{args.k} HNS {CENTER} [95% CI]"]
     rows = [header]
     for key, g in group_scores(runs, args.k, args.metric).items():
         hns = g.hns_final
         rows.append([*map(str, key[:3]), key[3] or "–", f"{key[4]:,}", str(len(g.runs)), g.metric, mean_std(g.best),
-                     iqm_ci(g.final, args.reps), iqm_ci(hns, args.reps) if hns is not None else "–"])
+                     center_ci(g.final, args.reps), center_ci(hns, args.reps) if hns is not None else "–"])
     widths = [max(len(r[i]) for r in rows) for i in range(len(header))]
     print("\n".join(" | ".join(c.ljust(w) for c, w in zip(r, widths)) for r in rows))
     if args.merged:
