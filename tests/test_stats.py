@@ -69,7 +69,7 @@ def test_the_center_is_the_mean_below_five_runs_and_the_iqm_from_five():
     assert stats.center(five) == pytest.approx(stats.iqm(five)) == pytest.approx(np.mean([0.2, 0.4, 1.0]))
     # per step of a curve, over the runs (rows): 4 runs are averaged, 8 trimmed
     np.testing.assert_allclose(stats._center(np.stack([four, 2 * four], axis=1), axis_last=True), [0.4, 0.8])
-    eight = np.arange(8.0)[:, None]
+    eight = np.array([0.0, 1, 2, 3, 4, 5, 6, 100])[:, None]  # mean 15.125, IQM mean(2, 3, 4, 5)
     np.testing.assert_allclose(stats._center(eight, axis_last=True), [3.5])
     assert stats._center(np.array([0.0, 1.0, 2.0, 3.0, 4.0, 100.0])) == pytest.approx(2.5)  # IQM: trims 0 and 100
 

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from ssrs_torchrl.analysis import stats
-from ssrs_torchrl.analysis.stats import CENTER, GroupScores, Run, fmt
+from ssrs_torchrl.analysis.stats import CENTER, CENTER_RULE, GroupScores, Run, fmt
 
 SUCCESS = "eval/success_rate"
 #: a task separates when the oracle reaches this final success while the floor stays at or below FLOOR_MAX
@@ -36,7 +36,7 @@ NOTE = (
     "success over a run's evaluations (the normalised area under its success curve).")
 GAIN_NOTE = (
     "*G* = (S − S_floor) / (S_oracle − S_floor): 0 = no help over the plain sparse run, 1 = as good as the designer's "
-    "dense reward, above 1 possible. Mean/IQM over seeds (the mean below 5 seeds, the IQM from 5) with a 95 % "
+    f"dense reward, above 1 possible. The {CENTER} over seeds ({CENTER_RULE}) with a 95 % "
     "stratified-bootstrap interval that resamples the "
     "arm's seeds and both references' (so the references' own spread widens it). Rows only for tasks that "
     "separate or are borderline (marked), at the references' budget. *oracle ρ*: Spearman rank correlation, on "

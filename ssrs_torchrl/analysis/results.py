@@ -18,7 +18,7 @@ import numpy as np
 
 from ssrs_torchrl import schema
 from ssrs_torchrl.analysis import oracle, paired, stats
-from ssrs_torchrl.analysis.stats import ATARI_REFERENCE_SOURCE, CENTER, Run, center_ci, fmt, mean_std, variant_label
+from ssrs_torchrl.analysis.stats import ATARI_REFERENCE_SOURCE, CENTER, CENTER_RULE, Run, center_ci, fmt, mean_std, variant_label
 
 # The paper's Table "Average best score of SSRS with (SSRS-ST) and without (SSRS-NST) the monotonicity
 # constraint". Its caption says "mean ± std over 3 seeds", but the ± is over the augmentation variants
@@ -194,7 +194,7 @@ def atari_aggregate(scores: dict, reps: int) -> tuple[str, dict, list]:
                       "method adds scores of both. "
                       for g in games if len(semantics[g]) > 1)
             + f"Final-k scores human-normalised, (score − random) / (human − random), "
-            f"with the reference scores of {ATARI_REFERENCE_SOURCE}; mean/IQM and mean over all runs × games, "
+            f"with the reference scores of {ATARI_REFERENCE_SOURCE}; {CENTER} and mean over all runs × games, "
             "stratified bootstrap over runs within each game.\n\n"
             + (_aggregate_rows(matrices, reps) if matrices else "_No method has runs on every one of these games._"))
     for subset in subsets:
@@ -412,8 +412,7 @@ def build(roots: list[str], out: str | Path, k: int = stats.DEFAULT_K, reps: int
         f"**How to read the numbers.** *best* is the best evaluation over a run (the paper's \"best score\"), "
         "shown as mean ± sample std (ddof = 1) over seeds as the paper prints it. Best-so-far is biased upwards "
         f"and noisy, so beside it is *final-{k}*: each run's mean over its last {k} evaluations, summarised over "
-        "seeds by the *mean/IQM*: the plain mean below 5 seeds (a 25 % trim of 4 would keep 2 of them), the "
-        "interquartile mean (IQM, the 25 %-trimmed mean) from 5 seeds on, with a "
+        f"seeds by the *{CENTER}*: {CENTER_RULE} (a 25 % trim of 4 would keep 2 of them), with a "
         f"95 % stratified-bootstrap percentile interval (rliable, {reps} replications, seeded). With 3 seeds the "
         "interval spans little more than the seeds' range: read it as a lower bound on the uncertainty. "
         "Fetch is scored by success rate, Atari by return; human-normalised Atari scores use the random / human "
@@ -490,8 +489,8 @@ def build(roots: list[str], out: str | Path, k: int = stats.DEFAULT_K, reps: int
             for env in sorted({key[0] for key in scores}):
                 path = figures / f"{env}.png"
                 if env_figure(env, scores, k, reps, path):
-                    md.append(f"- `{_rel(path, out)}`: {env}: mean/IQM learning curves with 95 % CIs, "
-                              f"final-{k} mean/IQM [CI] "
+                    md.append(f"- `{_rel(path, out)}`: {env}: {CENTER} learning curves with 95 % CIs, "
+                              f"final-{k} {CENTER} [CI] "
                               "per group, performance profile.")
             for task in (t for t in tasks if t.floor is not None):
                 tag = "" if task.name == task.env else f"_{task.provenance[0]}"
@@ -502,7 +501,7 @@ def build(roots: list[str], out: str | Path, k: int = stats.DEFAULT_K, reps: int
             if matrices:
                 path = figures / "atari_human_normalised.png"
                 atari_figure(matrices, reps, path)
-                md.append(f"- `{_rel(path, out)}`: Atari human-normalised mean/IQM [CI] and performance profile.")
+                md.append(f"- `{_rel(path, out)}`: Atari human-normalised {CENTER} [CI] and performance profile.")
         md.append("")
     text = "\n".join(md)
     out.parent.mkdir(parents=True, exist_ok=True)

@@ -77,8 +77,9 @@ DEFAULT_K = 3
 DEFAULT_REPS = 2000
 #: below this many scores :func:`center` is the plain mean, from it on the IQM
 MIN_IQM_RUNS = 5
-#: what a table's header calls :func:`center`
+#: what a table's header calls :func:`center`, and what it is, for the tables' notes
 CENTER = "mean/IQM"
+CENTER_RULE = f"the mean below {MIN_IQM_RUNS} seeds, the interquartile mean (25 %-trimmed) from {MIN_IQM_RUNS} on"
 
 
 def _require_rliable():
@@ -371,10 +372,8 @@ def center(scores) -> float:
 def _center(scores: np.ndarray, axis_last: bool = False):
     """:func:`center` on an array (with ``axis_last``, one value per index of the last axis, over the runs of the
     first). A bootstrap resample keeps its sample's size, so a group's resamples and its point share one rule."""
-    n = scores.shape[0] if axis_last else scores.size
-    if n >= MIN_IQM_RUNS:
-        return _iqm(scores, axis_last)
-    return scores.reshape(-1, scores.shape[-1]).mean(axis=0) if axis_last else scores.mean()
+    x = scores.reshape(-1, scores.shape[-1]) if axis_last else scores.reshape(-1)
+    return _iqm(x, axis_last) if x.shape[0] >= MIN_IQM_RUNS else x.mean(axis=0)
 
 
 def _probability_of_improvement(x: np.ndarray, y: np.ndarray) -> float:
