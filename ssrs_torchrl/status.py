@@ -1,5 +1,6 @@
 """Where a sweep stands: each job finished, running, stopped (resumes when the sweep's command is rerun),
-failed or not started, with its env steps, its latest evaluation and, while it runs, the time it has left.
+failed or not started, with its env steps, its latest evaluation and, while it runs, the time it has left;
+and the whole sweep's time left at the finished jobs' pace.
 
     python -m ssrs_torchrl.status multirun/testbed_pointmaze_medium
     python -m ssrs_torchrl.status multirun/testbed_pointmaze_medium --collect results/testbed_pointmaze_medium_v2
@@ -41,6 +42,7 @@ class JobStatus:
     total: int | None = None
     eval: str = ""
     left_s: float | None = None  # while running: (total − steps) / the latest fps
+    wall_s: float | None = None  # once finished: its summary's wall time, for the pace of the jobs to come
 
 
 def sweep_jobs(sweep_dir: Path) -> list[list[str]]:
@@ -84,6 +86,7 @@ def job_status(num: int, overrides: list[str], run_dir: Path | None) -> JobStatu
     status = JobStatus(num, overrides, run_dir, "stopped", env_steps, total, evaluated)
     if summary is not None and (total is None or int(summary.get("env_steps", 0)) >= total):
         status.state, status.env_steps = "finished", int(summary["env_steps"])
+        status.wall_s = summary.get("wall_time_s")
     elif rundir.held_now(run_dir):
         status.state = "running"
         if steps and steps[1] > 0 and total:
@@ -112,6 +115,28 @@ def _fmt_left(seconds: float | None) -> str:
     return f"~{seconds / 3600:.1f} h left" if seconds >= 5400 else f"~{seconds / 60:.0f} min left"
 
 
+def sweep_left_s(statuses: list[JobStatus]) -> tuple[float, int] | None:
+    """The sweep's time left and the jobs at a time it assumes, or None when nothing says its pace.
+
+    Running jobs count with their own time left; each stopped or unstarted job with its steps to go at the
+    finished jobs' median seconds per env step (the running jobs' while none has finished; an unstarted job's
+    total is the median total of the others). The work is spread over as many jobs at a time as are running
+    now, at least one."""
+    paces = [s.wall_s / s.env_steps for s in statuses if s.state == "finished" and s.wall_s and s.env_steps]
+    paces = paces or [s.left_s / (s.total - s.env_steps) for s in statuses
+                      if s.state == "running" and s.left_s and s.total and s.total > s.env_steps]
+    totals = [s.total for s in statuses if s.total]
+    queued = [s for s in statuses if s.state in ("stopped", "not started")]
+    running = [s for s in statuses if s.state == "running"]
+    if queued and not (paces and totals):
+        return None
+    pace = sorted(paces)[len(paces) // 2] if paces else 0.0
+    total = sorted(totals)[len(totals) // 2] if totals else 0
+    work = sum(s.left_s or 0.0 for s in running) + pace * sum(max(0, (s.total or total) - s.env_steps) for s in queued)
+    at_once = max(1, len(running))
+    return (work / at_once, at_once) if running or queued else None
+
+
 def format_status(statuses: list[JobStatus]) -> str:
     lines = []
     for s in statuses:
@@ -124,6 +149,10 @@ def format_status(statuses: list[JobStatus]) -> str:
             else "; the sweep runs: its jobs not started yet start as it goes on" if counts["running"]
             else "; rerun the sweep's command to continue the stopped and unstarted ones")
     lines.append(", ".join(f"{n} {state}" for state, n in counts.items() if n) + f" of {len(statuses)} jobs" + hint)
+    left = sweep_left_s(statuses)
+    if left is not None:
+        at_once = f"{left[1]} job{'s' if left[1] > 1 else ''} at a time"
+        lines.append(f"sweep: {_fmt_left(left[0])} at {at_once}")
     return "\n".join(lines)
 
 

@@ -19,7 +19,7 @@ from torchrl.checkpoint import CheckpointRotation
 
 from ssrs_torchrl.checkpointing import RunState, save_checkpoint, verify_integrity
 from ssrs_torchrl.config import ConfigError, prepare_run
-from ssrs_torchrl.status import collect_finished, format_status, sweep_status
+from ssrs_torchrl.status import collect_finished, format_status, sweep_left_s, sweep_status
 from ssrs_torchrl.stopping import LocalSweep, StopRequested, local_sweep_job
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -167,7 +167,7 @@ def test_the_status_of_a_sweep_names_each_jobs_state(tmp_path):
         if steps:
             (d / "metrics" / "scalars" / "time" / "fps.csv").write_text(f"{steps},100.0\n")
         if summary:
-            (d / "summary.json").write_text(json.dumps({"env_steps": total}))
+            (d / "summary.json").write_text(json.dumps({"env_steps": total, "wall_time_s": 600.0}))
         if lock:
             (d / ".lock").write_text(json.dumps(lock))
         (d / "train.log").write_text(log)
@@ -184,9 +184,20 @@ def test_the_status_of_a_sweep_names_each_jobs_state(tmp_path):
     assert statuses[1].env_steps == 400 and statuses[1].left_s == pytest.approx(6.0)  # 600 steps at 100 fps
     text = format_status(statuses)
     assert "1 finished, 1 running, 1 failed, 1 not started of 4 jobs" in text and "<1 min left" in text
+    # the sweep: the running job's 6 s, and the unstarted one's 1000 steps at the finished one's 0.6 s per step
+    assert sweep_left_s(statuses) == (pytest.approx(606.0), 1) and "sweep: ~10 min left at 1 job at a time" in text
     gone = {"pid": 2 ** 22 + 7, "host": socket.gethostname(), "since": "then"}  # above Linux's pid_max default
     (tmp_path / "1-x-ddpg-ssrs-seed0" / ".lock").write_text(json.dumps(gone))
     assert sweep_status(tmp_path)[1].state == "stopped"  # its process has gone: the rerun resumes it
+
+
+def test_the_sweeps_time_left_falls_back_on_the_running_jobs_pace():
+    from ssrs_torchrl.status import JobStatus
+
+    running = JobStatus(0, [], Path("0"), "running", env_steps=200, total=1000, left_s=80.0)  # 0.1 s per step
+    queued = [JobStatus(1, [], Path("1"), "stopped", env_steps=500, total=1000), JobStatus(2, [], None, "not started")]
+    assert sweep_left_s([running, *queued]) == (pytest.approx(80.0 + 0.1 * (500 + 1000)), 1)
+    assert sweep_left_s(queued) is None  # nothing has run long enough to say its pace
 
 
 def test_collecting_a_sweep_copies_the_finished_jobs_records_only(tmp_path):
