@@ -140,6 +140,32 @@ def test_paired_comparison_by_hand():
     assert verdict(-0.1, 0.6, 0.3, 0.7, 10) == "undecided"
 
 
+def test_the_rule_reads_a_cell_at_5_seeds_and_an_undecided_one_at_10_never_in_between():
+    seeds = range(12)
+    floor = {s: 0.2 for s in seeds}
+    oracle = {s: 0.6 for s in seeds}
+    # +.1 at every seed: helps at 5; seeds 5-6 then go wrong, but the verdict reached at 5 stands
+    early = {**{s: 0.3 for s in range(5)}, 5: 0.0, 6: 0.0}
+    r = compare(early, floor, floor, oracle, reps=2000)
+    assert r.stages[5].verdict == "helps" and r.verdict == "helps (at 5 pairs; later seeds decide nothing)"
+    assert not r.goes_on
+    # undecided at 5 (d = +.2 −.05 +.2 −.05 +.2), then +.2 at seeds 5-6: the 7 together pass the rule's lines
+    # (p = 4/128), but at 7 seeds the rule does not look: stopping there would be optional stopping
+    d = [0.2, -0.05, 0.2, -0.05, 0.2, 0.2, 0.2]
+    mid = {s: 0.2 + x for s, x in enumerate(d)}
+    r = compare(mid, floor, floor, oracle, reps=2000)
+    assert verdict(r.g[1], r.g[2], r.p_greater, r.p_less, 7) == "helps" and r.p_greater == pytest.approx(4 / 128)
+    assert r.stages[5].verdict == "undecided: go on to 10 seeds"
+    assert r.verdict == "undecided at 5 pairs: 7 of 10 seeds so far" and r.goes_on
+    # at 10 it reads the first 10 seeds only: an 11th and a 12th (far below the floor) change nothing
+    late = {**mid, 7: 0.4, 8: 0.4, 9: 0.4}
+    at_ten = compare(late, floor, floor, oracle, reps=2000)
+    beyond = compare({**late, 10: -1.0, 11: -1.0}, floor, floor, oracle, reps=2000)
+    assert at_ten.verdict == beyond.verdict and not at_ten.goes_on and not beyond.goes_on
+    assert at_ten.verdict == verdict(at_ten.g[1], at_ten.g[2], at_ten.p_greater, at_ten.p_less, 10) == "helps"
+    assert beyond.g[0] < 0 < at_ten.g[0]  # the table's figures are over every pair; the verdict is not
+
+
 def test_runs_of_two_code_versions_or_protocols_are_never_pooled(tmp_path):
     import json
 

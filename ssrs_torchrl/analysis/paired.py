@@ -21,6 +21,11 @@ The verdict rule, as written before the runs (README, ``conf/experiment/testbed_
 * **undecided** otherwise: at :data:`MIN_PAIRS` pairs such a cell goes on to :data:`MAX_PAIRS`, where its verdict is
   final. ``her_ssrs`` is also judged against ``her`` the same way, on ΔG = mean(her_ssrs − her) / mean gap.
 
+Read as written, the rule looks twice and only twice: at the first :data:`MIN_PAIRS` seeds (a verdict reached there
+stands, whatever seeds a cell later gets, e.g. when it is the reference of another cell that goes on), and for a
+cell undecided there at its first :data:`MAX_PAIRS`. Between the two it stays undecided: reading a verdict at
+7 seeds and stopping there would be optional stopping, which the 5 % level does not allow for.
+
 At 5 pairs the smallest one-sided sign-flip p is 1/32 = 0.031 (every difference positive); a two-sided test could
 not go below 0.0625, which is why the rule is one-sided, in the direction each verdict claims.
 """
@@ -28,7 +33,7 @@ from __future__ import annotations
 
 import argparse
 import itertools
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -40,8 +45,9 @@ SCORES = ("auc", "final10", "final3")
 RULE = (f"primary score AUC (mean success over all evaluations); **helps** if G's 95 % interval lies above {HELPS_ABOVE:g} "
         f"and the one-sided sign-flip p (arm > ref) < {ALPHA:g}; **does not help** if the interval lies below "
         f"{NO_HELP_BELOW:g} (**hurts** if also below 0 with p (arm < ref) < {ALPHA:g}); **undecided** otherwise, "
-        f"which sends a cell from {MIN_PAIRS} to {MAX_PAIRS} seeds, where its verdict is final. Final-10 and final-3 "
-        "decide nothing. A reference seed is never replaced.")
+        f"which sends a cell from {MIN_PAIRS} to {MAX_PAIRS} seeds, where its verdict is final. The rule reads each cell "
+        f"at its first {MIN_PAIRS} seeds, and an undecided one again at its first {MAX_PAIRS}, never in between. "
+        "Final-10 and final-3 decide nothing. A reference seed is never replaced.")
 PRIMARY = "auc"
 
 
@@ -123,10 +129,31 @@ class PairedResult:
     g: tuple[float, float, float]  # G (or ΔG), 95 % interval
     p_greater: float
     p_less: float
+    #: the same comparison on the first MIN_PAIRS (and MAX_PAIRS) seeds, where it has more: what the rule judges
+    stages: dict = field(default_factory=dict)
 
     @property
     def verdict(self) -> str:
-        return verdict(self.g[1], self.g[2], self.p_greater, self.p_less, len(self.seeds))
+        """The rule's verdict, read only where the rule reads it: on the first :data:`MIN_PAIRS` seeds, and for a
+        cell undecided there on its first :data:`MAX_PAIRS`; in between the cell is still undecided (no peeking)."""
+        n = len(self.seeds)
+        if MIN_PAIRS not in self.stages:  # MIN_PAIRS seeds or fewer
+            return verdict(self.g[1], self.g[2], self.p_greater, self.p_less, n)
+        early = self.stages[MIN_PAIRS].verdict
+        if not early.startswith("undecided"):
+            return f"{early} (at {MIN_PAIRS} pairs; later seeds decide nothing)"
+        if n < MAX_PAIRS:
+            return f"undecided at {MIN_PAIRS} pairs: {n} of {MAX_PAIRS} seeds so far"
+        return self.stages.get(MAX_PAIRS, self).verdict_at_max
+
+    @property
+    def verdict_at_max(self) -> str:
+        return verdict(self.g[1], self.g[2], self.p_greater, self.p_less, MAX_PAIRS)
+
+    @property
+    def goes_on(self) -> bool:
+        """Whether the rule sends this cell on to more seeds (undecided at MIN_PAIRS, below MAX_PAIRS)."""
+        return self.verdict.startswith("undecided") and MIN_PAIRS <= len(self.seeds) < MAX_PAIRS
 
 
 def compare(arm: dict[int, float], reference: dict[int, float], floor: dict[int, float], oracle: dict[int, float],
@@ -139,8 +166,13 @@ def compare(arm: dict[int, float], reference: dict[int, float], floor: dict[int,
     d = np.array([arm[s] - reference[s] for s in seeds])
     gap = np.array([oracle[s] - floor[s] for s in seeds])
     diff, g = paired_bootstrap(d, gap, reps=reps)
-    return PairedResult(seeds, float(np.mean([arm[s] for s in seeds])), diff, g,
-                        sign_flip_p(d, "greater"), sign_flip_p(d, "less"))
+    result = PairedResult(seeds, float(np.mean([arm[s] for s in seeds])), diff, g,
+                          sign_flip_p(d, "greater"), sign_flip_p(d, "less"))
+    for k in (MIN_PAIRS, MAX_PAIRS):
+        if len(seeds) > k:  # the rule judges the first k seeds: the lowest, as the grid runs them
+            first = {s: arm[s] for s in seeds[:k]}
+            result.stages[k] = compare(first, reference, floor, oracle, reps)
+    return result
 
 
 # ----------------------------------------------------------------------------------- the test bed's table
@@ -290,7 +322,7 @@ def next_steps(block: Block, comparisons: list) -> list[str]:
         if len(seeds) < MIN_PAIRS:
             lines.append(f"{arm}: {len(seeds)} of {MIN_PAIRS} seeds ({', '.join(map(str, seeds))})")
     for arm, ref, results in comparisons:
-        if results[PRIMARY].verdict.startswith("undecided:"):
+        if results[PRIMARY].goes_on:
             # the reference goes too (her for her_ssrs vs her); the floor's "plain" is in the command already
             undecided += [o for o in (arm_option(arm), arm_option(ref)) if o != "plain" and o not in undecided]
     if undecided:
