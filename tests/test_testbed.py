@@ -171,10 +171,10 @@ def test_runs_of_two_code_versions_or_protocols_are_never_pooled(tmp_path):
 
     from ssrs_torchrl.analysis import stats
 
-    def run(name, seed, code, protocol, env="pointmaze_medium"):
+    def run(name, seed, code, protocol, env="pointmaze_medium", shaping="none"):
         d = tmp_path / name
         d.mkdir()
-        summary = {"env": env, "algo": "ddpg", "shaping": "none", "seed": seed, "env_steps": 100,
+        summary = {"env": env, "algo": "ddpg", "shaping": shaping, "seed": seed, "env_steps": 100,
                    "eval_history": [{"env_steps": 100, "eval/return": 1.0, "eval/success_rate": 0.5}]}
         if code:
             summary.update(code=code, eval_protocol={"id": protocol})
@@ -189,14 +189,20 @@ def test_runs_of_two_code_versions_or_protocols_are_never_pooled(tmp_path):
     run("hero_old", 0, None, None, env="hero")  # two versions on one Atari game: every game's label names them,
     run("hero_new", 0, "aaaaaaa", "fresh-paired-v2", env="hero")  # as the aggregate matches labels across games
     run("seaquest_old", 0, None, None, env="seaquest")
+    # one version per game, two across games: each game's cell is pure, but the aggregate over games matches
+    # labels, so each names its version
+    run("sors_hero_new", 0, "aaaaaaa", "fresh-paired-v2", env="hero", shaping="sors")
+    run("sors_venture_old", 0, None, None, env="venture", shaping="sors")
+    run("sors_maze_old", 0, None, None, shaping="sors")  # its shaping's only version, but not its task's
     groups = stats.group_runs(stats.load_runs(tmp_path))
-    labels = {(k[0], k[3]): len(g) for k, g in groups.items()}
+    labels = {(k[0], k[3]) if k[2] == "none" else (k[0], k[2], k[3]): len(g) for k, g in groups.items()}
     unrecorded = "code=unrecorded, protocol=unrecorded"
     assert labels == {("pointmaze_medium", "code=aaaaaaa, protocol=fresh-paired-v2"): 2,
                       ("pointmaze_medium", "code=bbbbbbb, protocol=fresh-paired-v2"): 1,
                       ("pointmaze_medium", unrecorded): 1, ("fetch_reach", ""): 1,
                       ("hero", "code=aaaaaaa, protocol=fresh-paired-v2"): 1, ("hero", unrecorded): 1,
-                      ("seaquest", unrecorded): 1}
+                      ("seaquest", unrecorded): 1, ("hero", "sors", "code=aaaaaaa, protocol=fresh-paired-v2"): 1,
+                      ("venture", "sors", unrecorded): 1, ("pointmaze_medium", "sors", unrecorded): 1}
 
 
 def test_the_grid_composes_the_oracle_on_the_dense_twin_and_every_other_arm_on_the_sparse_task():

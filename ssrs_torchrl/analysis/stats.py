@@ -238,15 +238,22 @@ def label_variants(runs: list[Run]) -> None:
     (a ``SCHEDULE_KEYS`` key only where it differs between runs of the same budget).
 
     The config keys found for a shaping label all its runs, on every env, so that one variant reads the same on
-    every game. The code version and evaluation protocol (``provenance_items``) are compared like config keys, so
-    runs of two code versions never pool, but label only the runs of their ``_provenance_domain``: a task
-    rerun at a tagged version does not print ``code=unrecorded`` on every other env's rows. A run lacking a key
-    takes the value every other run of its group has (``–`` if they disagree).
+    every game. The code version and evaluation protocol (``provenance_items``) are compared over a whole
+    ``_provenance_domain`` (every shaping, algo and game in it): where any two of its runs differ, every run there
+    names its own, so runs of two versions never pool (not in a cell, not in an aggregate over games) and a cell
+    of one version compared with a reference of another says so on both sides. Other domains are left alone: a
+    task rerun at a tagged version does not print ``code=unrecorded`` on every other env's rows. A run lacking a
+    key takes the value every other run of its group has (``–`` if they disagree).
     """
     groups = defaultdict(list)
     for r in runs:
         groups[(r.env, r.algo, r.shaping)].append((r, {**comparable_config(r.config), **provenance_items(r.summary)}))
-    varying = defaultdict(set)  # by shaping; the provenance keys by (domain, shaping)
+    varying = defaultdict(set)  # config keys by shaping; the provenance keys by domain
+    by_domain = defaultdict(list)  # every run of one domain, over its games, algos and shapings
+    for (env, _, _), members in groups.items():
+        by_domain[_provenance_domain(env)] += [f for _, f in members]
+    for domain, flats in by_domain.items():  # two versions anywhere in a domain: every cell there names its own,
+        varying[domain] |= {k for k in PROVENANCE_KEYS if _differs(flats, k)}  # even one of a single version
     for (env, _, shaping), members in groups.items():
         flats = [f for _, f in members]
         by_budget = defaultdict(list)
@@ -254,8 +261,7 @@ def label_variants(runs: list[Run]) -> None:
             by_budget[r.budget].append(f)
         for k in {k for f in flats for k in f}:
             if k in PROVENANCE_KEYS:
-                if _differs(flats, k):
-                    varying[(_provenance_domain(env), shaping)].add(k)
+                continue
             elif k in SCHEDULE_KEYS:
                 if any(_differs(same_budget, k) for same_budget in by_budget.values()):
                     varying[shaping].add(k)
@@ -265,7 +271,7 @@ def label_variants(runs: list[Run]) -> None:
         for (_, _, shaping) in groups:  # where any two runs differ in it, every Atari run's label names its semantics
             varying[shaping].add(ALE_KEY)
     for (env, _, shaping), members in groups.items():
-        keys = varying[shaping] | varying[(_provenance_domain(env), shaping)]
+        keys = varying[shaping] | varying[_provenance_domain(env)]
         for r, f in members:
             items = {}
             for k in sorted(keys):
