@@ -1,6 +1,6 @@
 """Where a sweep stands: each job finished, running, stopped (resumes when the sweep's command is rerun),
 failed or not started, with its env steps, its latest evaluation and, while it runs, the time it has left;
-and the whole sweep's time left at the finished jobs' pace.
+and the whole sweep's time left at its finished jobs' pace, arm by arm.
 
     python -m ssrs_torchrl.status multirun/testbed_pointmaze_medium
     python -m ssrs_torchrl.status multirun/testbed_pointmaze_medium --collect results/testbed_pointmaze_medium_v2
@@ -118,21 +118,31 @@ def _fmt_left(seconds: float | None) -> str:
 def sweep_left_s(statuses: list[JobStatus]) -> tuple[float, int] | None:
     """The sweep's time left and the jobs at a time it assumes, or None when nothing says its pace.
 
-    Running jobs count with their own time left; each stopped or unstarted job with its steps to go at the
-    finished jobs' median seconds per env step (the running jobs' while none has finished; an unstarted job's
-    total is the median total of the others). The work is spread over as many jobs at a time as are running
-    now, at least one."""
-    paces = [s.wall_s / s.env_steps for s in statuses if s.state == "finished" and s.wall_s and s.env_steps]
-    paces = paces or [s.left_s / (s.total - s.env_steps) for s in statuses
-                      if s.state == "running" and s.left_s and s.total and s.total > s.env_steps]
+    Running jobs count with their own time left; each stopped or unstarted job with its steps to go at the median
+    seconds per env step of the finished jobs of its arm (its overrides but the seed), else of all finished jobs
+    (the running jobs' while none has finished; an unstarted job's total is the median total of the others). The
+    work is spread over as many jobs at a time as are running now, at least one."""
+    def arm(s: JobStatus) -> tuple:
+        return tuple(o for o in s.overrides if not o.startswith("seed="))
+
+    def median(values: list) -> float:
+        return sorted(values)[len(values) // 2]
+
+    done = [s for s in statuses if s.state == "finished" and s.wall_s and s.env_steps]
+    by_arm: dict[tuple, list] = {}
+    for s in done:
+        by_arm.setdefault(arm(s), []).append(s.wall_s / s.env_steps)
+    paces = [s.wall_s / s.env_steps for s in done] or [
+        s.left_s / (s.total - s.env_steps) for s in statuses
+        if s.state == "running" and s.left_s and s.total and s.total > s.env_steps]
     totals = [s.total for s in statuses if s.total]
     queued = [s for s in statuses if s.state in ("stopped", "not started")]
     running = [s for s in statuses if s.state == "running"]
     if queued and not (paces and totals):
         return None
-    pace = sorted(paces)[len(paces) // 2] if paces else 0.0
-    total = sorted(totals)[len(totals) // 2] if totals else 0
-    work = sum(s.left_s or 0.0 for s in running) + pace * sum(max(0, (s.total or total) - s.env_steps) for s in queued)
+    total = median(totals) if totals else 0
+    work = sum(s.left_s or 0.0 for s in running) + sum(
+        median(by_arm.get(arm(s)) or paces) * max(0, (s.total or total) - s.env_steps) for s in queued)
     at_once = max(1, len(running))
     return (work / at_once, at_once) if running or queued else None
 

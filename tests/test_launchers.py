@@ -198,6 +198,13 @@ def test_the_sweeps_time_left_falls_back_on_the_running_jobs_pace():
     queued = [JobStatus(1, [], Path("1"), "stopped", env_steps=500, total=1000), JobStatus(2, [], None, "not started")]
     assert sweep_left_s([running, *queued]) == (pytest.approx(80.0 + 0.1 * (500 + 1000)), 1)
     assert sweep_left_s(queued) is None  # nothing has run long enough to say its pace
+    # a finished job of the stopped one's arm sets its pace; the other arm's unstarted job takes the median of all
+    fast = JobStatus(3, ["seed=0", "+arm=fast"], Path("3"), "finished", env_steps=1000, total=1000, wall_s=100.0)
+    slow = [JobStatus(i, [f"seed={i}", "+arm=slow"], Path(str(i)), "finished", env_steps=1000, total=1000, wall_s=w)
+            for i, w in ((4, 900.0), (5, 1100.0))]
+    stopped = JobStatus(6, ["seed=1", "+arm=fast"], Path("6"), "stopped", env_steps=500, total=1000)
+    other = JobStatus(7, ["seed=1", "+arm=new"], None, "not started")
+    assert sweep_left_s([fast, *slow, stopped, other]) == (pytest.approx(0.1 * 500 + 0.9 * 1000), 1)
 
 
 def test_collecting_a_sweep_copies_the_finished_jobs_records_only(tmp_path):
