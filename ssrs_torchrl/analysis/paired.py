@@ -157,7 +157,7 @@ class PairedResult:
 
 
 def compare(arm: dict[int, float], reference: dict[int, float], floor: dict[int, float], oracle: dict[int, float],
-            reps: int = 10_000) -> PairedResult | None:
+            reps: int = 10_000, staged: bool = True) -> PairedResult | None:
     """``arm`` against ``reference`` on the seeds all four have (scores by seed); G's gap is oracle − floor at
     each of those seeds. ``None`` where no seed is shared."""
     seeds = sorted(set(arm) & set(reference) & set(floor) & set(oracle))
@@ -168,10 +168,10 @@ def compare(arm: dict[int, float], reference: dict[int, float], floor: dict[int,
     diff, g = paired_bootstrap(d, gap, reps=reps)
     result = PairedResult(seeds, float(np.mean([arm[s] for s in seeds])), diff, g,
                           sign_flip_p(d, "greater"), sign_flip_p(d, "less"))
-    for k in (MIN_PAIRS, MAX_PAIRS):
+    for k in (MIN_PAIRS, MAX_PAIRS) if staged else ():
         if len(seeds) > k:  # the rule judges the first k seeds: the lowest, as the grid runs them
             first = {s: arm[s] for s in seeds[:k]}
-            result.stages[k] = compare(first, reference, floor, oracle, reps)
+            result.stages[k] = compare(first, reference, floor, oracle, reps, staged=False)
     return result
 
 
