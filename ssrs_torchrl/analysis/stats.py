@@ -248,21 +248,19 @@ def label_variants(runs: list[Run]) -> None:
     groups = defaultdict(list)
     for r in runs:
         groups[(r.env, r.algo, r.shaping)].append((r, {**comparable_config(r.config), **provenance_items(r.summary)}))
-    varying = defaultdict(set)  # config keys by shaping; the provenance keys by domain
+    varying = defaultdict(set)  # config keys, by shaping
     by_domain = defaultdict(list)  # every run of one domain, over its games, algos and shapings
     for (env, _, _), members in groups.items():
         by_domain[_provenance_domain(env)] += [f for _, f in members]
-    for domain, flats in by_domain.items():  # two versions anywhere in a domain: every cell there names its own,
-        varying[domain] |= {k for k in PROVENANCE_KEYS if _differs(flats, k)}  # even one of a single version
+    # two versions anywhere in a domain: every cell there names its own, even one of a single version
+    provenance = {domain: {k for k in PROVENANCE_KEYS if _differs(flats, k)} for domain, flats in by_domain.items()}
     for (env, _, shaping), members in groups.items():
         flats = [f for _, f in members]
         by_budget = defaultdict(list)
         for r, f in members:
             by_budget[r.budget].append(f)
-        for k in {k for f in flats for k in f}:
-            if k in PROVENANCE_KEYS:
-                continue
-            elif k in SCHEDULE_KEYS:
+        for k in {k for f in flats for k in f} - set(PROVENANCE_KEYS):
+            if k in SCHEDULE_KEYS:
                 if any(_differs(same_budget, k) for same_budget in by_budget.values()):
                     varying[shaping].add(k)
             elif _differs(flats, k):
@@ -271,7 +269,7 @@ def label_variants(runs: list[Run]) -> None:
         for (_, _, shaping) in groups:  # where any two runs differ in it, every Atari run's label names its semantics
             varying[shaping].add(ALE_KEY)
     for (env, _, shaping), members in groups.items():
-        keys = varying[shaping] | varying[_provenance_domain(env)]
+        keys = varying[shaping] | provenance[_provenance_domain(env)]
         for r, f in members:
             items = {}
             for k in sorted(keys):
