@@ -549,6 +549,13 @@ def test_the_improvement_table_says_whether_the_interval_of_p_excludes_a_half(tm
     row = next(line for line in table().splitlines() if "3 vs 3" in line)
     assert row.startswith("| venture | discrete_sac | ssrs | discrete_sac/none | 3 vs 3 | 0.56 [")
     assert row.endswith("| no |")
+    for seed in range(3):  # SORS: a row of its own against plain, and SSRS's reference beside plain (the paper's)
+        make_run(tmp_path, f"sors{seed}", shaping="sors", seed=seed, returns=(seed + 10.0,))
+    rows = table().splitlines()
+    assert any(r.startswith("| venture | discrete_sac | sors | discrete_sac/none | 3 vs 3 | 1.00 [") for r in rows)
+    row = next(r for r in rows if "| ssrs | discrete_sac/sors |" in r)
+    assert "| 3 vs 3 | 0.00 [0.00, 0.00] | Y better |" in row
+    assert not any("| sors | discrete_sac/sors |" in r for r in rows)  # SORS is no reference of itself
 
 
 def test_runs_of_different_ale_semantics_are_never_pooled_and_the_atari_tables_name_them(tmp_path):

@@ -130,17 +130,19 @@ def main_table(scores: dict, k: int, reps: int) -> str:
 
 def improvement_table(scores: dict, reps: int) -> str:
     """P(X > Y) on final-k scores of each group against the plain backbone (``shaping=none``, same env, algo and
-    budget) and against RCP (``algo=rcp``) on the same env and budget."""
+    budget), against RCP (``algo=rcp``) on the same env and budget, and SSRS against SORS on its backbone (the
+    paper's comparison: two learned shapings)."""
     rows = []
     for (env, algo, shaping, variant, budget), g in scores.items():
         if shaping == "none":
             continue
         for (e2, a2, s2, v2, b2), base in scores.items():
             plain = (a2 == algo or a2 == "rcp") and s2 == "none"  # RCP: the paper's baseline on any backbone
-            if e2 == env and plain and b2 == budget:
+            sors = shaping == "ssrs" and a2 == algo and s2 == "sors"
+            if e2 == env and (plain or sors) and b2 == budget:
                 p, lo, hi = stats.probability_of_improvement(g.final, base.final, reps=reps)
                 rows.append([env, algo, f"{shaping} ({variant})" if variant else shaping,
-                             f"{a2}/none ({v2})" if v2 else f"{a2}/none", f"{len(g.runs)} vs {len(base.runs)}",
+                             f"{a2}/{s2} ({v2})" if v2 else f"{a2}/{s2}", f"{len(g.runs)} vs {len(base.runs)}",
                              f"{p:.2f} [{lo:.2f}, {hi:.2f}]", _verdict(lo, hi, len(g.runs), len(base.runs))])
     if not rows:
         return "_No group has a plain-backbone (`shaping=none`) baseline with the same env, algo and budget._"
@@ -432,7 +434,7 @@ def build(roots: list[str], out: str | Path, k: int = stats.DEFAULT_K, reps: int
         "",
         PAPER_NOTE_MAIN,
         "",
-        "### Probability of improvement over the plain backbone and RCP",
+        "### Probability of improvement over the plain backbone, RCP and SORS",
         "",
         f"P(X > Y): the probability that a random run of X has a higher final-{k} score than a random run of Y "
         "(rliable; 0.5 = no difference), 95 % bootstrap CI.",
