@@ -535,27 +535,41 @@ def test_the_improvement_table_says_whether_the_interval_of_p_excludes_a_half(tm
 
     make_run(tmp_path, "plain0", shaping="none", seed=0, returns=(0.0,))
     make_run(tmp_path, "ssrs0", seed=0, returns=(5.0,))
-    assert "| venture | discrete_sac | ssrs | discrete_sac/none | 1 vs 1 | 1.00 [1.00, 1.00] | – (fewer " \
+    assert "| venture | discrete_sac | ssrs | discrete_sac/none | 1 vs 1 | 1.00 [1.00, 1.00] | 1 | – (fewer " \
            "than 3 seeds a side) |" in table()
     make_run(tmp_path, "plain1", shaping="none", seed=1, returns=(1.0,))
     make_run(tmp_path, "ssrs1", seed=1, returns=(6.0,))  # 2 vs 2, never overlapping: a point interval, no verdict
-    assert "| 2 vs 2 | 1.00 [1.00, 1.00] | – (fewer than 3 seeds a side) |" in table()
+    assert "| 2 vs 2 | 1.00 [1.00, 1.00] | 0.333 | – (fewer than 3 seeds a side) |" in table()
     make_run(tmp_path, "plain2", shaping="none", seed=2, returns=(2.0,))
-    make_run(tmp_path, "ssrs2", seed=2, returns=(7.0,))  # 3 vs 3, SSRS above plain on every seed: every resample gives P = 1
-    assert "| 3 vs 3 | 1.00 [1.00, 1.00] | X better |" in table()
-    for seed in range(3):  # interleaved scores: P(X > Y) = 5/9 and its interval spans ½
+    make_run(tmp_path, "ssrs2", seed=2, returns=(7.0,))  # 3 vs 3, SSRS above plain on every seed: every resample
+    assert "| 3 vs 3 | 1.00 [1.00, 1.00] | 0.1 | no |" in table()  # gives P = 1, but 2 of the 20 splits do too
+    make_run(tmp_path, "plain3", shaping="none", seed=3, returns=(3.0,))
+    make_run(tmp_path, "ssrs3", seed=3, returns=(8.0,))  # 4 vs 4: 2 of the 70 splits, p < 0.05
+    assert "| 4 vs 4 | 1.00 [1.00, 1.00] | 0.0286 | X better |" in table()
+    for seed in range(4):  # interleaved scores: P(X > Y) = 9/16 and its interval spans ½
         (tmp_path / f"ssrs{seed}" / "summary.json").unlink()
-        make_run(tmp_path, f"ssrs_b{seed}", seed=seed, returns=(seed + 0.5 - (seed == 2) * 1.0,))
-    row = next(line for line in table().splitlines() if "3 vs 3" in line)
-    assert row.startswith("| venture | discrete_sac | ssrs | discrete_sac/none | 3 vs 3 | 0.56 [")
+        make_run(tmp_path, f"ssrs_b{seed}", seed=seed, returns=(seed + 0.5 - (seed == 3) * 1.0,))
+    row = next(line for line in table().splitlines() if "4 vs 4" in line)
+    assert row.startswith("| venture | discrete_sac | ssrs | discrete_sac/none | 4 vs 4 | 0.56 [")
     assert row.endswith("| no |")
-    for seed in range(3):  # SORS: a row of its own against plain, and SSRS's reference beside plain (the paper's)
+    for seed in range(4):  # SORS: a row of its own against plain, and SSRS's reference beside plain (the paper's)
         make_run(tmp_path, f"sors{seed}", shaping="sors", seed=seed, returns=(seed + 10.0,))
     rows = table().splitlines()
-    assert any(r.startswith("| venture | discrete_sac | sors | discrete_sac/none | 3 vs 3 | 1.00 [") for r in rows)
+    assert any(r.startswith("| venture | discrete_sac | sors | discrete_sac/none | 4 vs 4 | 1.00 [") for r in rows)
     row = next(r for r in rows if "| ssrs | discrete_sac/sors |" in r)
-    assert "| 3 vs 3 | 0.00 [0.00, 0.00] | Y better |" in row
+    assert "| 4 vs 4 | 0.00 [0.00, 0.00] | 0.0286 | Y better |" in row
     assert not any("| sors | discrete_sac/sors |" in r for r in rows)  # SORS is no reference of itself
+
+
+def test_the_rank_test_counts_every_split_and_ties_as_half():
+    assert stats.rank_test_p([1.0], [0.0]) == 1.0  # 1 vs 1: both splits are as extreme
+    assert stats.rank_test_p([2.0, 2.0, 2.0], [2.0, 2.0, 2.0]) == 1.0  # all tied: P = ½ in every split
+    # 3 vs 3, one overlap (P = 8/9): splits with |P − ½| ≥ 7/18 are U ∈ {0, 1, 8, 9}, 4 of the 20
+    assert stats.rank_test_p([1.5, 4.0, 5.0], [0.0, 1.0, 2.0]) == pytest.approx(0.2)
+    assert stats.rank_test_p([0.0, 1.0, 2.0], [1.5, 4.0, 5.0]) == pytest.approx(0.2)  # two-sided: symmetric
+    # more splits than max_splits: sampled, close to the exact value
+    x, y = np.arange(10.0) + 3.0, np.arange(10.0)
+    assert stats.rank_test_p(x, y, max_splits=20_000) == pytest.approx(stats.rank_test_p(x, y), abs=0.01)
 
 
 def test_runs_of_different_ale_semantics_are_never_pooled_and_the_atari_tables_name_them(tmp_path):

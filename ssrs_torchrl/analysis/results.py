@@ -38,6 +38,7 @@ PAPER_PROTOCOL = {"seaquest": "c51", "kangaroo": "c51", "hero": "discrete_sac", 
                   "venture": "discrete_sac"}
 PAPER_BUDGET = 250_000
 VERDICT_SEEDS = 3  # the fewest runs a side for which the interval of P(X > Y) is read as a verdict
+VERDICT_ALPHA = 0.05  # ... and only where the exact rank test's p lies below it
 GREEDY_ALGOS = ("dqn", "c51")  # Q-learners: their evaluation is the argmax whatever eval_exploration says
 AUGMENT_NAMES = {"entropy": "SSRS-S", "entropy_histogram": "SSRS-S (histogram)", "cutout": "SSRS-C", "smooth": "SSRS-M"}
 PAPER_NOTE_MAIN = ("The paper prints no numbers for this comparison, only best-score curves; its text "
@@ -141,20 +142,26 @@ def improvement_table(scores: dict, reps: int) -> str:
             sors = shaping == "ssrs" and a2 == algo and s2 == "sors"
             if e2 == env and (plain or sors) and b2 == budget:
                 p, lo, hi = stats.probability_of_improvement(g.final, base.final, reps=reps)
+                exact = stats.rank_test_p(g.final, base.final)
                 rows.append([env, algo, f"{shaping} ({variant})" if variant else shaping,
                              f"{a2}/{s2} ({v2})" if v2 else f"{a2}/{s2}", f"{len(g.runs)} vs {len(base.runs)}",
-                             f"{p:.2f} [{lo:.2f}, {hi:.2f}]", _verdict(lo, hi, len(g.runs), len(base.runs))])
+                             f"{p:.2f} [{lo:.2f}, {hi:.2f}]", f"{exact:.3g}",
+                             _verdict(lo, hi, exact, len(g.runs), len(base.runs))])
     if not rows:
         return "_No group has a plain-backbone (`shaping=none`) baseline with the same env, algo and budget._"
-    return (_table(["env", "algo", "X", "Y", "seeds", "P(X > Y) [95% CI]", "X ≠ Y?"], rows)
-            + f"\n\n*X ≠ Y?*: whether the interval excludes 0.5, given {VERDICT_SEEDS} seeds a side. Below that the "
-              "bootstrap interval is narrower than the seeds support (two runs a side that never overlap give "
-              "[0, 0] or [1, 1], where the exact one-sided Mann–Whitney p is 1/6): no verdict.")
+    return (_table(["env", "algo", "X", "Y", "seeds", "P(X > Y) [95% CI]", "p (exact)", "X ≠ Y?"], rows)
+            + f"\n\n*p (exact)*: the two-sided permutation p-value of P(X > Y) over every split of the runs' scores. "
+              f"*X ≠ Y?*: whether the interval excludes 0.5 and p < {VERDICT_ALPHA}, given {VERDICT_SEEDS} seeds a "
+              "side. At a few seeds the bootstrap interval is narrower than the seeds support: two groups of 3 that "
+              "never overlap give [1, 1] (or [0, 0]), but p = 0.1, so 3 against 3 can show no difference; 4 against "
+              "4 (p ≥ 0.029) or 3 against 5 (p ≥ 0.036) can.")
 
 
-def _verdict(lo: float, hi: float, n_x: int, n_y: int) -> str:
+def _verdict(lo: float, hi: float, p: float, n_x: int, n_y: int) -> str:
     if min(n_x, n_y) < VERDICT_SEEDS:
         return f"– (fewer than {VERDICT_SEEDS} seeds a side)"
+    if p >= VERDICT_ALPHA:
+        return "no"
     return "X better" if lo > 0.5 else "Y better" if hi < 0.5 else "no"
 
 

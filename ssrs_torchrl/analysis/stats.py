@@ -35,6 +35,8 @@ from __future__ import annotations
 
 import argparse
 import csv
+import itertools
+import math
 import json
 from collections import defaultdict
 from dataclasses import dataclass, field
@@ -442,6 +444,34 @@ def probability_of_improvement(scores_x, scores_y, reps: int = DEFAULT_REPS, see
     lo, hi = _bootstrap(library.StratifiedIndependentBootstrap(x, y), seed).conf_int(
         func, reps=reps, size=size, method="percentile")
     return float(point[0]), float(lo[0]), float(hi[0])
+
+
+def rank_test_p(scores_x, scores_y, max_splits: int = 200_000, seed: int = 0) -> float:
+    """Two-sided exact permutation p-value of P(X > Y) (the Mann–Whitney statistic, ties counted ½): the share of
+    all splits of the pooled scores into groups of these sizes whose P is at least as far from ½ as the observed.
+    Where there are more than ``max_splits`` splits, that many seeded random ones. It says what a bootstrap
+    interval of P cannot at a few seeds: two groups of 3 that never overlap give P = 1.00 [1.00, 1.00], but a
+    complete split of 3 against 3 happens by chance in 2 of the 20 splits, p = 0.1.
+
+    Examples:
+        >>> rank_test_p([5.0, 6.0, 7.0], [0.0, 1.0, 2.0])
+        0.1
+        >>> round(rank_test_p([5.0, 6.0, 7.0, 8.0], [0.0, 1.0, 2.0, 3.0]), 4)  # 2 of the 70 splits
+        0.0286
+    """
+    x, y = np.asarray(scores_x, dtype=float).ravel(), np.asarray(scores_y, dtype=float).ravel()
+    n, m = x.size, y.size
+    if n == 0 or m == 0:
+        raise ValueError("a rank test needs at least one score on each side")
+    pooled = np.concatenate([x, y])
+    ranks = (pooled[:, None] > pooled[None, :]).sum(1) + ((pooled[:, None] == pooled[None, :]).sum(1) + 1) / 2
+    if math.comb(n + m, n) <= max_splits:
+        members = np.array(list(itertools.combinations(range(n + m), n)))
+    else:
+        members = np.argsort(np.random.default_rng(seed).random((max_splits, n + m)), axis=1)[:, :n]
+    p_split = (ranks[members].sum(1) - n * (n + 1) / 2) / (n * m)
+    observed = (ranks[:n].sum() - n * (n + 1) / 2) / (n * m)
+    return float((np.abs(p_split - 0.5) >= abs(observed - 0.5) - 1e-12).mean())
 
 
 def performance_profile(scores, taus, reps: int = DEFAULT_REPS, seed: int = 0, size: float = 0.95):
