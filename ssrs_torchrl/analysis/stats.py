@@ -36,8 +36,8 @@ from __future__ import annotations
 import argparse
 import csv
 import itertools
-import math
 import json
+import math
 from collections import defaultdict
 from dataclasses import dataclass, field
 from functools import lru_cache
