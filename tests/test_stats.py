@@ -570,6 +570,7 @@ def test_the_rank_test_counts_every_split_and_ties_as_half():
     # more splits than max_splits: sampled, close to the exact value
     x, y = np.arange(10.0) + 3.0, np.arange(10.0)
     assert stats.rank_test_p(x, y, max_splits=20_000) == pytest.approx(stats.rank_test_p(x, y), abs=0.01)
+    assert stats.rank_test_p(x + 100.0, y, max_splits=1000) == pytest.approx(1 / 1001)  # never 0 when sampled
 
 
 def test_runs_of_different_ale_semantics_are_never_pooled_and_the_atari_tables_name_them(tmp_path):

@@ -465,13 +465,16 @@ def rank_test_p(scores_x, scores_y, max_splits: int = 200_000, seed: int = 0) ->
         raise ValueError("a rank test needs at least one score on each side")
     pooled = np.concatenate([x, y])
     ranks = (pooled[:, None] > pooled[None, :]).sum(1) + ((pooled[:, None] == pooled[None, :]).sum(1) + 1) / 2
-    if math.comb(n + m, n) <= max_splits:
+    exact = math.comb(n + m, n) <= max_splits
+    if exact:
         members = np.array(list(itertools.combinations(range(n + m), n)))
     else:
         members = np.argsort(np.random.default_rng(seed).random((max_splits, n + m)), axis=1)[:, :n]
     p_split = (ranks[members].sum(1) - n * (n + 1) / 2) / (n * m)
     observed = (ranks[:n].sum() - n * (n + 1) / 2) / (n * m)
-    return float((np.abs(p_split - 0.5) >= abs(observed - 0.5) - 1e-12).mean())
+    hits = int((np.abs(p_split - 0.5) >= abs(observed - 0.5) - 1e-12).sum())
+    # sampled splits: the observed one counts too, so p is never 0 (Phipson and Smyth 2010)
+    return hits / len(members) if exact else (hits + 1) / (len(members) + 1)
 
 
 def performance_profile(scores, taus, reps: int = DEFAULT_REPS, seed: int = 0, size: float = 0.95):
