@@ -561,6 +561,26 @@ def test_the_improvement_table_says_whether_the_interval_of_p_excludes_a_half(tm
     assert not any("| sors | discrete_sac/sors |" in r for r in rows)  # SORS is no reference of itself
 
 
+def test_a_verdict_across_code_versions_says_so_beside_it(tmp_path):
+    for seed in range(4):  # SSRS above plain at every seed, but plain ran at a recorded code version, SSRS before it
+        make_run(tmp_path, f"ssrs{seed}", seed=seed, returns=(seed + 10.0,))
+        plain = make_run(tmp_path, f"plain{seed}", shaping="none", seed=seed, returns=(float(seed),))
+        summary = json.loads((plain / "summary.json").read_text())
+        summary.update(code="abc1234", eval_protocol={"id": "fresh-paired-v2"})
+        (plain / "summary.json").write_text(json.dumps(summary))
+    table = results.improvement_table(stats.group_scores(stats.load_runs(tmp_path), k=1), reps=REPS)
+    row = next(line for line in table.splitlines() if line.startswith("| venture | discrete_sac | ssrs ("))
+    assert "code=unrecorded" in row and "code=abc1234" in row  # each side's label names its version
+    assert row.endswith("| 4 vs 4 | 1.00 [1.00, 1.00] | 0.0286 | X better (across code versions or protocols) |")
+    for seed in range(4):  # the same code and protocol on both sides: the plain verdict
+        summary = json.loads((tmp_path / f"plain{seed}" / "summary.json").read_text())
+        del summary["code"], summary["eval_protocol"]
+        (tmp_path / f"plain{seed}" / "summary.json").write_text(json.dumps(summary))
+    table = results.improvement_table(stats.group_scores(stats.load_runs(tmp_path), k=1), reps=REPS)
+    assert "| venture | discrete_sac | ssrs | discrete_sac/none | 4 vs 4 | 1.00 [1.00, 1.00] | 0.0286 | X better |" \
+        in table
+
+
 def test_the_rank_test_counts_every_split_and_ties_as_half():
     assert stats.rank_test_p([1.0], [0.0]) == 1.0  # 1 vs 1: both splits are as extreme
     assert stats.rank_test_p([2.0, 2.0, 2.0], [2.0, 2.0, 2.0]) == 1.0  # all tied: P = ½ in every split

@@ -143,18 +143,21 @@ def improvement_table(scores: dict, reps: int) -> str:
             if e2 == env and (plain or sors) and b2 == budget:
                 p, lo, hi = stats.probability_of_improvement(g.final, base.final, reps=reps)
                 exact = stats.rank_test_p(g.final, base.final)
+                verdict = _verdict(lo, hi, exact, len(g.runs), len(base.runs))
+                if oracle.provenance(g) != oracle.provenance(base):  # shown, never hidden: but a reader must not miss it
+                    verdict += " (across code versions or protocols)"
                 rows.append([env, algo, f"{shaping} ({variant})" if variant else shaping,
                              f"{a2}/{s2} ({v2})" if v2 else f"{a2}/{s2}", f"{len(g.runs)} vs {len(base.runs)}",
-                             f"{p:.2f} [{lo:.2f}, {hi:.2f}]", f"{exact:.3g}",
-                             _verdict(lo, hi, exact, len(g.runs), len(base.runs))])
+                             f"{p:.2f} [{lo:.2f}, {hi:.2f}]", f"{exact:.3g}", verdict])
     if not rows:
         return "_No group has a plain-backbone (`shaping=none`) baseline with the same env, algo and budget._"
     return (_table(["env", "algo", "X", "Y", "seeds", "P(X > Y) [95% CI]", "p (exact)", "X ≠ Y?"], rows)
             + f"\n\n*p (exact)*: the two-sided permutation p-value of P(X > Y) over every split of the runs' scores. "
               f"*X ≠ Y?*: whether the interval excludes 0.5 and p < {VERDICT_ALPHA}, given {VERDICT_SEEDS} seeds a "
-              "side. At a few seeds the bootstrap interval is narrower than the seeds support: two groups of 3 that "
-              "never overlap give [1, 1] (or [0, 0]), but p = 0.1, so 3 against 3 can show no difference; 4 against "
-              "4 (p ≥ 0.029) or 3 against 5 (p ≥ 0.036) can.")
+              "side; a row whose X and Y ran different code versions or evaluation protocols says so beside its "
+              "verdict (each side's label names them). At a few seeds the bootstrap interval is narrower than the "
+              "seeds support: two groups of 3 that never overlap give [1, 1] (or [0, 0]), but p = 0.1, so 3 against "
+              "3 can show no difference; 4 against 4 (p ≥ 0.029) or 3 against 5 (p ≥ 0.036) can.")
 
 
 def _verdict(lo: float, hi: float, p: float, n_x: int, n_y: int) -> str:
