@@ -144,7 +144,7 @@ def improvement_table(scores: dict, reps: int) -> str:
                 p, lo, hi = stats.probability_of_improvement(g.final, base.final, reps=reps)
                 exact = stats.rank_test_p(g.final, base.final)
                 verdict = _verdict(lo, hi, exact, len(g.runs), len(base.runs))
-                if oracle.provenance(g) != oracle.provenance(base):  # shown, never hidden: but a reader must not miss it
+                if oracle.provenance(g) != oracle.provenance(base):  # the labels name both; the verdict says so too
                     verdict += " (across code versions or protocols)"
                 rows.append([env, algo, f"{shaping} ({variant})" if variant else shaping,
                              f"{a2}/{s2} ({v2})" if v2 else f"{a2}/{s2}", f"{len(g.runs)} vs {len(base.runs)}",
