@@ -7,7 +7,7 @@ import yaml
 
 pytest.importorskip("rliable")
 
-from ssrs_torchrl.analysis import results, stats  # noqa: E402
+from ssrs_torchrl.analysis import paired, results, stats  # noqa: E402
 
 REPS = 200  # few bootstrap replications: the tests check formulas and plumbing, not coverage
 
@@ -635,3 +635,32 @@ def test_runs_of_different_ale_semantics_are_never_pooled_and_the_atari_tables_n
                                     "mean_frame_skip": 3, "frames_exact": True}
     assert results.ale_semantics(run) == "(sticky 0.1, skip 3)"
     assert results.ale_semantics(next(r for r in runs if r.env == "fetch_reach")) == ""
+
+
+def test_an_unpaired_row_inside_a_test_bed_points_to_its_paired_verdict(tmp_path):
+    """her above the floor at every seed of one code version and protocol: the unpaired row is marked as such once
+    the runs form a test-bed block (both references, recorded provenance), and names no paired rule before."""
+    _testbed(tmp_path, (0.5, 0.6, 0.7))
+    for seed in range(4, 6):  # a fourth and fifth seed of the floor and the arm, so the unpaired row has a verdict
+        for name, env, shaping, final, twin in (("floor", "maze", "none", 0.1, {"dense_twin": "maze_dense"}),
+                                                ("arm", "maze", "her", 0.8, {"dense_twin": "maze_dense"})):
+            curve = (0.0, final / 2, final, final, final)  # five evaluations, as _testbed's: one budget
+            make_run(tmp_path, f"{name}{seed}", env=env, algo="ddpg", shaping=shaping, seed=seed, returns=curve,
+                     success=curve, top_cfg={"env": {"name": env, **twin}})
+
+    def her_row():
+        runs = stats.load_runs(tmp_path)
+        blocks = frozenset((b.env, b.algo, b.budget, b.code, b.protocol) for b in paired.find_blocks(runs))
+        table = results.improvement_table(stats.group_scores(runs, k=1), reps=REPS, paired_blocks=blocks)
+        return blocks, next(line for line in table.splitlines() if line.startswith("| maze | ddpg | her"))
+
+    blocks, row = her_row()
+    assert not blocks and row.endswith("| 5 vs 5 | 1.00 [1.00, 1.00] | 0.00794 | X better |")  # unrecorded: no block
+    for d in tmp_path.iterdir():
+        summary = json.loads((d / "summary.json").read_text())
+        summary.update(code="abc1234", eval_protocol={"id": "fresh-paired-v2"})
+        (d / "summary.json").write_text(json.dumps(summary))
+    blocks, row = her_row()
+    assert blocks == {("maze", "ddpg", 5000, "abc1234", "fresh-paired-v2")}
+    assert row.endswith(
+        "| 5 vs 5 | 1.00 [1.00, 1.00] | 0.00794 | X better (unpaired; the test bed's rule decides: *Paired by seed*) |")

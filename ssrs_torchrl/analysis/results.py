@@ -37,6 +37,7 @@ PAPER_BETA = {"venture": {"0.3": "226", "0.4": "230", "0.5": "223", "0.6": "233"
 PAPER_PROTOCOL = {"seaquest": "c51", "kangaroo": "c51", "hero": "discrete_sac", "montezuma": "discrete_sac",
                   "venture": "discrete_sac"}
 PAPER_BUDGET = 250_000
+PAIRED_HEADING = "Paired by seed, with the verdict rule fixed before the runs"  # the test bed's section
 VERDICT_SEEDS = 3  # the fewest runs a side for which the interval of P(X > Y) is read as a verdict
 VERDICT_ALPHA = 0.05  # ... and only where the exact rank test's p lies below it
 GREEDY_ALGOS = ("dqn", "c51")  # Q-learners: their evaluation is the argmax whatever eval_exploration says
@@ -129,10 +130,15 @@ def main_table(scores: dict, k: int, reps: int) -> str:
     return _table(header, rows)
 
 
-def improvement_table(scores: dict, reps: int) -> str:
+def improvement_table(scores: dict, reps: int, paired_blocks: frozenset = frozenset()) -> str:
     """P(X > Y) on final-k scores of each group against the plain backbone (``shaping=none``, same env, algo and
     budget), against RCP (``algo=rcp``) on the same env and budget, and SSRS against SORS on its backbone (the
-    paper's comparison: two learned shapings)."""
+    paper's comparison: two learned shapings).
+
+    ``paired_blocks``: the ``(env, algo, budget, code, protocol)`` of the test-bed blocks (``paired.find_blocks``).
+    A row whose two sides both lie in one of them is an unpaired reading of runs the test bed judges paired by seed,
+    on other scores (final-k, not AUC) and on every seed either side has: it says so beside its verdict, which is
+    not the test bed's."""
     rows = []
     for (env, algo, shaping, variant, budget), g in scores.items():
         if shaping == "none":
@@ -146,6 +152,8 @@ def improvement_table(scores: dict, reps: int) -> str:
                 verdict = _verdict(lo, hi, exact, len(g.runs), len(base.runs))
                 if oracle.provenance(g) != oracle.provenance(base):  # the labels name both; the verdict says so too
                     verdict += " (across code versions or protocols)"
+                elif (env, algo, budget, *oracle.provenance(g)) in paired_blocks:
+                    verdict += " (unpaired; the test bed's rule decides: *Paired by seed*)"
                 rows.append([env, algo, f"{shaping} ({variant})" if variant else shaping,
                              f"{a2}/{s2} ({v2})" if v2 else f"{a2}/{s2}", f"{len(g.runs)} vs {len(base.runs)}",
                              f"{p:.2f} [{lo:.2f}, {hi:.2f}]", f"{exact:.3g}", verdict])
@@ -157,7 +165,10 @@ def improvement_table(scores: dict, reps: int) -> str:
               "side; a row whose X and Y ran different code versions or evaluation protocols says so beside its "
               "verdict (each side's label names them). At a few seeds the bootstrap interval is narrower than the "
               "seeds support: two groups of 3 that never overlap give [1, 1] (or [0, 0]), but p = 0.1, so 3 against "
-              "3 can show no difference; 4 against 4 (p ≥ 0.029) or 3 against 5 (p ≥ 0.036) can.")
+              "3 can show no difference; 4 against 4 (p ≥ 0.029) or 3 against 5 (p ≥ 0.036) can. A row marked "
+              "*unpaired* compares two arms of an oracle test bed without its pairing by seed, on final-k rather "
+              "than its AUC and over every seed either side ran: the test bed's own verdicts, by its rule fixed "
+              f"before the runs, are under *{PAIRED_HEADING}*, and where the two disagree that rule decides.")
 
 
 def _verdict(lo: float, hi: float, p: float, n_x: int, n_y: int) -> str:
@@ -449,7 +460,8 @@ def build(roots: list[str], out: str | Path, k: int = stats.DEFAULT_K, reps: int
         f"P(X > Y): the probability that a random run of X has a higher final-{k} score than a random run of Y "
         "(rliable; 0.5 = no difference), 95 % bootstrap CI.",
         "",
-        improvement_table(scores, reps),
+        improvement_table(scores, reps, frozenset((b.env, b.algo, b.budget, b.code, b.protocol)
+                                                  for b in paired.find_blocks(runs))),
         "",
         "### Atari, human-normalised",
         "",
@@ -462,7 +474,7 @@ def build(roots: list[str], out: str | Path, k: int = stats.DEFAULT_K, reps: int
            "## The oracle test bed: when does SSRS help?", "", oracle.NOTE, "", "### Calibration", "",
            oracle.calibration_table(tasks, k, reps), "", "### Gain recovered", "", oracle.GAIN_NOTE, "",
            oracle.gain_table(tasks, scores, k, reps), "",
-           "### Paired by seed, with the verdict rule fixed before the runs", "", paired.__doc__.split("\n\n", 2)[1]
+           f"### {PAIRED_HEADING}", "", paired.__doc__.split("\n\n", 2)[1]
            .replace("\n", " "), "", "The rule: " + paired.RULE, "", paired.paired_section(runs), "",
            "## Monotonicity constraint: SSRS-ST vs SSRS-NST (`shaping.monotonicity`)", "",
            ablation_table(runs, "shaping.monotonicity", "L_QV", _monotonicity, k, reps, PAPER_ST_NST,
