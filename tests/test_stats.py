@@ -650,8 +650,8 @@ def test_an_unpaired_row_inside_a_test_bed_points_to_its_paired_verdict(tmp_path
 
     def her_row():
         runs = stats.load_runs(tmp_path)
-        blocks = frozenset((b.env, b.algo, b.budget, b.code, b.protocol) for b in paired.find_blocks(runs))
-        table = results.improvement_table(stats.group_scores(runs, k=1), reps=REPS, paired_blocks=blocks)
+        blocks = paired.find_blocks(runs)
+        table = results.improvement_table(stats.group_scores(runs, k=1), reps=REPS, blocks=blocks)
         return blocks, next(line for line in table.splitlines() if line.startswith("| maze | ddpg | her"))
 
     blocks, row = her_row()
@@ -661,6 +661,7 @@ def test_an_unpaired_row_inside_a_test_bed_points_to_its_paired_verdict(tmp_path
         summary.update(code="abc1234", eval_protocol={"id": "fresh-paired-v2"})
         (d / "summary.json").write_text(json.dumps(summary))
     blocks, row = her_row()
-    assert blocks == {("maze", "ddpg", 5000, "abc1234", "fresh-paired-v2")}
+    assert [(b.env, b.algo, b.budget, b.code, b.protocol) for b in blocks] == [("maze", "ddpg", 5000, "abc1234",
+                                                                                 "fresh-paired-v2")]
     assert row.endswith(
         "| 5 vs 5 | 1.00 [1.00, 1.00] | 0.00794 | X better (unpaired; the test bed's rule decides: *Paired by seed*) |")

@@ -130,15 +130,16 @@ def main_table(scores: dict, k: int, reps: int) -> str:
     return _table(header, rows)
 
 
-def improvement_table(scores: dict, reps: int, paired_blocks: frozenset = frozenset()) -> str:
+def improvement_table(scores: dict, reps: int, blocks=()) -> str:
     """P(X > Y) on final-k scores of each group against the plain backbone (``shaping=none``, same env, algo and
     budget), against RCP (``algo=rcp``) on the same env and budget, and SSRS against SORS on its backbone (the
     paper's comparison: two learned shapings).
 
-    ``paired_blocks``: the ``(env, algo, budget, code, protocol)`` of the test-bed blocks (``paired.find_blocks``).
+    ``blocks``: the test-bed blocks (``paired.find_blocks``).
     A row whose two sides both lie in one of them is an unpaired reading of runs the test bed judges paired by seed,
     on other scores (final-k, not AUC) and on every seed either side has: it says so beside its verdict, which is
     not the test bed's."""
+    paired_blocks = {(b.env, b.algo, b.budget, b.code, b.protocol) for b in blocks}
     rows = []
     for (env, algo, shaping, variant, budget), g in scores.items():
         if shaping == "none":
@@ -460,8 +461,7 @@ def build(roots: list[str], out: str | Path, k: int = stats.DEFAULT_K, reps: int
         f"P(X > Y): the probability that a random run of X has a higher final-{k} score than a random run of Y "
         "(rliable; 0.5 = no difference), 95 % bootstrap CI.",
         "",
-        improvement_table(scores, reps, frozenset((b.env, b.algo, b.budget, b.code, b.protocol)
-                                                  for b in paired.find_blocks(runs))),
+        improvement_table(scores, reps, paired.find_blocks(runs)),
         "",
         "### Atari, human-normalised",
         "",
