@@ -296,9 +296,9 @@ def block_table(block: Block, comparisons: list) -> str:
     return "\n".join(lines) + "\n\n" + (_table(header, rows) if rows else "_No arm has a pair yet._")
 
 
-def paired_section(runs, reps: int = 10_000) -> str:
-    """Every block's table, or a line saying none has both references at recorded provenance yet."""
-    blocks = find_blocks(runs)
+def paired_section(blocks: list[Block], reps: int = 10_000) -> str:
+    """Every block's table (``blocks`` from :func:`find_blocks`), or a line saying none has both references at
+    recorded provenance yet."""
     if not blocks:
         return ("_No test-bed runs with a recorded code version and evaluation protocol have both references (floor "
                 "and oracle) yet._")

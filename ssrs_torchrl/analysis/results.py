@@ -422,6 +422,7 @@ def build(roots: list[str], out: str | Path, k: int = stats.DEFAULT_K, reps: int
     unfinished = stats.unfinished_runs(*roots)
     no_cfg = [r for r in runs if not r.config]
     scores = stats.group_scores(runs, k)
+    blocks = paired.find_blocks(runs)  # the test bed's paired blocks: their table and the unpaired rows' pointer
     where = ", ".join(f"`{r}`" for r in roots)
     md = [
         "# Results",
@@ -461,7 +462,7 @@ def build(roots: list[str], out: str | Path, k: int = stats.DEFAULT_K, reps: int
         f"P(X > Y): the probability that a random run of X has a higher final-{k} score than a random run of Y "
         "(rliable; 0.5 = no difference), 95 % bootstrap CI.",
         "",
-        improvement_table(scores, reps, paired.find_blocks(runs)),
+        improvement_table(scores, reps, blocks),
         "",
         "### Atari, human-normalised",
         "",
@@ -475,7 +476,7 @@ def build(roots: list[str], out: str | Path, k: int = stats.DEFAULT_K, reps: int
            oracle.calibration_table(tasks, k, reps), "", "### Gain recovered", "", oracle.GAIN_NOTE, "",
            oracle.gain_table(tasks, scores, k, reps), "",
            f"### {PAIRED_HEADING}", "", paired.__doc__.split("\n\n", 2)[1]
-           .replace("\n", " "), "", "The rule: " + paired.RULE, "", paired.paired_section(runs), "",
+           .replace("\n", " "), "", "The rule: " + paired.RULE, "", paired.paired_section(blocks), "",
            "## Monotonicity constraint: SSRS-ST vs SSRS-NST (`shaping.monotonicity`)", "",
            ablation_table(runs, "shaping.monotonicity", "L_QV", _monotonicity, k, reps, PAPER_ST_NST,
                           "paper (best, mean ± std)"),
