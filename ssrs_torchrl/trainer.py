@@ -315,157 +315,214 @@ def _restore(cfg: DictConfig, run_dir: Path, run: Run) -> tuple[Run, Path | None
 
 
 def _train(cfg: DictConfig, run_dir: Path, history: dict | None) -> dict:
-    log.info("run directory: %s (%s / %s / %s, seed %d, %d env steps)", run_dir, cfg.env.name, cfg.algo.name,
-             cfg.shaping.name, int(cfg.seed), int(cfg.total_frames))
-    done = _finished_summary(run_dir, int(cfg.total_frames)) if cfg.resume else None
-    if done is not None:  # a rerun sweep meets its finished cells: leave them exactly as they are
-        log.info("%s already finished (%s): nothing to do (a larger total_frames= extends it)",
-                 run_dir, result_line(done))
-        return done
-    checkpoints = run_dir / "checkpoints"
-    clean_interrupted_saves(checkpoints)  # this session holds the directory: no save of another is under way
-    check_free_space(checkpoints, latest_on_disk(checkpoints))  # refused now, not at the first save
-    run = make_run(cfg, run_dir)
-    if cfg.resume:
-        run, restored = _restore(cfg, run_dir, run)
-        if restored is None:  # stopped before its first checkpoint, or none is readable: start over
-            aside = rundir.set_aside(run_dir)
-            log.warning("resume=%s: no readable checkpoint; starting the run from scratch%s", cfg.resume,
-                        f" (what it had logged is kept in {aside})" if aside else "")
-        else:
-            log.info("resumed from %s at env step %d", restored, run.state.env_steps)
-            truncate_csv_logs(run_dir / "metrics", run.state.env_steps, run.state.history)  # drop rows after it
-    env, eval_env, backbone, shaping, rb = run.env, run.eval_env, run.backbone, run.shaping, run.rb
-    shaping_rng = run.shaping_rng
-    state, checkpoint, rotation, frame_skip = run.state, run.checkpoint, run.rotation, run.frame_skip
-    retire_later_checkpoints(rotation, state.env_steps)  # saves of a timeline left behind never outrank ours
-    state.sessions.append({"env_steps": state.env_steps, **code_version()})
-    save_run_config(cfg, run_dir)  # atomic: write and rename
-    if history is not None:
-        append_config_history(run_dir, {**history, "env_steps": state.env_steps, "code": code_label(code_version())})
-    logger = make_logger(cfg, run_dir)
-
-    # locals for the hot loop
-    total = int(cfg.total_frames)
-    updates_per_batch = max(1, round(int(cfg.frames_per_batch) * float(cfg.utd)))
-    init_random, eval_every, eval_episodes = int(cfg.init_random_frames), int(cfg.eval_every), int(cfg.eval_episodes)
-    eval_max_steps, ckpt_every = int(cfg.env.eval_max_steps), int(cfg.checkpoint.every)
-    next_ckpt = (state.env_steps // ckpt_every + 1) * ckpt_every if ckpt_every else None
-    collector = make_collector(cfg, env, backbone.collect_policy, total - state.env_steps,
-                               max(0, init_random - state.env_steps))
-    start, steps_at_start, elapsed_before = time.perf_counter(), state.env_steps, state.elapsed
-    pbar = tqdm(total=total, initial=state.env_steps, unit="step", disable=not cfg.progress, dynamic_ncols=True)
-    last_saved = state.env_steps if state.env_steps else None
-
-    def save() -> None:
-        nonlocal last_saved
-        state.elapsed = elapsed_before + time.perf_counter() - start
-        check_free_space(rotation.directory, latest_on_disk(rotation.directory))
-        save_checkpoint(rotation, checkpoint, step=state.env_steps, metadata={"best_eval_return": state.best["eval/return"]})
-        last_saved = state.env_steps
-
-    # not stored: what the loss recomputes (policy outputs) and, on Atari, the uint8 RAM the stored state is / 255 of
-    derived = (*backbone.derived_keys, *(("observation", ("next", "observation")) if cfg.env.family == "atari" else ()))
-    batch_size = int(cfg.batch_size)
-    timeit.erase()  # phase timers (time/*): per-call means since this session's start
-    logged_counts: dict = {}  # the plug-in's counters as last logged
+    session = Session(cfg, run_dir, history)
+    if session.finished is not None:
+        return session.finished
+    collector = make_collector(cfg, session.env, session.backbone.collect_policy, session.total - session.state.env_steps,
+                               max(0, session.init_random - session.state.env_steps))
     with StopRequested() as stop:
-
-        def evaluate_due(metrics: dict) -> None:
-            """The evaluation due now, into ``metrics``. A stop signal mid-way leaves it pending in the state:
-            the checkpoint that follows holds the policy it was due for, and the resumed run plays it first."""
-            state.eval_pending = True
-            try:
-                with timeit("eval"):
-                    metrics.update(_evaluate(eval_env, backbone, shaping, shaping_rng, eval_episodes,
-                                             eval_max_steps, state, seed=int(cfg.seed), stop=stop,
-                                             exploration=cfg.eval_exploration, probe=run.probe))
-            except EvaluationInterrupted:
-                return
-            state.eval_pending = False
-            state.next_eval += eval_every
-            metrics.update(timeit.todict(prefix="time"))  # seconds per call of each phase so far
-            pbar.set_postfix(_postfix(metrics))
-            if not cfg.progress:  # no bar: a line per evaluation (train.log and a cluster job's output)
-                log.info("env step %d: %s", state.env_steps, ", ".join(f"{k} {v}" for k, v in _postfix(metrics).items()))
-
-        def log_metrics(metrics: dict) -> None:
-            if logger is not None:
-                for k, v in metrics.items():
-                    logger.log_scalar(k, v, step=state.env_steps)
-
-        def stop_here() -> None:
-            log.warning("signal %d: checkpoint saved at env step %d; resume with resume=%s",
-                        stop.signum, state.env_steps, run_dir)
-            collector.shutdown()
-            stop.hand_over()  # to the launcher's handler (submitit requeues), then exit 128 + signum
-
-        if state.eval_pending:  # resumed from a stop that came mid-evaluation: that evaluation, on its policy
-            metrics = {}
-            evaluate_due(metrics)
-            log_metrics(metrics)
-            if stop:
-                save()
-                stop_here()
+        session.resume_pending_evaluation(stop, collector.shutdown)
         timeit.mark_start("collect")
-        for data in (collector if state.env_steps < total else []):
+        for data in (collector if session.state.env_steps < session.total else []):
             timeit.mark_end("collect")
             data = data.reshape(-1)
-            with timeit("extend"):
-                stored = data if backbone.prepare is None else backbone.prepare(data)
-                if stored is not None:
-                    if derived:
-                        stored = stored.exclude(*derived)
-                    with shaping_rng:
-                        shaping.observe(stored)
-                    rb.extend(stored)
-            state.env_steps += data.numel()
-            with shaping_rng:
-                shaping_metrics = shaping.after_extend(rb, state.env_steps, state.env_steps / total)
-            backbone.step_exploration(data.numel())
+            shaping_metrics = session.store(data)
             sums, counts = defaultdict(float), defaultdict(int)
-            if state.env_steps >= init_random and len(rb) >= int(cfg.batch_size):
-                for batch in _batches(rb, shaping, shaping_rng, updates_per_batch, batch_size, state):
+            if session.learning():
+                for batch in session.batches():
                     with timeit("backbone_update"):
-                        metrics = backbone.update(batch)
-                    with shaping_rng:
-                        metrics.update(shaping.update(batch, state.updates))  # times its own estimator step
-                    state.updates += 1
-                    for k, v in metrics.items():
-                        sums[k] += float(v)
-                        counts[k] += 1
-            metrics = {k: sums[k] / counts[k] for k in sums}
-            metrics.update(shaping_metrics)
-            changed = {k: v for k, v in shaping.counters().items() if logged_counts.get(k) != v}
-            logged_counts.update(changed)
-            metrics.update(changed)
-            metrics.update({k: float(v) for k, v in _episode_metrics(data).items()})
-            metrics["time/fps"] = (state.env_steps - steps_at_start) / (time.perf_counter() - start)
-            metrics["train/updates"] = state.updates
-            if state.env_steps >= state.next_eval or state.env_steps >= total:
-                evaluate_due(metrics)
-            log_metrics(metrics)
-            pbar.update(data.numel())
-            if (next_ckpt and state.env_steps >= next_ckpt) or stop:
-                next_ckpt = next_ckpt and next_ckpt + ckpt_every
-                with timeit("checkpoint"):
-                    save()
+                        metrics = session.backbone.update(batch)
+                    session.after_update(batch, metrics, sums, counts)
+            session.end_batch(data, shaping_metrics, sums, counts, stop)
             if stop:
-                stop_here()
+                session.stop_here(stop, collector.shutdown)
             timeit.mark_start("collect")
-    pbar.close()
     collector.shutdown()
-    if last_saved != state.env_steps:
-        save()
-    state.elapsed = elapsed_before + time.perf_counter() - start
-    summary = _summary(cfg, state, frame_skip)
-    if run.probe is not None:
-        summary["probe"] = probe_baselines(run.probe)
-    tmp = run_dir / ".summary.json.tmp"
-    tmp.write_text(json.dumps(summary, indent=2))
-    tmp.replace(run_dir / "summary.json")  # atomic: a kill mid-write leaves the old summary or the new one
-    log.info("done: %s", result_line(summary))
-    return summary
+    return session.finish()
+
+
+class Session:
+    """One session of one run (a start or a resume): its :class:`Run`, restored where ``cfg.resume`` says,
+    and what the loop does around each collected batch (store it, draw the update batches, log, evaluate,
+    checkpoint) and at the end (``summary.json``). :func:`train` drives one session with a torchrl collector;
+    :mod:`ssrs_torchrl.population` drives one per seed in lockstep.
+
+    ``finished`` is the run's summary where it had already reached ``total_frames`` (nothing else is built)."""
+
+    def __init__(self, cfg: DictConfig, run_dir: Path, history: dict | None, *, progress: bool | None = None):
+        log.info("run directory: %s (%s / %s / %s, seed %d, %d env steps)", run_dir, cfg.env.name, cfg.algo.name,
+                 cfg.shaping.name, int(cfg.seed), int(cfg.total_frames))
+        self.cfg, self.run_dir = cfg, run_dir
+        self.label = ""  # what this run's log lines start with (a population's members: "seed <k>: ")
+        self.summary_extra: dict = {}  # what the driver adds to summary.json (a population names itself there)
+        self.finished = _finished_summary(run_dir, int(cfg.total_frames)) if cfg.resume else None
+        if self.finished is not None:  # a rerun sweep meets its finished cells: leave them exactly as they are
+            log.info("%s already finished (%s): nothing to do (a larger total_frames= extends it)",
+                     run_dir, result_line(self.finished))
+            return
+        checkpoints = run_dir / "checkpoints"
+        clean_interrupted_saves(checkpoints)  # this session holds the directory: no save of another is under way
+        check_free_space(checkpoints, latest_on_disk(checkpoints))  # refused now, not at the first save
+        run = make_run(cfg, run_dir)
+        if cfg.resume:
+            run, restored = _restore(cfg, run_dir, run)
+            if restored is None:  # stopped before its first checkpoint, or none is readable: start over
+                aside = rundir.set_aside(run_dir)
+                log.warning("resume=%s: no readable checkpoint; starting the run from scratch%s", cfg.resume,
+                            f" (what it had logged is kept in {aside})" if aside else "")
+            else:
+                log.info("resumed from %s at env step %d", restored, run.state.env_steps)
+                truncate_csv_logs(run_dir / "metrics", run.state.env_steps, run.state.history)  # drop rows after it
+        self.run = run
+        self.env, self.eval_env, self.backbone, self.shaping, self.rb = run.env, run.eval_env, run.backbone, run.shaping, run.rb
+        self.shaping_rng, self.state, self.rotation = run.shaping_rng, run.state, run.rotation
+        retire_later_checkpoints(self.rotation, self.state.env_steps)  # saves of a timeline left behind never outrank ours
+        self.state.sessions.append({"env_steps": self.state.env_steps, **code_version()})
+        save_run_config(cfg, run_dir)  # atomic: write and rename
+        if history is not None:
+            append_config_history(run_dir, {**history, "env_steps": self.state.env_steps,
+                                            "code": code_label(code_version())})
+        self.logger = make_logger(cfg, run_dir)
+
+        self.total = int(cfg.total_frames)
+        self.updates_per_batch = max(1, round(int(cfg.frames_per_batch) * float(cfg.utd)))
+        self.init_random, self.eval_every = int(cfg.init_random_frames), int(cfg.eval_every)
+        self.batch_size = int(cfg.batch_size)
+        self.ckpt_every = int(cfg.checkpoint.every)
+        self.next_ckpt = (self.state.env_steps // self.ckpt_every + 1) * self.ckpt_every if self.ckpt_every else None
+        self.start, self.steps_at_start, self.elapsed_before = time.perf_counter(), self.state.env_steps, self.state.elapsed
+        show = bool(cfg.progress) if progress is None else progress
+        self.pbar = tqdm(total=self.total, initial=self.state.env_steps, unit="step", disable=not show, dynamic_ncols=True)
+        self.last_saved = self.state.env_steps if self.state.env_steps else None
+        # not stored: what the loss recomputes (policy outputs) and, on Atari, the uint8 RAM the stored state is / 255 of
+        self.derived = (*self.backbone.derived_keys,
+                        *(("observation", ("next", "observation")) if cfg.env.family == "atari" else ()))
+        timeit.erase()  # phase timers (time/*): per-call means since this session's start
+        self.logged_counts: dict = {}  # the plug-in's counters as last logged
+
+    def save(self) -> None:
+        state, rotation = self.state, self.rotation
+        state.elapsed = self.elapsed_before + time.perf_counter() - self.start
+        check_free_space(rotation.directory, latest_on_disk(rotation.directory))
+        save_checkpoint(rotation, self.run.checkpoint, step=state.env_steps,
+                        metadata={"best_eval_return": state.best["eval/return"]})
+        self.last_saved = state.env_steps
+
+    def evaluate_due(self, metrics: dict, stop) -> None:
+        """The evaluation due now, into ``metrics``. A stop signal mid-way leaves it pending in the state:
+        the checkpoint that follows holds the policy it was due for, and the resumed run plays it first."""
+        cfg, state = self.cfg, self.state
+        state.eval_pending = True
+        try:
+            with timeit("eval"):
+                metrics.update(_evaluate(self.eval_env, self.backbone, self.shaping, self.shaping_rng,
+                                         int(cfg.eval_episodes), int(cfg.env.eval_max_steps), state, seed=int(cfg.seed),
+                                         stop=stop, exploration=cfg.eval_exploration, probe=self.run.probe))
+        except EvaluationInterrupted:
+            return
+        state.eval_pending = False
+        state.next_eval += self.eval_every
+        metrics.update(timeit.todict(prefix="time"))  # seconds per call of each phase so far
+        self.pbar.set_postfix(_postfix(metrics))
+        if not cfg.progress:  # no bar: a line per evaluation (train.log and a cluster job's output)
+            log.info("%senv step %d: %s", self.label, state.env_steps,
+                     ", ".join(f"{k} {v}" for k, v in _postfix(metrics).items()))
+
+    def log_metrics(self, metrics: dict) -> None:
+        if self.logger is not None:
+            for k, v in metrics.items():
+                self.logger.log_scalar(k, v, step=self.state.env_steps)
+
+    def stop_here(self, stop, shutdown=None) -> None:
+        log.warning("signal %d: checkpoint saved at env step %d; resume with resume=%s",
+                    stop.signum, self.state.env_steps, self.run_dir)
+        if shutdown is not None:
+            shutdown()
+        stop.hand_over()  # to the launcher's handler (submitit requeues), then exit 128 + signum
+
+    def resume_pending_evaluation(self, stop, shutdown=None) -> None:
+        """Resumed from a stop that came mid-evaluation: that evaluation first, on its policy."""
+        if not self.state.eval_pending:
+            return
+        metrics = {}
+        self.evaluate_due(metrics, stop)
+        self.log_metrics(metrics)
+        if stop:
+            self.save()
+            self.stop_here(stop, shutdown)
+
+    def store(self, data: TensorDictBase) -> dict:
+        """A collected batch (flat) into the replay buffer, through the plug-in; the env steps counted. Returns
+        the plug-in's metrics of the step."""
+        state, shaping, backbone = self.state, self.shaping, self.backbone
+        with timeit("extend"):
+            stored = data if backbone.prepare is None else backbone.prepare(data)
+            if stored is not None:
+                if self.derived:
+                    stored = stored.exclude(*self.derived)
+                with self.shaping_rng:
+                    shaping.observe(stored)
+                self.rb.extend(stored)
+        state.env_steps += data.numel()
+        with self.shaping_rng:
+            shaping_metrics = shaping.after_extend(self.rb, state.env_steps, state.env_steps / self.total)
+        backbone.step_exploration(data.numel())
+        return shaping_metrics
+
+    def learning(self) -> bool:
+        """Whether this batch's updates run (past the random steps, and a batch's worth stored)."""
+        return self.state.env_steps >= self.init_random and len(self.rb) >= self.batch_size
+
+    def batches(self):
+        """This collected batch's update batches (:func:`_batches`); call :meth:`after_update` after each."""
+        return _batches(self.rb, self.shaping, self.shaping_rng, self.updates_per_batch, self.batch_size, self.state)
+
+    def after_update(self, batch: TensorDictBase, metrics: dict, sums: dict, counts: dict) -> None:
+        """The plug-in's step after a backbone update (it times its own estimator step), and the update's metrics
+        into this batch's sums."""
+        with self.shaping_rng:
+            metrics.update(self.shaping.update(batch, self.state.updates))
+        self.state.updates += 1
+        for k, v in metrics.items():
+            sums[k] += float(v)
+            counts[k] += 1
+
+    def end_batch(self, data: TensorDictBase, shaping_metrics: dict, sums: dict, counts: dict, stop) -> None:
+        """The batch's metrics logged, the evaluation and the checkpoint that are due (or that a signal asks for)."""
+        state, shaping = self.state, self.shaping
+        metrics = {k: sums[k] / counts[k] for k in sums}
+        metrics.update(shaping_metrics)
+        changed = {k: v for k, v in shaping.counters().items() if self.logged_counts.get(k) != v}
+        self.logged_counts.update(changed)
+        metrics.update(changed)
+        metrics.update({k: float(v) for k, v in _episode_metrics(data).items()})
+        metrics["time/fps"] = (state.env_steps - self.steps_at_start) / (time.perf_counter() - self.start)
+        metrics["train/updates"] = state.updates
+        if state.env_steps >= state.next_eval or state.env_steps >= self.total:
+            self.evaluate_due(metrics, stop)
+        self.log_metrics(metrics)
+        self.pbar.update(data.numel())
+        if (self.next_ckpt and state.env_steps >= self.next_ckpt) or stop:
+            self.next_ckpt = self.next_ckpt and self.next_ckpt + self.ckpt_every
+            with timeit("checkpoint"):
+                self.save()
+
+    def finish(self) -> dict:
+        """The final checkpoint (where the last one is older) and ``summary.json``; returns the summary."""
+        state = self.state
+        self.pbar.close()
+        if self.last_saved != state.env_steps:
+            self.save()
+        state.elapsed = self.elapsed_before + time.perf_counter() - self.start
+        summary = _summary(self.cfg, state, self.run.frame_skip)
+        summary.update(self.summary_extra)
+        if self.run.probe is not None:
+            summary["probe"] = probe_baselines(self.run.probe)
+        tmp = self.run_dir / ".summary.json.tmp"
+        tmp.write_text(json.dumps(summary, indent=2))
+        tmp.replace(self.run_dir / "summary.json")  # atomic: a kill mid-write leaves the old summary or the new one
+        log.info("%sdone: %s", self.label, result_line(summary))
+        return summary
 
 
 def result_line(summary: dict) -> str:
