@@ -10,6 +10,11 @@ defaults:
   - _self_
 
 seed: 0                 # every random stream (torch, numpy, random, each env, each transform) from (seed, stream name)
+seeds: null             # a population: e.g. [0,1,2,3] trains those seeds side by side in one process, one run
+                        # directory each (<run dir>/seed<k>/, each a single run at its seed); seed= is then unused
+population:
+  vmap: true            # members' DDPG policy calls and updates as one vmapped call (false: each member's own,
+                        # which reproduces the single runs to the last digit; a population of one always does)
 total_frames: 20000     # env steps (agent steps) to collect; Atari emulator frames = env steps × env.frame_skip
 init_random_frames: 1000  # env steps of uniform-random actions before learning starts
 frames_per_batch: 50    # env steps per collector batch (one Fetch episode)
@@ -37,11 +42,11 @@ checkpoint:
 
 hydra:
   run:  # a resumed run continues in its own directory
-    dir: ${ssrs.or:${resume},runs/${env.name}/${algo.name}-${shaping.name}/seed${seed}_${now:%Y%m%d-%H%M%S}}
+    dir: ${ssrs.or:${resume},runs/${env.name}/${algo.name}-${shaping.name}/${ssrs.seed_label:${seed},${seeds}}_${now:%Y%m%d-%H%M%S}}
   output_subdir: .hydra/${now:%Y%m%d-%H%M%S}-${ssrs.pid:}  # one record per session (its pid: two in one second)
   sweep:
     dir: multirun/${now:%Y%m%d-%H%M%S}
-    subdir: ${hydra.job.num}-${env.name}-${algo.name}-${shaping.name}-seed${seed}  # short; job num keeps it unique
+    subdir: ${hydra.job.num}-${env.name}-${algo.name}-${shaping.name}-${ssrs.seed_label:${seed},${seeds}}  # short; job num keeps it unique
   callbacks:
     stop_local_sweep:  # a signal stops a local (joblib) sweep as a whole: ssrs_torchrl/stopping.py
       _target_: ssrs_torchrl.stopping.StopLocalSweep

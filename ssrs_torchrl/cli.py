@@ -18,7 +18,7 @@ from hydra.core.hydra_config import HydraConfig
 from hydra.types import RunMode
 from omegaconf import DictConfig
 
-from ssrs_torchrl.config import prepare_run, validate_config  # no torch: fast
+from ssrs_torchrl.config import prepare_run, saved_config_path, validate_config  # no torch: fast
 from ssrs_torchrl.errors import ConfigError
 from ssrs_torchrl.registry import allow_search_paths
 from ssrs_torchrl.rundir import RunDirectoryBusy
@@ -57,9 +57,14 @@ def _run(cfg: DictConfig, hydra_cfg, multirun: bool) -> None:
             from ssrs_torchrl.quiet import quiet_libraries
 
             quiet_libraries()
-        from ssrs_torchrl.trainer import train
+        if cfg.get("seeds"):  # a population: one member run per seed, under run_dir
+            from ssrs_torchrl.population import train_population
 
-        train(cfg, run_dir, history=history)
+            train_population(cfg, run_dir, history=history)
+        else:
+            from ssrs_torchrl.trainer import train
+
+            train(cfg, run_dir, history=history)
     except (ConfigError, OSError) as err:
         message = refusal(err)
         if multirun:  # SystemExit would end the whole sweep (Hydra's run_job catches Exception): fail this job only
@@ -215,10 +220,11 @@ def check_resume_argument(argv: list[str]) -> None:
     if value in (None, "", "null"):
         return
     run_dir = Path(value)
+    saved = saved_config_path(run_dir)  # a run's config.yaml, a population's population.yaml
     problem = None
-    if not (run_dir / "config.yaml").is_file():
+    if not saved.is_file():
         problem = f"resume={run_dir}: no config.yaml there; pass the directory of an earlier run."
-    elif not os.access(run_dir, os.W_OK) or not os.access(run_dir / "config.yaml", os.W_OK):
+    elif not os.access(run_dir, os.W_OK) or not os.access(saved, os.W_OK):
         problem = (f"resume={run_dir}: the run directory is not writable; a continued run writes its checkpoints, "
                    "metrics and log there. Make it writable (or copy the run elsewhere and resume the copy).")
     if problem:

@@ -2,12 +2,13 @@
 from __future__ import annotations
 
 import os
+from pathlib import Path
 
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
 from ssrs_torchrl.errors import ConfigError
 from ssrs_torchrl.registry import check_entries, validate_sections
-from ssrs_torchrl.schema import CHECKPOINT, RUN
+from ssrs_torchrl.schema import CHECKPOINT, RUN, check_seeds
 from ssrs_torchrl.schema import check as _check
 
 __all__ = ["ConfigError", "validate_config"]
@@ -24,11 +25,32 @@ if not OmegaConf.has_resolver("ssrs.pid"):
     OmegaConf.register_new_resolver("ssrs.pid", lambda: str(os.getpid()))
 
 
+def seed_label(seed, seeds=None) -> str:
+    """A run's seed in its directory name: ``seed3``; a population's seeds (``seeds=``): ``seeds0-3`` for a
+    range, ``seeds5,1`` otherwise.
+
+    >>> seed_label(3), seed_label(0, [0, 1, 2, 3]), seed_label(0, [5, 1])
+    ('seed3', 'seeds0-3', 'seeds5,1')
+    """
+    if not seeds:
+        return f"seed{seed}"
+    seeds = [int(s) for s in seeds]
+    if len(seeds) > 1 and seeds == list(range(seeds[0], seeds[0] + len(seeds))):
+        return f"seeds{seeds[0]}-{seeds[-1]}"
+    return "seeds" + ",".join(map(str, seeds))
+
+
+# ``${ssrs.seed_label:${seed},${seeds}}``: the run directory's seed part (:func:`seed_label`)
+if not OmegaConf.has_resolver("ssrs.seed_label"):
+    OmegaConf.register_new_resolver("ssrs.seed_label", seed_label)
+
+
 def validate_config(cfg: DictConfig) -> None:
     """Raise :class:`ConfigError` on the first unknown key or value of the wrong type or out of range,
     naming the key and what it allows; then each method's requirements (``_registry_.requires`` in its
     yaml) and the checks that span keys. Torch is imported only to ask whether CUDA is there."""
     RUN.validate(cfg)
+    check_seeds(cfg)
     CHECKPOINT.validate(cfg.checkpoint, "checkpoint.")
     validate_sections(cfg)
     _check(str(cfg.device).startswith(("cpu", "cuda", "mps")), f"device={cfg.device!r}: use cpu, cuda or cuda:N.")
@@ -43,6 +65,7 @@ def validate_config(cfg: DictConfig) -> None:
 MAY_CHANGE_ON_RESUME = ("total_frames", "eval_every", "eval_episodes", "eval_envs", "checkpoint", "logger", "progress",
                         "verbose")
 HISTORY = "config_history.yaml"
+POPULATION_CONFIG = "population.yaml"  # a population's directory: its config (``seeds``); members in seed<k>/
 
 
 def _may_change(key: str) -> bool:
@@ -73,10 +96,10 @@ def _refuse(where: str, keys: list[str]) -> None:
 #: may lack only these (each is filled with a default that does what the code did without it, and recorded);
 #: any other missing key means a damaged file, which is refused rather than filled from today's defaults
 ADDED_SINCE_FIRST_RUNS = ("model", "checkpoint", "verbose", "reward_scale", "reward_scale_factor", "eval_envs",
-                          "eval_exploration")
+                          "eval_exploration", "seeds", "population")
 #: of those, the ones whose composed value may differ from what every run before the key did (an experiment
 #: sets ``eval_exploration: random``): a saved config lacking one gets this value, not the session's
-BEFORE_ADDED = {"eval_exploration": "deterministic"}
+BEFORE_ADDED = {"eval_exploration": "deterministic", "seeds": None}
 #: the config groups: a command-line ``env=<name>`` names the option, compared with the saved section's name
 GROUPS = ("env", "algo", "shaping", "augment", "model", "logger")
 
@@ -249,7 +272,7 @@ def prepare_run(cfg: DictConfig, output_dir: str, *, overrides=(), multirun: boo
     entry = {"time": datetime.now().isoformat(timespec="seconds"), "session": "start", "overrides": overrides}
     if cfg.resume:
         run_dir = Path(str(cfg.resume))
-        saved = run_dir / "config.yaml"
+        saved = saved_config_path(run_dir)
         _check(saved.is_file(), f"resume={cfg.resume}: no config.yaml there; pass the directory of an earlier run.")
         from hydra.core.override_parser.overrides_parser import OverridesParser
 
@@ -264,7 +287,7 @@ def prepare_run(cfg: DictConfig, output_dir: str, *, overrides=(), multirun: boo
         session = "resume"
     else:
         run_dir = Path(output_dir)
-        saved = run_dir / "config.yaml"
+        saved = saved_config_path(run_dir)
         if not saved.is_file():
             return cfg, run_dir, entry
         auto = cfg.checkpoint.get("auto_resume")
@@ -294,6 +317,13 @@ def prepare_run(cfg: DictConfig, output_dir: str, *, overrides=(), multirun: boo
     added = _fill_added_keys(resumed, cfg)
     resumed.resume = str(run_dir)
     return resumed, run_dir, {**entry, "session": session, "changed": changed, **({"added": added} if added else {})}
+
+
+def saved_config_path(run_dir) -> Path:
+    """The config a directory's run saved: a population's ``population.yaml`` (its members each have a
+    ``config.yaml`` of their own, one level down), else the run's ``config.yaml``."""
+    population = Path(run_dir) / POPULATION_CONFIG
+    return population if population.is_file() else Path(run_dir) / "config.yaml"
 
 
 def _fill_added_keys(resumed: DictConfig, cfg: DictConfig) -> dict:

@@ -103,10 +103,17 @@ RUN = Schema(
         Rule("eval_envs", int, lo=1), Rule("eval_exploration", str, choices=("deterministic", "random")),
         Rule("reward_scale", str, choices=("clip", "scale", "none")),
         Rule("reward_scale_factor", float, lo=0, lo_open=True), Rule("threads", int, lo=1), Rule("progress", bool),
-        Rule("verbose", bool), Rule("device", str),
+        Rule("verbose", bool), Rule("device", str), Rule("seeds", list, lo=0, nullable=True, optional=True),
+        Rule("population.vmap", bool, optional=True),
     ),
     extra=frozenset({"env", "algo", "shaping", "augment", "model", "logger", "checkpoint", "resume"}),
 )
+
+
+def check_seeds(cfg: DictConfig) -> None:
+    """A population's ``seeds`` name each seed once (two members in one directory would be one run twice)."""
+    seeds = list(cfg.get("seeds") or ())
+    check(len(set(seeds)) == len(seeds), f"seeds={seeds} names a seed twice: give each seed once.")
 CHECKPOINT = Schema(rules=(Rule("every", int, lo=0), Rule("keep_last", int, lo=1), Rule("save_buffer", bool),
                            Rule("auto_resume", bool, nullable=True)))
 

@@ -408,6 +408,12 @@ class Session:
                         metadata={"best_eval_return": state.best["eval/return"]})
         self.last_saved = state.env_steps
 
+    def due(self, stop) -> bool:
+        """Whether the batch just collected ends in an evaluation or a checkpoint (:meth:`end_batch`)."""
+        steps = self.state.env_steps
+        return (bool(stop) or steps >= self.state.next_eval or steps >= self.total
+                or bool(self.next_ckpt and steps >= self.next_ckpt))
+
     def evaluate_due(self, metrics: dict, stop) -> None:
         """The evaluation due now, into ``metrics``. A stop signal mid-way leaves it pending in the state:
         the checkpoint that follows holds the policy it was due for, and the resumed run plays it first."""

@@ -157,7 +157,11 @@ class GaussianExplorer(torch.nn.Module):
         self.register_buffer("high", spec.space.high.clone())
 
     def forward(self, state: torch.Tensor) -> torch.Tensor:
-        action = _squash(self.tanh, self.net(state))
+        return self.perturb(_squash(self.tanh, self.net(state)))
+
+    def perturb(self, action: torch.Tensor) -> torch.Tensor:
+        """The exploration noise on the actor's ``action`` (one draw of torch's global generator), clamped onto
+        the box: a population adds each member's noise, from its own stream, to actions computed for all at once."""
         noise = torch.normal(mean=self.noise.mean.expand(action.shape), std=self.noise.std.expand(action.shape))
         return torch.clamp(action + noise * self.noise.sigma, self.low.expand_as(action), self.high.expand_as(action))
 
