@@ -213,6 +213,29 @@ def make_eval_env(cfg, *, envs: int, device: str = "cpu", obs_stats: dict | None
     return env
 
 
+def make_population_env(cfg, envs: list[TransformedEnv], *, device: str = "cpu") -> TransformedEnv:
+    """One batched env over the gym envs of ``envs`` (each a :func:`make_env` env of one population member): a
+    vector env as :func:`make_eval_env` builds, whose copies *are* the members' own gym envs, so each steps from
+    the member's seed and RNG state (which the member's checkpoint saves), with the counters of :func:`make_env`
+    and each member's own state normaliser (``loc``/``scale`` stacked, one row per member). One torchrl step
+    then steps every member (the per-step cost of torchrl's env is paid once, not once per member); a member
+    whose episode ends is reset alone (a partial reset)."""
+    base = make_base_env(cfg, device, copies=len(envs))
+    vector = base.base_env._env
+    fresh, vector.envs = vector.envs, [e.base_env._env for e in envs]
+    for env in fresh:
+        env.close()
+    env = base
+    env.append_transform(StepCounter())
+    env.append_transform(RewardSum())
+    stats = [obs_norm_stats(e) for e in envs]
+    if stats[0] is not None:
+        env.append_transform(ObservationNorm(loc=torch.stack([s["loc"] for s in stats]),
+                                             scale=torch.stack([s["scale"] for s in stats]),
+                                             in_keys=[STATE_KEY], standard_normal=True))
+    return env
+
+
 def gym_envs(env: EnvBase) -> list:
     """The gymnasium env behind each copy of ``env``: a vector env's sub-envs, each worker's of a
     :class:`~torchrl.envs.SerialEnv`, or the one env of a single copy (torchrl has no public accessor for them)."""

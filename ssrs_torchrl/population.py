@@ -42,6 +42,7 @@ from torchrl.objectives.value import TD0Estimator
 from ssrs_torchrl import rundir
 from ssrs_torchrl.checkpointing import retire_later_checkpoints
 from ssrs_torchrl.config import POPULATION_CONFIG
+from ssrs_torchrl.envs import make_population_env
 from ssrs_torchrl.errors import check_finite
 from ssrs_torchrl.seeding import PrivateRNG
 from ssrs_torchrl.stopping import StopRequested
@@ -76,8 +77,12 @@ class Member:
         with self.rng:
             self.session = Session(cfg, run_dir, history, progress=False)
         self.session.label = f"seed {self.seed}: "
-        self.carrier: TensorDictBase | None = None  # the env's current step, between collected batches
-        self.traj_id = 0  # the collector's ("collector", "traj_ids") of the next trajectory
+        self._trajectories = 0  # as a collector numbers them: from 0 in each session
+
+    def next_trajectory(self) -> int:
+        """The ``("collector", "traj_ids")`` of this member's next trajectory."""
+        self._trajectories += 1
+        return self._trajectories - 1
 
     def __enter__(self):
         self.rng.__enter__()
@@ -103,56 +108,65 @@ def _in_stream(member: Member, batches):
 
 
 class LockstepCollector:
-    """``frames_per_batch`` env steps of every member, as torchrl's :class:`~torchrl.collectors.Collector` collects
-    them for a single run (uniform random actions while a member is within ``init_random_frames``, then its
-    policy; ``step_and_maybe_reset``; ``("collector", "traj_ids")``), with one policy call per step for all
-    members where ``policy`` is given (a callable from the members' states ``[K, ...]`` to their actions)."""
+    """``frames_per_batch`` env steps of every member, collected as torchrl's :class:`~torchrl.collectors.Collector`
+    collects them for a single run (uniform random actions while a member is within ``init_random_frames``, then its
+    policy; ``step_and_maybe_reset``; ``("collector", "traj_ids")``), on one batched env of the members' own gym envs
+    (:func:`~ssrs_torchrl.envs.make_population_env`): one torchrl env step per step for all members, and one policy
+    call where ``policy`` is given (a :class:`StackedPolicy`); otherwise each member's own policy on its row.
+    Returns each member's ``[frames_per_batch]`` transitions."""
 
-    def __init__(self, members: list[Member], frames_per_batch: int, policy=None):
-        self.members, self.frames_per_batch, self.policy = members, int(frames_per_batch), policy
+    def __init__(self, members: list[Member], env, frames_per_batch: int, policy=None):
+        self.members, self.env, self.frames_per_batch, self.policy = members, env, int(frames_per_batch), policy
+        self.carrier: TensorDictBase | None = None
 
-    def _start(self, member: Member) -> None:
-        """As torchrl's collector starts a session (a resumed run restarts its env too): a reset, and one call of the
-        policy on it, whose output it discards (it reads the policy's output keys), but whose draws it makes."""
-        member.carrier = member.session.env.reset()
-        member.carrier.set(("collector", "traj_ids"), torch.tensor(member.traj_id))
-        member.traj_id += 1
-        if member.session.state.env_steps < member.session.total:  # (the collector is not built for a finished run)
-            with member:
-                member.session.backbone.collect_policy(member.carrier.copy())
+    def _start(self) -> None:
+        """As torchrl's collector starts a session (a resumed run restarts its env too): a reset, and one call of
+        each member's policy on it, whose output it discards (it reads the policy's output keys) but whose
+        random draws it makes."""
+        self.carrier = self.env.reset()
+        self.carrier.set(("collector", "traj_ids"), torch.tensor([m.next_trajectory() for m in self.members]))
+        for i, m in enumerate(self.members):
+            if m.state.env_steps < m.session.total:  # (no collector is built for a finished run)
+                with m:
+                    m.session.backbone.collect_policy(self.carrier[i].copy())
+
+    def _actions(self, randomly: list[bool]) -> torch.Tensor:
+        members, carrier = self.members, self.carrier
+        batched = self.policy is not None and not any(randomly)
+        if batched:
+            mean = self.policy(carrier.get(self.policy.in_key))
+        actions = []
+        for i, m in enumerate(members):
+            with m:
+                if randomly[i]:
+                    actions.append(m.session.env.full_action_spec.rand().get("action"))
+                elif batched:
+                    actions.append(self.policy.perturb(i, mean[i]))
+                else:
+                    actions.append(m.session.backbone.collect_policy(carrier[i]).get("action"))
+        return torch.stack(actions)
 
     @torch.no_grad()
     def collect(self) -> list[TensorDictBase]:
-        members = self.members
-        for m in members:
-            if m.carrier is None:
-                self._start(m)
-        randomly = [m.state.env_steps < m.session.init_random for m in members]
-        batched = self.policy is not None and not any(randomly)
-        steps = [[] for _ in members]
+        if self.carrier is None:
+            self._start()
+        randomly = [m.state.env_steps < m.session.init_random for m in self.members]
+        steps = []
         with set_exploration_type(ExplorationType.RANDOM):
             for _ in range(self.frames_per_batch):
-                if batched:
-                    key = self.policy.in_key
-                    actions = self.policy(torch.stack([m.carrier.get(key) for m in members]))
-                for i, m in enumerate(members):
-                    env, carrier = m.session.env, m.carrier
-                    with m:
-                        if randomly[i]:
-                            env.rand_action(carrier)
-                        elif batched:
-                            carrier.set("action", self.policy.perturb(i, actions[i]))
-                        else:
-                            m.session.backbone.collect_policy(carrier)
-                    out, nxt = env.step_and_maybe_reset(carrier)
-                    steps[i].append(out)
-                    nxt.set("collector", carrier.get("collector").copy())
-                    if out.get(("next", "done")).any():
-                        nxt.set(("collector", "traj_ids"), torch.tensor(m.traj_id))
-                        m.traj_id += 1
-                    m.carrier = nxt
-        return [torch.stack(s).exclude(*[k for k in s[0].keys() if isinstance(k, str) and k.startswith("_")])
-                for s in steps]
+                self.carrier.set("action", self._actions(randomly))
+                out, nxt = self.env.step_and_maybe_reset(self.carrier)
+                steps.append(out)
+                traj_ids = out.get(("collector", "traj_ids")).clone()
+                ended = out.get(("next", "done")).reshape(len(self.members))
+                if ended.any():  # the members whose episode ended start a new trajectory, numbered as theirs
+                    for i in ended.nonzero().flatten().tolist():
+                        traj_ids[i] = self.members[i].next_trajectory()
+                nxt.set(("collector", "traj_ids"), traj_ids)
+                self.carrier = nxt
+        data = torch.stack(steps, dim=1)
+        data = data.exclude(*[k for k in data.keys() if isinstance(k, str) and k.startswith("_")])
+        return [data[i] for i in range(len(self.members))]
 
 
 class StackedPolicy:
@@ -180,9 +194,7 @@ class StackedDDPG:
 
     The stack is what trains; the members' own tensors (what their evaluation, checkpoints and ``summary.json``
     read) are brought up to date by :meth:`push`, and :meth:`pull` loads them into the stack (after a resume).
-
-    Examples:
-        >>> # see tests/test_population.py: the stack against K separate updates on the same batches
+    ``tests/test_population.py`` checks the stack against K separate updates on the same batches.
     """
 
     @staticmethod
@@ -378,7 +390,8 @@ def _train(cfg: DictConfig, out_dir: Path, seeds: list[int], dirs: list[Path], h
     backbones = [s.backbone for s in sessions]
     vmap = bool(cfg.population.vmap) and len(members) > 1 and StackedDDPG.supports(backbones)
     stack = StackedDDPG(backbones) if vmap else None
-    collector = LockstepCollector(members, int(cfg.frames_per_batch), StackedPolicy(stack, members) if vmap else None)
+    env = make_population_env(cfg.env, [s.env for s in sessions], device=cfg.device)
+    collector = LockstepCollector(members, env, int(cfg.frames_per_batch), StackedPolicy(stack, members) if vmap else None)
     extra = {"population": {"seeds": seeds, "directory": str(out_dir), "vmap": vmap}}
     for s in sessions:
         s.summary_extra = extra
@@ -433,6 +446,7 @@ def _train(cfg: DictConfig, out_dir: Path, seeds: list[int], dirs: list[Path], h
     for m in members:
         with m:
             summaries.append(m.session.finish())
+    env.close()
     return summaries
 
 

@@ -28,6 +28,7 @@ from pathlib import Path
 import yaml
 
 from ssrs_torchrl import rundir
+from ssrs_torchrl.config import POPULATION_CONFIG
 
 STATES = ("finished", "running", "stopped", "failed", "not started")
 
@@ -43,6 +44,11 @@ class JobStatus:
     eval: str = ""
     left_s: float | None = None  # while running: (total − steps) / the latest fps
     wall_s: float | None = None  # once finished: its summary's wall time, for the pace of the jobs to come
+    name: str = ""  # its directory relative to the sweep's: <job dir>, or <job dir>/seed<k> for a population's member
+
+    def __post_init__(self):
+        if not self.name and self.path is not None:
+            self.name = self.path.name
 
 
 def sweep_jobs(sweep_dir: Path) -> list[list[str]]:
@@ -96,7 +102,20 @@ def job_status(num: int, overrides: list[str], run_dir: Path | None) -> JobStatu
     return status
 
 
+def population_status(num: int, overrides: list[str], job_dir: Path) -> list[JobStatus]:
+    """A population job's members (``seeds=``), each as a job of its own: ``<job dir>/seed<k>``."""
+    seeds = (yaml.safe_load((job_dir / POPULATION_CONFIG).read_text()) or {}).get("seeds") or []
+    statuses = []
+    for seed in seeds:
+        member = job_dir / f"seed{int(seed)}"
+        status = job_status(num, [*overrides, f"seed={int(seed)}"], member if member.is_dir() else None)
+        status.name = f"{job_dir.name}/{member.name}"
+        statuses.append(status)
+    return statuses
+
+
 def sweep_status(sweep_dir: str | Path) -> list[JobStatus]:
+    """Every job of the sweep; a population job (``seeds=``) is one status per member."""
     sweep_dir = Path(sweep_dir)
     jobs = sweep_jobs(sweep_dir)
     dirs = {}
@@ -104,7 +123,14 @@ def sweep_status(sweep_dir: str | Path) -> list[JobStatus]:
         head = d.name.split("-", 1)[0]
         if d.is_dir() and head.isdigit():
             dirs[int(head)] = d
-    return [job_status(num, overrides, dirs.get(num)) for num, overrides in enumerate(jobs)]
+    statuses = []
+    for num, overrides in enumerate(jobs):
+        job_dir = dirs.get(num)
+        if job_dir is not None and (job_dir / POPULATION_CONFIG).is_file():
+            statuses.extend(population_status(num, overrides, job_dir))
+        else:
+            statuses.append(job_status(num, overrides, job_dir))
+    return statuses
 
 
 def _fmt_left(seconds: float | None) -> str:
@@ -123,7 +149,7 @@ def sweep_left_s(statuses: list[JobStatus]) -> tuple[float, int] | None:
     (the running jobs' while none has finished; an unstarted job's total is the median total of the others). The
     work is spread over as many jobs at a time as are running now, at least one."""
     def arm(s: JobStatus) -> tuple:
-        return tuple(o for o in s.overrides if not o.startswith("seed="))
+        return tuple(o for o in s.overrides if not o.startswith(("seed=", "seeds=")))
 
     def median(values: list) -> float:
         return sorted(values)[len(values) // 2]
@@ -150,7 +176,7 @@ def sweep_left_s(statuses: list[JobStatus]) -> tuple[float, int] | None:
 def format_status(statuses: list[JobStatus]) -> str:
     lines = []
     for s in statuses:
-        name = s.path.name if s.path else " ".join(s.overrides)
+        name = s.name or " ".join(s.overrides)
         steps = f"{s.env_steps:,}/{s.total:,}" if s.total else (f"{s.env_steps:,}" if s.path else "")
         extra = ", ".join(x for x in (s.eval, _fmt_left(s.left_s)) if x)
         lines.append(f"{s.num:>4}  {s.state:<11}  {steps:>17}  {name}" + (f"  ({extra})" if extra else ""))
@@ -188,26 +214,28 @@ def collect_finished(statuses: list[JobStatus], dest: str | Path) -> list[Path]:
     nothing already there is lost. Each cell is copied into a hidden folder first and renamed into place: a kill
     mid-copy leaves no half cell that would count as finished."""
     dest = Path(dest)
-    finished = [s.path for s in statuses if s.state == "finished"]
+    finished = [s for s in statuses if s.state == "finished"]
 
-    def same(run_dir: Path) -> bool:
-        there = dest / run_dir.name / "summary.json"
-        return there.is_file() and there.read_bytes() == (run_dir / "summary.json").read_bytes()
+    def same(s: JobStatus) -> bool:
+        there = dest / s.name / "summary.json"
+        return there.is_file() and there.read_bytes() == (s.path / "summary.json").read_bytes()
 
-    todo = [d for d in finished if not same(d)]
-    clash = [d.name for d in todo if (dest / d.name).exists()]
+    todo = [s for s in finished if not same(s)]
+    clash = [s.name for s in todo if (dest / s.name).exists()]
     if clash:
         raise SystemExit(f"error: {dest} already holds other folders named {', '.join(clash)} (not these runs): "
                          f"collect into another directory, or remove those folders from it first")
     copied = []
-    for run_dir in todo:
-        tmp = dest / f".{run_dir.name}.tmp"
+    for s in todo:
+        target = dest / s.name
+        target.parent.mkdir(parents=True, exist_ok=True)  # a member's population folder
+        tmp = target.parent / f".{target.name}.tmp"
         shutil.rmtree(tmp, ignore_errors=True)
-        for rel in _records(run_dir):
+        for rel in _records(s.path):
             (tmp / rel).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copyfile(run_dir / rel, tmp / rel)
-        tmp.replace(dest / run_dir.name)
-        copied.append(dest / run_dir.name)
+            shutil.copyfile(s.path / rel, tmp / rel)
+        tmp.replace(target)
+        copied.append(target)
     return copied
 
 
@@ -221,7 +249,7 @@ def main(argv: list[str] | None = None) -> None:
     print(format_status(statuses))
     if args.collect is not None:
         copied = collect_finished(statuses, args.collect)
-        print(f"collected {len(copied)} finished job(s) into {args.collect}" + "".join(f"\n  {c.name}" for c in copied))
+        print(f"collected {len(copied)} finished job(s) into {args.collect}" + "".join(f"\n  {c.relative_to(args.collect)}" for c in copied))
 
 
 if __name__ == "__main__":
