@@ -49,6 +49,7 @@ def run(cfg: DictConfig) -> None:
 def _run(cfg: DictConfig, hydra_cfg, multirun: bool) -> None:
     output_dir = hydra_cfg.runtime.output_dir
     try:
+        check_seed_or_seeds(cfg, hydra_cfg.overrides.task)
         allow_search_paths(hydra_cfg.searchpath)  # the modules a _registry_ entry may name, besides ours
         # resume= / auto-resume / extending a run: which config, which directory, what the history records
         cfg, run_dir, history = prepare_run(cfg, output_dir, overrides=hydra_cfg.overrides.task, multirun=multirun)
@@ -79,6 +80,15 @@ def _run(cfg: DictConfig, hydra_cfg, multirun: bool) -> None:
         if multirun:  # Hydra holds a failed job's exception until the whole sweep ends: its own train.log says it now
             log.exception("this job failed; the sweep's other jobs go on")
         raise
+
+
+def check_seed_or_seeds(cfg: DictConfig, overrides) -> None:
+    """``seed=`` names one run and ``seeds=`` a population: both at once is refused (in a sweep, an experiment's
+    sweeper may be what sets ``seed``)."""
+    if cfg.get("seeds") and any(str(o).split("=", 1)[0].lstrip("+~") == "seed" for o in overrides):
+        raise ConfigError(f"seed= and seeds={list(cfg.seeds)} are both set: seeds= trains a population of those seeds, "
+                          "seed= one run. Drop seed= (where an experiment sweeps seed, add ~hydra.sweeper.params.seed "
+                          "to the command).")
 
 
 def launch(hydra_main: Callable[[], None]) -> None:

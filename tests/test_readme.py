@@ -79,7 +79,9 @@ def test_every_command_of_the_running_section_works_as_written(workdir):
         assert proc.returncode == 0, f"{shlex.join(argv)}\n{proc.stderr[-3000:]}"
         if is_train:
             new = summaries(workdir) - before
-            jobs = 6 if "-m" in argv else 0 if resumes else 1  # the README's sweep: 3 seeds x 2 shapings
+            population = [a for a in argv if a.startswith("seeds=")]  # a population: a run per seed
+            jobs = (6 if "-m" in argv else 0 if resumes  # the README's sweep: 3 seeds x 2 shapings
+                    else len(population[0].split(",")) if population else 1)
             assert len(new) == jobs, (argv, new)
             for path in new:
                 summary = json.loads(path.read_text())
