@@ -55,3 +55,26 @@ def test_a_placebo_run_holds_its_share_on_fetch_reach(tmp_path):
     rows = list(csv.reader((run / "metrics" / "scalars" / "placebo" / "unlabelled_shaped_fraction.csv").open()))
     shares = [float(r[1]) for r in rows]
     assert len(shares) > 10 and abs(sum(shares) / len(shares) - 0.02) < 0.01  # FetchReach meets its reward at once
+
+
+class _Run:
+    """What ``paired.arm_name`` reads of a run: its shaping and config keys."""
+
+    def __init__(self, shaping, **keys):
+        self.shaping, self.keys = shaping, keys
+
+    def get(self, key, default=None):
+        return self.keys.get(key, default)
+
+
+def test_the_analysis_names_the_confirmatory_arms_apart():
+    from ssrs_torchrl.analysis.paired import arm_name
+
+    supervised = {"shaping.beta": 0.0, "shaping.monotonicity": False}
+    names = [arm_name(_Run("ssrs", **{"shaping.target_shaped_fraction": 0.02})),
+             arm_name(_Run("ssrs", **supervised, **{"shaping.target_shaped_fraction": 0.02})),
+             arm_name(_Run("ssrs", **supervised)), arm_name(_Run("ssrs")),
+             arm_name(_Run("placebo", **{"shaping.fraction": 0.02})),
+             arm_name(_Run("ssrs", **{"shaping.target_shaped_fraction": 0.005}))]
+    assert names == ["ssrs_target_0.02", "supervised_target_0.02", "supervised", "ssrs", "placebo_0.02",
+                     "ssrs_target_0.005"]

@@ -187,10 +187,13 @@ def arm_name(run) -> str:
     if shaping == "none":
         return "oracle" if run.get("env.sparse_twin") else "floor"
     if shaping == "ssrs":
+        supervised = float(run.get("shaping.beta", 0.5)) == 0.0 and not run.get("shaping.monotonicity", True)
+        name = "supervised" if supervised else "ssrs"
         if run.get("shaping.target_shaped_fraction") is not None:
-            return f"ssrs_target_{float(run.get('shaping.target_shaped_fraction')):g}"
-        if float(run.get("shaping.beta", 0.5)) == 0.0 and not run.get("shaping.monotonicity", True):
-            return "supervised"
+            return f"{name}_target_{float(run.get('shaping.target_shaped_fraction')):g}"
+        return name
+    if shaping == "placebo":
+        return f"placebo_{float(run.get('shaping.fraction')):g}"
     if shaping == "ssrs_potential":
         return f"ssrs_potential (scale {float(run.get('shaping.potential_scale', 1.0)):g})"
     return shaping
@@ -221,6 +224,7 @@ class Block:
     code: str
     protocol: str
     arms: dict  # arm name -> {seed: run}
+    backbone: str = ""  # the backbone's hidden sizes (``64x64``): a narrower backbone is another test bed
 
 
 def find_blocks(runs) -> list[Block]:
@@ -234,9 +238,11 @@ def find_blocks(runs) -> list[Block]:
         if UNRECORDED in prov.values() or not r.history(SUCCESS)[1].size:
             continue
         task = r.get("env.sparse_twin") or r.env
-        key = (task, r.algo, r.budget, prov["code"], prov["protocol"])
+        hidden = r.get("algo.hidden_sizes")
+        key = (task, r.algo, r.budget, prov["code"], prov["protocol"], "x".join(map(str, hidden)) if hidden else "")
         blocks.setdefault(key, {}).setdefault(arm_name(r), {})[r.seed] = r
-    return [Block(*key, arms) for key, arms in sorted(blocks.items()) if {"floor", "oracle"} <= set(arms)]
+    return [Block(*key[:5], arms, backbone=key[5]) for key, arms in sorted(blocks.items())
+            if {"floor", "oracle"} <= set(arms)]
 
 
 def _cell(t: tuple) -> str:
@@ -284,7 +290,8 @@ def block_table(block: Block, comparisons: list) -> str:
               "G final-10 [95% CI]", "G final-3 [95% CI]", "probe ρ dense / maze", "verdict (AUC, the rule)"]
     refs = {name: np.array([run_scores(r)["auc"] for r in block.arms[name].values()]) for name in ("floor", "oracle")}
     probe = next((r.summary["probe"] for by_seed in block.arms.values() for r in by_seed.values() if "probe" in r.summary), None)
-    lines = [f"**{block.env}, {block.algo}, {block.budget:,} env steps; code `{block.code}`, evaluation protocol "
+    algo = f"{block.algo} {block.backbone.replace('x', '×')}" if block.backbone else block.algo
+    lines = [f"**{block.env}, {algo}, {block.budget:,} env steps; code `{block.code}`, evaluation protocol "
              f"`{block.protocol}`.** Floor (plain, sparse) AUC {fmt(refs['floor'].mean())} over {refs['floor'].size} seeds, "
              f"oracle (plain, dense twin) {fmt(refs['oracle'].mean())} over {refs['oracle'].size}; G's gap is their "
              "difference at each seed. *ref* is the floor (the her row: `her`, ΔG = G(her_ssrs) − G(her))."]
