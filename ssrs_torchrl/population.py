@@ -135,13 +135,13 @@ class LockstepCollector:
         batched = self.policy is not None and not any(randomly)
         if batched:
             mean = self.policy(carrier.get(self.policy.in_key))
+        if batched:  # each member's noise straight from its stream's generator: no swap of the global one
+            return torch.stack([self.policy.perturb(i, mean[i]) for i in range(len(members))])
         actions = []
         for i, m in enumerate(members):
             with m:
                 if randomly[i]:
                     actions.append(m.session.env.full_action_spec.rand().get("action"))
-                elif batched:
-                    actions.append(self.policy.perturb(i, mean[i]))
                 else:
                     actions.append(m.session.backbone.collect_policy(carrier[i]).get("action"))
         return torch.stack(actions)
@@ -181,7 +181,9 @@ class StackedPolicy:
         return self.stack.act(states)
 
     def perturb(self, i: int, action: torch.Tensor) -> torch.Tensor:
-        return self.explorers[i].perturb(action)  # (the caller is in member i's stream)
+        """Member ``i``'s exploration noise on its action, drawn from its stream (outside its ``with`` block, the
+        stream's state is its generator's: the same draws as the global generator would give a single run)."""
+        return self.explorers[i].perturb(action, generator=self.members[i].rng.generator)
 
 
 class StackedDDPG:
@@ -418,8 +420,7 @@ def _train(cfg: DictConfig, out_dir: Path, seeds: list[int], dirs: list[Path], h
                     with timeit("backbone_update"):
                         metrics = stack.update(list(batches))
                     for m, batch, metric, s_, c_ in zip(members, batches, metrics, sums, counts):
-                        with m:
-                            m.session.after_update(batch, metric, s_, c_)
+                        m.session.after_update(batch, metric, s_, c_)  # (the plug-in draws in its own stream)
             else:
                 for m, learn, s_, c_ in zip(members, learning, sums, counts):
                     if not learn:

@@ -235,3 +235,19 @@ def test_a_sweep_of_two_populations_and_its_members_as_runs(tmp_path):
     evaluated = subprocess.run([sys.executable, "-m", "ssrs_torchrl.evaluate", str(member), "episodes=2"],
                                capture_output=True, text=True, env=ENV, cwd=ROOT)
     assert evaluated.returncode == 0, evaluated.stderr[-2000:]
+
+
+def test_a_members_noise_from_its_stream_is_the_single_runs_global_draw():
+    """The vmapped policy adds each member's exploration noise drawn straight from its stream's generator; a single
+    run draws it from torch's global generator in the same state: the same numbers."""
+    from ssrs_torchrl.seeding import PrivateRNG
+
+    _, (backbone,) = _backbones(1)
+    explorer = backbone.collect_policy.module
+    action = torch.zeros(5, 2)
+    stream = PrivateRNG(7)
+    with stream:
+        torch.manual_seed(123)  # as make_run seeds a member's stream
+    from_stream = explorer.perturb(action, generator=stream.generator)
+    torch.manual_seed(123)
+    assert torch.equal(from_stream, explorer.perturb(action))

@@ -159,10 +159,12 @@ class GaussianExplorer(torch.nn.Module):
     def forward(self, state: torch.Tensor) -> torch.Tensor:
         return self.perturb(_squash(self.tanh, self.net(state)))
 
-    def perturb(self, action: torch.Tensor) -> torch.Tensor:
-        """The exploration noise on the actor's ``action`` (one draw of torch's global generator), clamped onto
-        the box: a population adds each member's noise, from its own stream, to actions computed for all at once."""
-        noise = torch.normal(mean=self.noise.mean.expand(action.shape), std=self.noise.std.expand(action.shape))
+    def perturb(self, action: torch.Tensor, generator: torch.Generator | None = None) -> torch.Tensor:
+        """The exploration noise on the actor's ``action`` (one draw of ``generator``, by default torch's global
+        one), clamped onto the box: a population adds each member's noise, drawn from the member's own stream, to
+        actions computed for all members at once."""
+        noise = torch.normal(mean=self.noise.mean.expand(action.shape), std=self.noise.std.expand(action.shape),
+                             generator=generator)
         return torch.clamp(action + noise * self.noise.sigma, self.low.expand_as(action), self.high.expand_as(action))
 
 
