@@ -439,7 +439,7 @@ def _train(cfg: DictConfig, out_dir: Path, seeds: list[int], dirs: list[Path], h
                 for m in members[1:]:
                     log.warning("%ssignal %d: checkpoint saved at env step %d", m.session.label, stop.signum,
                                 m.state.env_steps)
-                members[0].session.stop_here(stop)
+                members[0].session.stop_here(stop, resume_dir=out_dir)  # the population resumes as a whole
             timeit.mark_start("collect")
     if stack is not None:
         stack.push()

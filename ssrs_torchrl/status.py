@@ -249,7 +249,8 @@ def main(argv: list[str] | None = None) -> None:
     print(format_status(statuses))
     if args.collect is not None:
         copied = collect_finished(statuses, args.collect)
-        print(f"collected {len(copied)} finished job(s) into {args.collect}" + "".join(f"\n  {c.relative_to(args.collect)}" for c in copied))
+        names = "".join(f"\n  {c.relative_to(args.collect)}" for c in copied)
+        print(f"collected {len(copied)} finished job(s) into {args.collect}{names}")
 
 
 if __name__ == "__main__":

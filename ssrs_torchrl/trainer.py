@@ -439,9 +439,10 @@ class Session:
             for k, v in metrics.items():
                 self.logger.log_scalar(k, v, step=self.state.env_steps)
 
-    def stop_here(self, stop, shutdown=None) -> None:
+    def stop_here(self, stop, shutdown=None, resume_dir: Path | None = None) -> None:
+        """After a signal's checkpoint: hand the signal on (``resume_dir``: what to resume, this run by default)."""
         log.warning("signal %d: checkpoint saved at env step %d; resume with resume=%s",
-                    stop.signum, self.state.env_steps, self.run_dir)
+                    stop.signum, self.state.env_steps, resume_dir or self.run_dir)
         if shutdown is not None:
             shutdown()
         stop.hand_over()  # to the launcher's handler (submitit requeues), then exit 128 + signum

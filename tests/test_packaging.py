@@ -86,7 +86,8 @@ def test_the_wheel_trains_sweeps_and_helps_from_an_empty_directory(wheel_venv, t
     assert str(ROOT) not in where and str(venv) in where, where  # the wheel's package, not the checkout's
 
     helped = run(train, "--help")
-    assert "env: fetch_pick_and_place, fetch_push" in helped and "shaping: her, her_ssrs, none, placebo, sors, ssrs, ssrs_potential" in helped
+    assert "env: fetch_pick_and_place, fetch_push" in helped
+    assert "shaping: her, her_ssrs, none, placebo, sors, ssrs, ssrs_potential" in helped
     assert "name: fetch_reach" in run(py, "-m", "ssrs_torchrl", "--cfg", "job")
 
     run(train, *TINY)
