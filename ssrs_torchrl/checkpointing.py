@@ -18,7 +18,6 @@ import hashlib
 import json
 import logging
 import math
-import os
 import shutil
 import sys
 import warnings
@@ -37,6 +36,7 @@ from torchrl.checkpoint import (
 from torchrl.checkpoint._checkpoint import _decode_state_dict_value  # the JSON schema -> state dict half of its load
 
 from ssrs_torchrl.errors import ConfigError
+from ssrs_torchrl.rundir import path_for, write_atomic
 
 log = logging.getLogger(__name__)
 # torchrl warns when a buffer restored from disk is saved before its next write; the cursor it lacks
@@ -61,8 +61,39 @@ class RunState:
         return dict(vars(self))
 
     def load_state_dict(self, state: dict) -> None:
+        """Take a checkpoint's counters (a key that is not one of the loop's is data, and left out), once
+        :func:`check_history` passes its evaluation history: its metric keys become file names on resume."""
+        check_history(state.get("history", []))
         for key, value in state.items():
-            setattr(self, key, value)
+            if key in vars(self):
+                setattr(self, key, value)
+
+
+def check_history(history) -> None:
+    """Refuse (:class:`UnsafeCheckpoint`) a run state's evaluation history that is not a list of mappings with
+    an integer ``env_steps`` and numbers under metric keys that may name a file (:func:`rundir.check_name`):
+    :func:`truncate_csv_logs` writes ``metrics/scalars/<key>.csv`` for each key."""
+    from numbers import Real
+
+    from ssrs_torchrl.rundir import UnsafeRunDirectory, check_name
+
+    where = "the checkpoint's run state (components/*-run), history"
+    if not isinstance(history, list):
+        raise UnsafeCheckpoint(f"{where} is a {type(history).__name__}, not a list of evaluations; the checkpoint "
+                               "was edited or damaged: nothing was loaded or written.")
+    for i, entry in enumerate(history):
+        steps = entry.get("env_steps") if isinstance(entry, dict) else None
+        if not isinstance(steps, int) or isinstance(steps, bool) or steps < 0:
+            raise UnsafeCheckpoint(f"{where}[{i}] has no env_steps count (a non-negative int); the checkpoint was "
+                                   "edited or damaged: nothing was loaded or written.")
+        for key, value in entry.items():
+            try:
+                check_name(key, f"{where}[{i}]")
+            except UnsafeRunDirectory as err:
+                raise UnsafeCheckpoint(str(err)) from None
+            if not isinstance(value, Real):
+                raise UnsafeCheckpoint(f"{where}[{i}][{key!r}] is a {type(value).__name__}, not a number; the "
+                                       "checkpoint was edited or damaged: nothing was loaded or written.")
 
 
 class GeneratorStates:
@@ -155,11 +186,12 @@ def safe_checkpoint(**components) -> Checkpoint:
     return checkpoint
 
 
-def unsafe_cause(err: BaseException) -> UnsafeCheckpoint | None:
-    """The :class:`UnsafeCheckpoint` behind ``err`` (torchrl wraps an adapter's error in a ``CheckpointError``)."""
+def unsafe_cause(err: BaseException, path: Path | None = None) -> UnsafeCheckpoint | None:
+    """The :class:`UnsafeCheckpoint` behind ``err`` (torchrl wraps an adapter's error in a ``CheckpointError``),
+    its message led by the checkpoint ``path`` where it does not name it yet."""
     while err is not None:
         if isinstance(err, UnsafeCheckpoint):
-            return err
+            return err if path is None or str(path) in str(err) else UnsafeCheckpoint(f"{path}: {err}")
         err = err.__cause__ or err.__context__
     return None
 
@@ -262,9 +294,7 @@ def write_integrity(path: Path) -> None:
     a checkpoint without the record (killed between the two writes) counts as unverified.
     """
     files = {str(p.relative_to(path)): _digest(p) for p in sorted(path.rglob("*")) if p.is_file() and p.name != INTEGRITY}
-    tmp = path / f".{INTEGRITY}.tmp"
-    tmp.write_text(json.dumps(files))
-    os.replace(tmp, path / INTEGRITY)
+    write_atomic(path / INTEGRITY, json.dumps(files))  # its draft .integrity.json.tmp: O_NOFOLLOW, then renamed
 
 
 def verify_integrity(path: Path) -> None:
@@ -418,7 +448,7 @@ def load_latest_good(rotation: CheckpointRotation, checkpoint: Checkpoint, *, re
             return path
         except Exception as err:  # noqa: BLE001 - any failure means this checkpoint is unusable
             if unsafe_cause(err):
-                raise unsafe_cause(err) from err
+                raise unsafe_cause(err, path) from err
             target = _aside(path, "unreadable")
             log.warning("checkpoint %s is unreadable (%s: %s); kept as %s; trying the previous one", path,
                         type(err).__name__, err, target.name)
@@ -441,8 +471,9 @@ def truncate_csv_logs(metrics_dir: Path, last_step: int, history: list[dict] | N
     for entry in (history or ()) if scalars.is_dir() else ():  # a CSV logger's run (tensorboard / wandb keep their own)
         if entry["env_steps"] <= last_step:
             for key, value in entry.items():
-                if key != "env_steps":
-                    evaluated[scalars / f"{key}.csv"][int(entry["env_steps"])] = value
+                if key != "env_steps":  # a key is data: a fixed pattern, a path inside metrics/scalars/
+                    path = path_for(scalars, key, "the checkpoint's evaluation history", suffix=".csv")
+                    evaluated[path][int(entry["env_steps"])] = value
     for path in set(Path(metrics_dir).rglob("*.csv")) | set(evaluated):
         rows = {}
         for line in (path.read_text() if path.exists() else "").split("\n")[:-1]:  # after the last "\n": unfinished
@@ -458,4 +489,4 @@ def truncate_csv_logs(metrics_dir: Path, last_step: int, history: list[dict] | N
             rows.setdefault(step, f"{step},{value}\n")
         if rows or path.exists():
             path.parent.mkdir(parents=True, exist_ok=True)
-            path.write_text("".join(rows[k] for k in sorted(rows)))
+            write_atomic(path, "".join(rows[k] for k in sorted(rows)))

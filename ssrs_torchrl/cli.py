@@ -98,6 +98,7 @@ def launch(hydra_main: Callable[[], None]) -> None:
     sys.argv[1:] = quote_paths(sys.argv[1:])
     check_resume_argument(sys.argv[1:])  # before Hydra creates (or fails to log into) that directory
     check_run_dir_argument(sys.argv[1:])  # Hydra's own mkdir would raise before our code runs
+    check_no_links(sys.argv[1:])  # before Hydra opens train.log and writes .hydra/ there
     _note_logs(sys.argv[1:])
     hydra_main()
 
@@ -157,6 +158,23 @@ def restore_logs() -> None:
                 os.truncate(log_file, size)
         except OSError:
             pass
+
+
+def check_no_links(argv: list[str]) -> None:
+    """The run directory the command names (``resume=``, ``hydra.run.dir=``, where it exists) holds no symbolic
+    link (:func:`~ssrs_torchrl.rundir.refuse_symlinks`): refused (exit 2) before Hydra appends to its
+    ``train.log`` or writes its ``.hydra/`` record, so a link planted there cannot send a write elsewhere."""
+    from ssrs_torchrl.rundir import refuse_symlinks
+
+    for key in ("resume", "hydra.run.dir"):
+        value = _argument(argv, key)
+        if value in (None, "", "null") or "${" in value:
+            continue
+        try:
+            refuse_symlinks(value)
+        except ConfigError as err:
+            print(f"error: {key}={value}: {err}", file=sys.stderr)
+            sys.exit(2)
 
 
 def check_run_dir_argument(argv: list[str]) -> None:

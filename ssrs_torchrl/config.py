@@ -306,6 +306,7 @@ def prepare_run(cfg: DictConfig, output_dir: str, *, overrides=(), multirun: boo
         new = {key: now[key] for key in differ if key in now}
         session = "auto-resume"
     _check_saved(resumed, cfg, saved)
+    read_config_history(run_dir)  # a damaged record is refused now, not after config.yaml was rewritten
     if session == "resume":  # (auto-resume compared them with the rest of the config above)
         check_registry(resumed, composed_like(resumed, saved), saved)
     changed = {}
@@ -341,23 +342,39 @@ def _fill_added_keys(resumed: DictConfig, cfg: DictConfig) -> dict:
 
 def save_run_config(cfg: DictConfig, run_dir) -> None:
     """Write ``<run dir>/config.yaml`` (resolved) atomically: a kill mid-write leaves the old file or the new one,
-    never a run that cannot resume."""
-    from pathlib import Path
+    never a run that cannot resume; the draft is opened without following a link (:func:`rundir.write_atomic`)."""
+    from ssrs_torchrl.rundir import write_atomic
 
-    path = Path(run_dir) / "config.yaml"
-    tmp = path.with_name(".config.yaml.tmp")
-    OmegaConf.save(cfg, tmp, resolve=True)
-    tmp.replace(path)
+    write_atomic(Path(run_dir) / "config.yaml", OmegaConf.to_yaml(cfg, resolve=True))
 
 
-def append_config_history(run_dir, entry: dict) -> None:
-    """Append one session's record (start / resume / auto-resume, its overrides, what changed) to
-    ``<run dir>/config_history.yaml``."""
-    from pathlib import Path
-
+def read_config_history(run_dir) -> list:
+    """The sessions ``<run dir>/config_history.yaml`` records (``[]`` where there is none yet), read as plain
+    YAML; a damaged file (no list of mappings, a YAML tag, an interpolation) is a :class:`ConfigError` naming it,
+    raised before the session writes anything."""
     path = Path(run_dir) / HISTORY
-    history = OmegaConf.to_container(OmegaConf.load(path)) if path.is_file() else []
+    if not path.is_file():
+        return []
+    fix = (f"{path} is damaged ({{why}}): it is the run's record of its sessions, and nothing was written. Move it "
+           "aside (the run's config.yaml and checkpoints are intact), then retry; a new record starts.")
+    try:
+        history = OmegaConf.load(path)
+    except Exception as err:  # noqa: BLE001 - a YAML error, a tag, a binary file: all unreadable
+        raise ConfigError(fix.format(why=f"{type(err).__name__}: {str(err).splitlines()[0] if str(err) else ''}")) from err
+    if isinstance(history, DictConfig) and not history:
+        return []  # an empty file
+    _check(isinstance(history, ListConfig), fix.format(why="it holds no list of sessions"))
+    found = _interpolations(history)
+    _check(not found, fix.format(why=f"{found[0] if found else ''} is an interpolation"))
+    _check(all(isinstance(e, DictConfig) for e in history), fix.format(why="an entry is not a mapping"))
+    return OmegaConf.to_container(history)
+
+
+def append_config_history(run_dir, entry: dict, past: list | None = None) -> None:
+    """Append one session's record (start / resume / auto-resume, its overrides, what changed) to
+    ``<run dir>/config_history.yaml`` (``past``: its entries as :func:`read_config_history` read them), atomically."""
+    from ssrs_torchrl.rundir import write_atomic
+
+    history = read_config_history(run_dir) if past is None else list(past)
     history.append(entry)
-    tmp = path.with_suffix(".tmp")
-    OmegaConf.save(OmegaConf.create(history), tmp)
-    tmp.replace(path)
+    write_atomic(Path(run_dir) / HISTORY, OmegaConf.to_yaml(OmegaConf.create(history)))

@@ -75,6 +75,9 @@ def parse_args(argv: list[str]) -> tuple[Path, dict]:
 
     allow_search_paths([opts["searchpath"]] if opts.get("searchpath") else [])
     check_saved_run(run_dir)  # torch-free: a damaged or edited config is refused in a second
+    from ssrs_torchrl.rundir import refuse_symlinks
+
+    refuse_symlinks(run_dir)  # evaluate/ (and what it reads) never reached through a link
     check_writable(Path(out["out"]) if out["out"] else run_dir / "evaluate")
     return run_dir, out
 
@@ -194,8 +197,10 @@ def evaluate_run(run_dir: str | Path, *, episodes: int | None = None, checkpoint
         result["videos"] = videos
     path = out_dir / f"{name}.json"
     try:
+        from ssrs_torchrl.rundir import write_atomic
+
         out_dir.mkdir(parents=True, exist_ok=True)
-        path.write_text(json.dumps(result, indent=2))
+        write_atomic(path, json.dumps(result, indent=2))  # its draft opened without following a link
         result["path"] = str(path)
     except OSError as err:  # became unwritable while it ran: the result is still printed
         result["path"] = f"nowhere ({path}: {err.strerror})"

@@ -366,10 +366,7 @@ def train_population(cfg: DictConfig, out_dir: str | Path, *, history: dict | No
 
 
 def _save_population_config(cfg: DictConfig, out_dir: Path) -> None:
-    path = out_dir / POPULATION_CONFIG
-    tmp = path.with_name(f".{POPULATION_CONFIG}.tmp")
-    OmegaConf.save(cfg, tmp, resolve=True)
-    tmp.replace(path)
+    rundir.write_atomic(out_dir / POPULATION_CONFIG, OmegaConf.to_yaml(cfg, resolve=True))  # its draft: O_NOFOLLOW
 
 
 def _train(cfg: DictConfig, out_dir: Path, seeds: list[int], dirs: list[Path], history: dict | None) -> list[dict]:

@@ -81,7 +81,7 @@ def load_checkpoint_readonly(checkpoint, candidates: list[Path], *, components=N
             return path
         except Exception as err:  # noqa: BLE001 - any failure means this checkpoint is unusable
             if unsafe_cause(err):
-                raise unsafe_cause(err) from err
+                raise unsafe_cause(err, path) from err
             if not fall_back:
                 raise RunRestoreError(f"checkpoint {path} is unreadable ({type(err).__name__}: {err})") from err
             log.warning("checkpoint %s is unreadable (%s: %s); trying the previous one (left in place)",

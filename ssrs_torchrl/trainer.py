@@ -38,7 +38,7 @@ from ssrs_torchrl.checkpointing import (
     save_checkpoint,
     truncate_csv_logs,
 )
-from ssrs_torchrl.config import append_config_history, save_run_config, validate_config
+from ssrs_torchrl.config import append_config_history, read_config_history, save_run_config, validate_config
 from ssrs_torchrl.envs import (
     EnvInfo,
     check_base_reward,
@@ -378,10 +378,11 @@ class Session:
         self.shaping_rng, self.state, self.rotation = run.shaping_rng, run.state, run.rotation
         retire_later_checkpoints(self.rotation, self.state.env_steps)  # saves of a timeline left behind never outrank ours
         self.state.sessions.append({"env_steps": self.state.env_steps, **code_version()})
+        past = read_config_history(run_dir) if history is not None else None  # damaged: refused before any write
         save_run_config(cfg, run_dir)  # atomic: write and rename
         if history is not None:
             append_config_history(run_dir, {**history, "env_steps": self.state.env_steps,
-                                            "code": code_label(code_version())})
+                                            "code": code_label(code_version())}, past)
         self.logger = make_logger(cfg, run_dir)
 
         self.total = int(cfg.total_frames)
@@ -524,9 +525,8 @@ class Session:
         summary.update(self.summary_extra)
         if self.run.probe is not None:
             summary["probe"] = probe_baselines(self.run.probe)
-        tmp = self.run_dir / ".summary.json.tmp"
-        tmp.write_text(json.dumps(summary, indent=2))
-        tmp.replace(self.run_dir / "summary.json")  # atomic: a kill mid-write leaves the old summary or the new one
+        # atomic (a kill mid-write leaves the old summary or the new one), its draft opened without following a link
+        rundir.write_atomic(self.run_dir / "summary.json", json.dumps(summary, indent=2))
         log.info("%sdone: %s", self.label, result_line(summary))
         return summary
 

@@ -260,15 +260,16 @@ def test_a_refused_second_writer_keeps_the_live_runs_records(finished, tmp_path)
 
 
 def test_the_saved_config_is_replaced_atomically(tmp_path, monkeypatch):
+    from ssrs_torchrl import rundir
     from ssrs_torchrl.config import save_run_config
 
     (tmp_path / "config.yaml").write_text("seed: 0\n")
 
-    def cut_short(cfg, f, resolve=False):  # a kill (or a full disk) halfway through the write
-        Path(f).write_text("se")
+    def cut_short(fd, data):  # a kill (or a full disk) halfway through the write
+        os.write(fd, data[:2])
         raise OSError(28, "No space left on device")
 
-    monkeypatch.setattr(OmegaConf, "save", cut_short)
+    monkeypatch.setattr(rundir, "_write_all", cut_short)
     with pytest.raises(OSError):
         save_run_config(OmegaConf.create({"seed": 1}), tmp_path)
     assert (tmp_path / "config.yaml").read_text() == "seed: 0\n"
