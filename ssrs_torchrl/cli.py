@@ -16,9 +16,15 @@ from pathlib import Path
 import hydra
 from hydra.core.hydra_config import HydraConfig
 from hydra.types import RunMode
-from omegaconf import DictConfig
+from omegaconf import DictConfig, OmegaConf
 
-from ssrs_torchrl.config import prepare_run, saved_config_path, validate_config  # no torch: fast
+from ssrs_torchrl.config import (  # no torch: fast
+    check_logger_installed,
+    check_resolvable,
+    prepare_run,
+    saved_config_path,
+    validate_config,
+)
 from ssrs_torchrl.errors import ConfigError
 from ssrs_torchrl.registry import allow_search_paths
 from ssrs_torchrl.rundir import RunDirectoryBusy
@@ -49,11 +55,14 @@ def run(cfg: DictConfig) -> None:
 def _run(cfg: DictConfig, hydra_cfg, multirun: bool) -> None:
     output_dir = hydra_cfg.runtime.output_dir
     try:
-        check_seed_or_seeds(cfg, hydra_cfg.overrides.task)
+        overrides = OmegaConf.to_container(hydra_cfg.overrides.task, resolve=False)  # as typed: never resolved
+        check_resolvable(cfg)  # total_frames=${nope}: an error line, not a traceback at its first use
+        check_seed_or_seeds(cfg, overrides)
         allow_search_paths(hydra_cfg.searchpath)  # the modules a _registry_ entry may name, besides ours
         # resume= / auto-resume / extending a run: which config, which directory, what the history records
-        cfg, run_dir, history = prepare_run(cfg, output_dir, overrides=hydra_cfg.overrides.task, multirun=multirun)
+        cfg, run_dir, history = prepare_run(cfg, output_dir, overrides=overrides, multirun=multirun)
         validate_config(cfg)  # bad input is refused before torch, envs or networks load
+        check_logger_installed(cfg)
         if not cfg.verbose:
             from ssrs_torchrl.quiet import quiet_libraries
 

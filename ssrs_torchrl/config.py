@@ -7,8 +7,8 @@ from pathlib import Path
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
 from ssrs_torchrl.errors import ConfigError
-from ssrs_torchrl.registry import check_entries, validate_sections
-from ssrs_torchrl.schema import CHECKPOINT, RUN, check_seeds
+from ssrs_torchrl.registry import check_entries, check_env_id, validate_sections
+from ssrs_torchrl.schema import CHECKPOINT, RUN, check_logger, check_seeds
 from ssrs_torchrl.schema import check as _check
 
 __all__ = ["ConfigError", "validate_config"]
@@ -52,12 +52,29 @@ def validate_config(cfg: DictConfig) -> None:
     RUN.validate(cfg)
     check_seeds(cfg)
     CHECKPOINT.validate(cfg.checkpoint, "checkpoint.")
+    check_logger(cfg.get("logger"))
     validate_sections(cfg)
     _check(str(cfg.device).startswith(("cpu", "cuda", "mps")), f"device={cfg.device!r}: use cpu, cuda or cuda:N.")
     if str(cfg.device).startswith("cuda"):
         import torch
 
         _check(torch.cuda.is_available(), f"device={cfg.device!r} but CUDA is not available here; set device=cpu.")
+
+
+#: the package each logger backend needs beyond torchrl (``pip install "ssrs_torchrl[<backend>]"``)
+LOGGER_PACKAGES = {"tensorboard": "tensorboard", "wandb": "wandb"}
+
+
+def check_logger_installed(cfg: DictConfig) -> None:
+    """Refuse a logger backend whose package is not installed here, before anything is built (located, not
+    imported)."""
+    from importlib.util import find_spec
+
+    backend = OmegaConf.select(cfg, "logger.backend")
+    package = LOGGER_PACKAGES.get(backend)
+    _check(package is None or find_spec(package) is not None,
+           f"logger={backend}: the {package} package is not installed here; pip install \"ssrs_torchrl[{backend}]\" "
+           "(or choose logger=csv; a resumed run may switch logger too, its metrics so far stay as they are).")
 
 
 #: what may change when a run is continued: its budget and what is only logged, evaluated or checkpointed
@@ -120,8 +137,11 @@ def load_saved_config(path) -> DictConfig:
     found = _interpolations(saved)
     _check(not found, f"{path}: {found[0] if found else ''} is an interpolation; a saved config holds plain values "
                       "(the file was edited or damaged). Restore it or start a new run; nothing was changed.")
-    try:
-        check_entries(saved)  # before anything reads, composes or imports what it names
+    try:  # before anything reads, composes or imports what it names
+        check_entries(saved, untrusted=Path(path).parent)
+        if isinstance(saved.get("env"), DictConfig) and "id" in saved.env:
+            check_env_id(saved.env.id, "env.id", untrusted=Path(path).parent)
+        check_logger(saved.get("logger"))
     except ConfigError as err:
         raise ConfigError(f"{path}: {err}") from err
     return saved
@@ -140,6 +160,18 @@ def _interpolations(node, prefix: str = "") -> list[str]:
         if isinstance(child, (DictConfig, ListConfig)) and not child._is_none() and not child._is_missing():
             found += _interpolations(child, f"{name}.")
     return found
+
+
+def check_resolvable(cfg: DictConfig) -> None:
+    """Refuse a composed config with an interpolation that cannot be resolved (``total_frames=${nope}`` on the
+    command line), naming the key, before anything reads it."""
+    for found in _interpolations(cfg):
+        key = found.split("=", 1)[0]
+        try:
+            _value(cfg, key)
+        except Exception as err:  # noqa: BLE001 - an unknown key, a resolver that fails: unresolvable either way
+            raise ConfigError(f"{found} cannot be resolved ({type(err).__name__}: {str(err).splitlines()[0]}): give "
+                              f"{key} a plain value (quote a literal ${{...}} as '\\${{...}}').") from err
 
 
 def _compose(overrides: list[str]) -> DictConfig:

@@ -69,9 +69,11 @@ def trusted_search_paths() -> tuple[str, ...]:
     return _trusted["searchpaths"]
 
 
-def check_allowed(path: str, where: str) -> None:
+def check_allowed(path: str, where: str, untrusted: Path | None = None) -> None:
     """Refuse a ``_registry_`` entry that names a module outside the allowlist (module docstring), without
-    importing anything (the top-level name is located on ``sys.path``, not imported).
+    importing anything (the top-level name is located on ``sys.path``, not imported). A namespace package (a
+    bare folder that happens to lie on ``sys.path``, a run directory in the current one) is never trusted, nor
+    is a module whose file lies inside ``untrusted`` (the run directory the entry was read from).
 
     >>> check_allowed("ssrs_torchrl.schema:RUN", "algo._registry_.schema")
     >>> check_allowed("subprocess:run", "algo._registry_.builder")
@@ -86,8 +88,11 @@ def check_allowed(path: str, where: str) -> None:
     if top == PROJECT or top in _trusted["packages"]:
         return
     spec = PathFinder.find_spec(top)  # searches sys.path; imports (and runs) nothing
-    origin = (list(spec.submodule_search_locations or ()) or [spec.origin]) if spec else []
-    if origin and origin[0] and Path(origin[0]).resolve().parent in _trusted["roots"]:
+    namespace = spec is not None and spec.origin in (None, "namespace")  # a folder without __init__.py
+    origin = (list(spec.submodule_search_locations or ()) or [spec.origin]) if spec and not namespace else []
+    inside = bool(origin and origin[0] and untrusted is not None
+                  and Path(origin[0]).resolve().is_relative_to(Path(untrusted).resolve()))
+    if origin and origin[0] and not inside and Path(origin[0]).resolve().parent in _trusted["roots"]:
         return
     beside = sorted({str(r) for r in _trusted["roots"][::2]})
     raise ConfigError(
@@ -121,14 +126,35 @@ def build(node: DictConfig, section: str, *args, **kwargs):
     return load(entry(node, section).builder, f"{section}._registry_.builder")(*args, **kwargs)
 
 
-def check_entries(cfg: DictConfig) -> None:
-    """:func:`check_allowed` on every section's ``_registry_.builder`` and ``.schema``, importing nothing."""
+def check_entries(cfg: DictConfig, untrusted: Path | None = None) -> None:
+    """:func:`check_allowed` on every section's ``_registry_.builder`` and ``.schema``, importing nothing
+    (``untrusted``: the run directory the config was read from)."""
     for section in SECTIONS:
         node = cfg.get(section)
         meta = node.get("_registry_") if isinstance(node, DictConfig) else None
         for key in ("builder", "schema"):
             if isinstance(meta, DictConfig) and meta.get(key):
-                check_allowed(meta[key], f"{section}._registry_.{key}")
+                check_allowed(meta[key], f"{section}._registry_.{key}", untrusted)
+
+
+def check_env_id(env_id, where: str, untrusted: Path | None = None) -> None:
+    """An env id read from a run directory is a gymnasium id (``FetchReach-v4``, ``ALE/Seaquest-v5``); one with
+    a ``module:`` prefix, which gymnasium imports to make the env, is refused unless that module is trusted as a
+    ``_registry_`` builder's module is (:func:`check_allowed`), checked without importing anything."""
+    if not isinstance(env_id, str):
+        raise ConfigError(f"{where}={env_id!r}: an env id is a string (a registered gymnasium id).")
+    module, sep, name = env_id.rpartition(":")
+    if not sep:
+        return
+    try:
+        check_allowed(f"{module}:_", where, untrusted)
+    except ConfigError:
+        raise ConfigError(
+            f"{where}={env_id!r} names a module, {module!r}, that gymnasium would import to make the env; nothing "
+            f"was imported. A run directory cannot choose the code that runs: use the registered id ({name!r}) "
+            "where the env is registered by a module you trust, or pass the config directory beside that module "
+            "on the command line (hydra.searchpath=[file:///path/to/conf]; evaluate: searchpath=/path/to/conf)."
+        ) from None
 
 
 def validate_sections(cfg: DictConfig) -> None:

@@ -114,6 +114,47 @@ def check_seeds(cfg: DictConfig) -> None:
     """A population's ``seeds`` name each seed once (two members in one directory would be one run twice)."""
     seeds = list(cfg.get("seeds") or ())
     check(len(set(seeds)) == len(seeds), f"seeds={seeds} names a seed twice: give each seed once.")
+#: the logger backends (``conf/logger/``) and the ``logger.options`` each takes (W&B's go to ``wandb.init``):
+#: no option names a directory (files go under the run directory) or a service to start (torchrl's
+#: ``service_backend`` / Ray options launch processes)
+LOGGER_OPTIONS = {"": (), "csv": (), "tensorboard": (), "wandb": ("project", "entity", "group", "name", "tags", "notes",
+                                                                  "job_type", "mode")}
+WANDB_MODES = ("offline", "online", "disabled")
+
+
+def _plain(value) -> bool:
+    """A string, number or bool, or a list of them: an option value that names nothing to run."""
+    if isinstance(value, (list, ListConfig)):
+        return all(_plain(v) for v in value)
+    return value is None or isinstance(value, (str, int, float, bool))
+
+
+def check_logger(logger) -> None:
+    """The ``logger`` section: a backend of :data:`LOGGER_OPTIONS` and only its options, plain values (refused
+    before torchrl's ``get_logger`` sees them: a saved config may come from someone else)."""
+    if logger is None:
+        return
+    check(isinstance(logger, DictConfig), f"logger={logger!r} is not allowed: it is a section (logger=csv).")
+    unknown = sorted(set(logger.keys()) - {"backend", "options", "name"})
+    check(not unknown, f"unknown config key logger.{unknown[0] if unknown else ''}; the keys of logger are backend "
+                       "and options.")
+    backend = logger.get("backend")
+    check(backend in LOGGER_OPTIONS, f"logger.backend={backend!r} is not allowed: it must be one of "
+          f"{', '.join(repr(b) for b in LOGGER_OPTIONS)} (logger=none, csv, tensorboard or wandb).")
+    options = logger.get("options") or {}
+    check(isinstance(options, DictConfig) or options == {}, f"logger.options={options!r} is not allowed: a mapping.")
+    allowed = LOGGER_OPTIONS[backend]
+    for key in options:
+        check(key in allowed, f"logger.options.{key} is not allowed with logger.backend={backend!r}: "
+              + (f"its options are {', '.join(allowed)}" if allowed else "it takes none")
+              + " (a directory option, a service backend or Ray options would send files or processes outside the "
+              "run, and logs go under <run dir>/metrics).")
+        check(_plain(options[key]), f"logger.options.{key}={options[key]!r} is not allowed: a string or a list of them.")
+    if "mode" in options:
+        check(options.mode in WANDB_MODES, f"logger.options.mode={options.mode!r} is not allowed: one of "
+              f"{', '.join(WANDB_MODES)}.")
+
+
 CHECKPOINT = Schema(rules=(Rule("every", int, lo=0), Rule("keep_last", int, lo=1), Rule("save_buffer", bool),
                            Rule("auto_resume", bool, nullable=True)))
 
