@@ -220,8 +220,20 @@ def make_checkpoint(*, backbone, shaping, rb, envs, state: RunState, save_buffer
     if shaping_rng is not None:
         components["shaping_rng"] = GeneratorStates([shaping_rng])
     if save_buffer:
-        components["replay_buffer"] = BufferDump(rb)
+        components["replay_buffer"] = BufferDump(rb, widths=entry_widths(envs[0]))
     return safe_checkpoint(**components)
+
+
+def entry_widths(env) -> dict:
+    """The last dimension of each entry the env produces (observations, the action), by key: what a restored
+    replay buffer's rows must have (:meth:`BufferDump.load`). Scalar entries are left out."""
+    specs = {**dict(env.full_observation_spec.items(True, True)), **dict(env.full_action_spec.items(True, True))}
+    return {key: int(spec.shape[-1]) for key, spec in specs.items() if len(spec.shape) > len(env.batch_size)}
+
+
+class IncompatibleCheckpoint(UnsafeCheckpoint):
+    """A checkpoint that does not fit the components this config builds (a replay buffer of another env's
+    observation width): refused before training starts, whatever else of it was loaded."""
 
 
 class BufferDump:
@@ -235,8 +247,8 @@ class BufferDump:
 
     PICKLE = "prefetch.pkl"
 
-    def __init__(self, rb):
-        self.rb = rb
+    def __init__(self, rb, widths: dict | None = None):
+        self.rb, self.widths = rb, widths or {}
 
     def dump(self, path) -> None:
         path = Path(path)
@@ -252,6 +264,21 @@ class BufferDump:
         refuse_unsafe_files(path)
         if not (path / "EMPTY").exists():
             self.rb.loads(path)
+            self.check_widths(path)
+
+    def check_widths(self, path: Path) -> None:
+        """Raise :class:`IncompatibleCheckpoint` where a restored entry's last dimension is not the env's
+        (:func:`entry_widths`), for each key and its ``("next", key)``: a buffer of another env would crash at
+        the first extend, with the other components already restored."""
+        data = getattr(self.rb.storage, "_storage", None)
+        for key, width in self.widths.items() if data is not None else ():
+            for stored_key in (key, ("next", *((key,) if isinstance(key, str) else key))):
+                stored = data.get(stored_key, None)
+                if stored is not None and stored.ndim >= 2 and stored.shape[-1] != width:
+                    raise IncompatibleCheckpoint(
+                        f"{path}: the replay buffer's {stored_key!r} rows are {stored.shape[-1]} wide, the env's are "
+                        f"{width}: the buffer is another env's (or the checkpoint was edited). Nothing was trained "
+                        "or written; resume it with the config it was made with, or start a new run.")
 
 
 class _Counter:
@@ -298,12 +325,51 @@ def write_integrity(path: Path) -> None:
 
 
 def verify_integrity(path: Path) -> None:
+    """Raise ``ValueError`` where a file of the checkpoint at ``path`` does not match its recorded SHA-256 (damage:
+    the checkpoint is set aside), :class:`UnsafeCheckpoint` where a tensor declares more bytes than its file holds
+    (:func:`check_declared_sizes`)."""
     record = path / INTEGRITY
     if not record.is_file():
         raise ValueError("no integrity record (the save was interrupted)")
     for name, digest in json.loads(record.read_text()).items():
         if not (path / name).is_file() or _digest(path / name) != digest:
             raise ValueError(f"{name} is missing or does not match its recorded SHA-256")
+    check_declared_sizes(path)
+
+
+def _dtype_size(name) -> int | None:
+    """The bytes of one element of a dtype as tensordict's ``meta.json`` names it (``torch.float32``)."""
+    dtype = getattr(torch, str(name).removeprefix("torch."), None)
+    return dtype.itemsize if isinstance(dtype, torch.dtype) else None
+
+
+def check_declared_sizes(path: Path) -> None:
+    """Raise :class:`UnsafeCheckpoint` naming the first tensor whose ``meta.json`` entry (shape × dtype) declares
+    more bytes than its ``.memmap`` file holds, or names no known dtype: checked before anything is allocated,
+    since a shape comes from the file and the memory it costs would be taken before the load fails. Run once the
+    SHA-256 record verified, so the files are as their writer left them: not damage, a crafted checkpoint (refused
+    outright, as a pickle is)."""
+    def refuse(message: str):
+        return UnsafeCheckpoint(f"{path}: {message}. A checkpoint of ours declares each tensor at its file's size: "
+                                "nothing was loaded or written; ask the run's author for a clean copy.")
+
+    for meta in sorted(Path(path).rglob("meta.json")):
+        try:
+            entries = json.loads(meta.read_text())
+        except ValueError as err:
+            raise refuse(f"{meta.relative_to(path)} is not JSON ({err})") from err
+        for key, info in (entries.items() if isinstance(entries, dict) else ()):
+            if not (isinstance(info, dict) and "shape" in info):
+                continue
+            shape, size = info.get("shape"), _dtype_size(info.get("dtype"))
+            if size is None or not (isinstance(shape, list) and all(isinstance(n, int) and n >= 0 for n in shape)):
+                raise refuse(f"{meta.relative_to(path)}: {key!r} declares shape {shape!r} of dtype "
+                             f"{info.get('dtype')!r}, not a tensor this code saves")
+            file = meta.parent / f"{key}.memmap"
+            declared, held = math.prod(shape) * size, file.stat().st_size if file.is_file() else 0
+            if declared > held:
+                raise refuse(f"{file.relative_to(path)} holds {held:,} bytes but its meta.json declares shape "
+                             f"{shape} ({declared:,} bytes); refused before allocating it")
 
 
 class DiskFull(ConfigError):
@@ -323,20 +389,60 @@ def latest_on_disk(directory: Path) -> Path | None:
     return found[-1] if found else None
 
 
-def check_free_space(directory: Path, last: Path | None) -> None:
+def _tensor_bytes(node) -> int:
+    """The bytes of the tensors in a state dict (nested mappings and sequences)."""
+    if isinstance(node, torch.Tensor):
+        return node.numel() * node.element_size()
+    if isinstance(node, dict):
+        return sum(_tensor_bytes(v) for v in node.values())
+    if isinstance(node, (list, tuple)):
+        return sum(_tensor_bytes(v) for v in node)
+    return 0
+
+
+def state_bytes(checkpoint: Checkpoint) -> int:
+    """What a save of ``checkpoint`` writes at least, before any checkpoint is on disk to go by: the tensors of
+    its components' states, and the replay buffer's filled rows (:func:`~ssrs_torchrl.buffers.dump_filled_rows_only`)."""
+    total = 0
+    for value in checkpoint.components.values():
+        if isinstance(value, BufferDump):
+            storage = value.rb.storage
+            data = getattr(storage, "_storage", None)
+            if len(storage) and data is not None:
+                total += int(data.bytes() * len(storage) / max(1, storage.max_size))
+        elif callable(getattr(value, "state_dict", None)):
+            total += _tensor_bytes(value.state_dict())
+    return total
+
+
+def _two_sizes(free: int, needed: int) -> tuple[str, str]:
+    """``free`` and ``needed`` in MiB, with as many decimals as it takes for them to read differently."""
+    for digits in (1, 2, 3):
+        a, b = f"{free / 2**20:.{digits}f} MiB", f"{needed / 2**20:.{digits}f} MiB"
+        if a != b:
+            return a, b
+    return f"{free:,} bytes", f"{needed:,} bytes"
+
+
+def check_free_space(directory: Path, last: Path | None, estimate: int | None = None) -> None:
     """Raise :class:`DiskFull`, with the numbers, when the disk holding ``directory`` has less room than
-    :func:`needed_bytes` of the ``last`` checkpoint's size (nothing to go by without one)."""
-    if last is None or not last.is_dir():
+    :func:`needed_bytes` of the ``last`` checkpoint's size, or, before the first one, of ``estimate`` (what
+    :func:`state_bytes` says the first save writes; nothing to go by without either)."""
+    if last is not None and last.is_dir():
+        size, basis = sum(f.stat().st_size for f in last.rglob("*") if f.is_file()), f"the last one, {last.name},"
+    elif estimate is not None:
+        size, basis = estimate, "this run's state, with no checkpoint yet,"
+    else:
         return
-    size = sum(f.stat().st_size for f in last.rglob("*") if f.is_file())
-    where = Path(directory) if Path(directory).exists() else Path(directory).parent
+    where = next(p for p in (Path(directory), *Path(directory).absolute().parents) if p.exists())
     free, needed = shutil.disk_usage(where).free, needed_bytes(size)
     if free < needed:
-        raise DiskFull(f"the disk holding {directory} is nearly full: {free / 2**20:.1f} MiB free, and the next "
-                       f"checkpoint needs about {needed / 2**20:.1f} MiB (the last one, {last.name}, takes "
-                       f"{size / 2**20:.1f} MiB; half as much again is kept for the buffer's growth). Nothing was "
-                       "written and the checkpoints on disk are intact: free space (or set checkpoint.save_buffer="
-                       "false on a new run), then continue with resume=<the run directory>.")
+        free_text, needed_text = _two_sizes(free, needed)
+        raise DiskFull(f"the disk holding {directory} is nearly full: {free_text} free, and the next "
+                       f"checkpoint needs about {needed_text} ({basis} takes {size / 2**20:.1f} MiB; half as much "
+                       "again is kept for the buffer's growth). Nothing was written and the checkpoints on disk are "
+                       "intact: free space (or set checkpoint.save_buffer=false on a new run), then continue with "
+                       "resume=<the run directory>.")
 
 
 def clean_interrupted_saves(directory: Path) -> list[Path]:

@@ -36,6 +36,7 @@ from ssrs_torchrl.checkpointing import (
     make_checkpoint,
     retire_later_checkpoints,
     save_checkpoint,
+    state_bytes,
     truncate_csv_logs,
 )
 from ssrs_torchrl.config import append_config_history, read_config_history, save_run_config, validate_config
@@ -404,7 +405,8 @@ class Session:
     def save(self) -> None:
         state, rotation = self.state, self.rotation
         state.elapsed = self.elapsed_before + time.perf_counter() - self.start
-        check_free_space(rotation.directory, latest_on_disk(rotation.directory))
+        last = latest_on_disk(rotation.directory)  # none before the first save: this run's state says its size
+        check_free_space(rotation.directory, last, None if last else state_bytes(self.run.checkpoint))
         save_checkpoint(rotation, self.run.checkpoint, step=state.env_steps,
                         metadata={"best_eval_return": state.best["eval/return"]})
         self.last_saved = state.env_steps
