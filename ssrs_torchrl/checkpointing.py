@@ -18,7 +18,6 @@ import hashlib
 import json
 import logging
 import math
-import os
 import shutil
 import sys
 import warnings
@@ -37,6 +36,7 @@ from torchrl.checkpoint import (
 from torchrl.checkpoint._checkpoint import _decode_state_dict_value  # the JSON schema -> state dict half of its load
 
 from ssrs_torchrl.errors import ConfigError
+from ssrs_torchrl.rundir import path_for, write_atomic
 
 log = logging.getLogger(__name__)
 # torchrl warns when a buffer restored from disk is saved before its next write; the cursor it lacks
@@ -61,8 +61,39 @@ class RunState:
         return dict(vars(self))
 
     def load_state_dict(self, state: dict) -> None:
+        """Take a checkpoint's counters (a key that is not one of the loop's is data, and left out), once
+        :func:`check_history` passes its evaluation history: its metric keys become file names on resume."""
+        check_history(state.get("history", []))
         for key, value in state.items():
-            setattr(self, key, value)
+            if key in vars(self):
+                setattr(self, key, value)
+
+
+def check_history(history) -> None:
+    """Refuse (:class:`UnsafeCheckpoint`) a run state's evaluation history that is not a list of mappings with
+    an integer ``env_steps`` and numbers under metric keys that may name a file (:func:`rundir.check_name`):
+    :func:`truncate_csv_logs` writes ``metrics/scalars/<key>.csv`` for each key."""
+    from numbers import Real
+
+    from ssrs_torchrl.rundir import UnsafeRunDirectory, check_name
+
+    where = "the checkpoint's run state (components/*-run), history"
+    if not isinstance(history, list):
+        raise UnsafeCheckpoint(f"{where} is a {type(history).__name__}, not a list of evaluations; the checkpoint "
+                               "was edited or damaged: nothing was loaded or written.")
+    for i, entry in enumerate(history):
+        steps = entry.get("env_steps") if isinstance(entry, dict) else None
+        if not isinstance(steps, int) or isinstance(steps, bool) or steps < 0:
+            raise UnsafeCheckpoint(f"{where}[{i}] has no env_steps count (a non-negative int); the checkpoint was "
+                                   "edited or damaged: nothing was loaded or written.")
+        for key, value in entry.items():
+            try:
+                check_name(key, f"{where}[{i}]")
+            except UnsafeRunDirectory as err:
+                raise UnsafeCheckpoint(str(err)) from None
+            if not isinstance(value, Real):
+                raise UnsafeCheckpoint(f"{where}[{i}][{key!r}] is a {type(value).__name__}, not a number; the "
+                                       "checkpoint was edited or damaged: nothing was loaded or written.")
 
 
 class GeneratorStates:
@@ -155,11 +186,12 @@ def safe_checkpoint(**components) -> Checkpoint:
     return checkpoint
 
 
-def unsafe_cause(err: BaseException) -> UnsafeCheckpoint | None:
-    """The :class:`UnsafeCheckpoint` behind ``err`` (torchrl wraps an adapter's error in a ``CheckpointError``)."""
+def unsafe_cause(err: BaseException, path: Path | None = None) -> UnsafeCheckpoint | None:
+    """The :class:`UnsafeCheckpoint` behind ``err`` (torchrl wraps an adapter's error in a ``CheckpointError``),
+    its message led by the checkpoint ``path`` where it does not name it yet."""
     while err is not None:
         if isinstance(err, UnsafeCheckpoint):
-            return err
+            return err if path is None or str(path) in str(err) else UnsafeCheckpoint(f"{path}: {err}")
         err = err.__cause__ or err.__context__
     return None
 
@@ -188,8 +220,20 @@ def make_checkpoint(*, backbone, shaping, rb, envs, state: RunState, save_buffer
     if shaping_rng is not None:
         components["shaping_rng"] = GeneratorStates([shaping_rng])
     if save_buffer:
-        components["replay_buffer"] = BufferDump(rb)
+        components["replay_buffer"] = BufferDump(rb, widths=entry_widths(envs[0]))
     return safe_checkpoint(**components)
+
+
+def entry_widths(env) -> dict:
+    """The last dimension of each entry the env produces (observations, the action), by key: what a restored
+    replay buffer's rows must have (:meth:`BufferDump.load`). Scalar entries are left out."""
+    specs = {**dict(env.full_observation_spec.items(True, True)), **dict(env.full_action_spec.items(True, True))}
+    return {key: int(spec.shape[-1]) for key, spec in specs.items() if len(spec.shape) > len(env.batch_size)}
+
+
+class IncompatibleCheckpoint(UnsafeCheckpoint):
+    """A checkpoint that does not fit the components this config builds (a replay buffer of another env's
+    observation width): refused before training starts, whatever else of it was loaded."""
 
 
 class BufferDump:
@@ -203,8 +247,8 @@ class BufferDump:
 
     PICKLE = "prefetch.pkl"
 
-    def __init__(self, rb):
-        self.rb = rb
+    def __init__(self, rb, widths: dict | None = None):
+        self.rb, self.widths = rb, widths or {}
 
     def dump(self, path) -> None:
         path = Path(path)
@@ -220,6 +264,21 @@ class BufferDump:
         refuse_unsafe_files(path)
         if not (path / "EMPTY").exists():
             self.rb.loads(path)
+            self.check_widths(path)
+
+    def check_widths(self, path: Path) -> None:
+        """Raise :class:`IncompatibleCheckpoint` where a restored entry's last dimension is not the env's
+        (:func:`entry_widths`), for each key and its ``("next", key)``: a buffer of another env would crash at
+        the first extend, with the other components already restored."""
+        data = getattr(self.rb.storage, "_storage", None)
+        for key, width in self.widths.items() if data is not None else ():
+            for stored_key in (key, ("next", *((key,) if isinstance(key, str) else key))):
+                stored = data.get(stored_key, None)
+                if stored is not None and stored.ndim >= 2 and stored.shape[-1] != width:
+                    raise IncompatibleCheckpoint(
+                        f"{path}: the replay buffer's {stored_key!r} rows are {stored.shape[-1]} wide, the env's are "
+                        f"{width}: the buffer is another env's (or the checkpoint was edited). Nothing was trained "
+                        "or written; resume it with the config it was made with, or start a new run.")
 
 
 class _Counter:
@@ -262,18 +321,55 @@ def write_integrity(path: Path) -> None:
     a checkpoint without the record (killed between the two writes) counts as unverified.
     """
     files = {str(p.relative_to(path)): _digest(p) for p in sorted(path.rglob("*")) if p.is_file() and p.name != INTEGRITY}
-    tmp = path / f".{INTEGRITY}.tmp"
-    tmp.write_text(json.dumps(files))
-    os.replace(tmp, path / INTEGRITY)
+    write_atomic(path / INTEGRITY, json.dumps(files))  # its draft .integrity.json.tmp: O_NOFOLLOW, then renamed
 
 
 def verify_integrity(path: Path) -> None:
+    """Raise ``ValueError`` where a file of the checkpoint at ``path`` does not match its recorded SHA-256 (damage:
+    the checkpoint is set aside), :class:`UnsafeCheckpoint` where a tensor declares more bytes than its file holds
+    (:func:`check_declared_sizes`)."""
     record = path / INTEGRITY
     if not record.is_file():
         raise ValueError("no integrity record (the save was interrupted)")
     for name, digest in json.loads(record.read_text()).items():
         if not (path / name).is_file() or _digest(path / name) != digest:
             raise ValueError(f"{name} is missing or does not match its recorded SHA-256")
+    check_declared_sizes(path)
+
+
+def _dtype_size(name) -> int | None:
+    """The bytes of one element of a dtype as tensordict's ``meta.json`` names it (``torch.float32``)."""
+    dtype = getattr(torch, str(name).removeprefix("torch."), None)
+    return dtype.itemsize if isinstance(dtype, torch.dtype) else None
+
+
+def check_declared_sizes(path: Path) -> None:
+    """Raise :class:`UnsafeCheckpoint` naming the first tensor whose ``meta.json`` entry (shape × dtype) declares
+    more bytes than its ``.memmap`` file holds, or names no known dtype: checked before anything is allocated,
+    since a shape comes from the file and the memory it costs would be taken before the load fails. Run once the
+    SHA-256 record verified, so the files are as their writer left them: not damage, a crafted checkpoint (refused
+    outright, as a pickle is)."""
+    def refuse(message: str):
+        return UnsafeCheckpoint(f"{path}: {message}. A checkpoint of ours declares each tensor at its file's size: "
+                                "nothing was loaded or written; ask the run's author for a clean copy.")
+
+    for meta in sorted(Path(path).rglob("meta.json")):
+        try:
+            entries = json.loads(meta.read_text())
+        except ValueError as err:
+            raise refuse(f"{meta.relative_to(path)} is not JSON ({err})") from err
+        for key, info in (entries.items() if isinstance(entries, dict) else ()):
+            if not (isinstance(info, dict) and "shape" in info):
+                continue
+            shape, size = info.get("shape"), _dtype_size(info.get("dtype"))
+            if size is None or not (isinstance(shape, list) and all(isinstance(n, int) and n >= 0 for n in shape)):
+                raise refuse(f"{meta.relative_to(path)}: {key!r} declares shape {shape!r} of dtype "
+                             f"{info.get('dtype')!r}, not a tensor this code saves")
+            file = meta.parent / f"{key}.memmap"
+            declared, held = math.prod(shape) * size, file.stat().st_size if file.is_file() else 0
+            if declared > held:
+                raise refuse(f"{file.relative_to(path)} holds {held:,} bytes but its meta.json declares shape "
+                             f"{shape} ({declared:,} bytes); refused before allocating it")
 
 
 class DiskFull(ConfigError):
@@ -293,20 +389,60 @@ def latest_on_disk(directory: Path) -> Path | None:
     return found[-1] if found else None
 
 
-def check_free_space(directory: Path, last: Path | None) -> None:
+def _tensor_bytes(node) -> int:
+    """The bytes of the tensors in a state dict (nested mappings and sequences)."""
+    if isinstance(node, torch.Tensor):
+        return node.numel() * node.element_size()
+    if isinstance(node, dict):
+        return sum(_tensor_bytes(v) for v in node.values())
+    if isinstance(node, (list, tuple)):
+        return sum(_tensor_bytes(v) for v in node)
+    return 0
+
+
+def state_bytes(checkpoint: Checkpoint) -> int:
+    """What a save of ``checkpoint`` writes at least, before any checkpoint is on disk to go by: the tensors of
+    its components' states, and the replay buffer's filled rows (:func:`~ssrs_torchrl.buffers.dump_filled_rows_only`)."""
+    total = 0
+    for value in checkpoint.components.values():
+        if isinstance(value, BufferDump):
+            storage = value.rb.storage
+            data = getattr(storage, "_storage", None)
+            if len(storage) and data is not None:
+                total += int(data.bytes() * len(storage) / max(1, storage.max_size))
+        elif callable(getattr(value, "state_dict", None)):
+            total += _tensor_bytes(value.state_dict())
+    return total
+
+
+def _two_sizes(free: int, needed: int) -> tuple[str, str]:
+    """``free`` and ``needed`` in MiB, with as many decimals as it takes for them to read differently."""
+    for digits in (1, 2, 3):
+        a, b = f"{free / 2**20:.{digits}f} MiB", f"{needed / 2**20:.{digits}f} MiB"
+        if a != b:
+            return a, b
+    return f"{free:,} bytes", f"{needed:,} bytes"
+
+
+def check_free_space(directory: Path, last: Path | None, estimate: int | None = None) -> None:
     """Raise :class:`DiskFull`, with the numbers, when the disk holding ``directory`` has less room than
-    :func:`needed_bytes` of the ``last`` checkpoint's size (nothing to go by without one)."""
-    if last is None or not last.is_dir():
+    :func:`needed_bytes` of the ``last`` checkpoint's size, or, before the first one, of ``estimate`` (what
+    :func:`state_bytes` says the first save writes; nothing to go by without either)."""
+    if last is not None and last.is_dir():
+        size, basis = sum(f.stat().st_size for f in last.rglob("*") if f.is_file()), f"the last one, {last.name},"
+    elif estimate is not None:
+        size, basis = estimate, "this run's state, with no checkpoint yet,"
+    else:
         return
-    size = sum(f.stat().st_size for f in last.rglob("*") if f.is_file())
-    where = Path(directory) if Path(directory).exists() else Path(directory).parent
+    where = next(p for p in (Path(directory), *Path(directory).absolute().parents) if p.exists())
     free, needed = shutil.disk_usage(where).free, needed_bytes(size)
     if free < needed:
-        raise DiskFull(f"the disk holding {directory} is nearly full: {free / 2**20:.1f} MiB free, and the next "
-                       f"checkpoint needs about {needed / 2**20:.1f} MiB (the last one, {last.name}, takes "
-                       f"{size / 2**20:.1f} MiB; half as much again is kept for the buffer's growth). Nothing was "
-                       "written and the checkpoints on disk are intact: free space (or set checkpoint.save_buffer="
-                       "false on a new run), then continue with resume=<the run directory>.")
+        free_text, needed_text = _two_sizes(free, needed)
+        raise DiskFull(f"the disk holding {directory} is nearly full: {free_text} free, and the next "
+                       f"checkpoint needs about {needed_text} ({basis} takes {size / 2**20:.1f} MiB; half as much "
+                       "again is kept for the buffer's growth). Nothing was written and the checkpoints on disk are "
+                       "intact: free space (or set checkpoint.save_buffer=false on a new run), then continue with "
+                       "resume=<the run directory>.")
 
 
 def clean_interrupted_saves(directory: Path) -> list[Path]:
@@ -418,7 +554,7 @@ def load_latest_good(rotation: CheckpointRotation, checkpoint: Checkpoint, *, re
             return path
         except Exception as err:  # noqa: BLE001 - any failure means this checkpoint is unusable
             if unsafe_cause(err):
-                raise unsafe_cause(err) from err
+                raise unsafe_cause(err, path) from err
             target = _aside(path, "unreadable")
             log.warning("checkpoint %s is unreadable (%s: %s); kept as %s; trying the previous one", path,
                         type(err).__name__, err, target.name)
@@ -441,8 +577,9 @@ def truncate_csv_logs(metrics_dir: Path, last_step: int, history: list[dict] | N
     for entry in (history or ()) if scalars.is_dir() else ():  # a CSV logger's run (tensorboard / wandb keep their own)
         if entry["env_steps"] <= last_step:
             for key, value in entry.items():
-                if key != "env_steps":
-                    evaluated[scalars / f"{key}.csv"][int(entry["env_steps"])] = value
+                if key != "env_steps":  # a key is data: a fixed pattern, a path inside metrics/scalars/
+                    path = path_for(scalars, key, "the checkpoint's evaluation history", suffix=".csv")
+                    evaluated[path][int(entry["env_steps"])] = value
     for path in set(Path(metrics_dir).rglob("*.csv")) | set(evaluated):
         rows = {}
         for line in (path.read_text() if path.exists() else "").split("\n")[:-1]:  # after the last "\n": unfinished
@@ -458,4 +595,4 @@ def truncate_csv_logs(metrics_dir: Path, last_step: int, history: list[dict] | N
             rows.setdefault(step, f"{step},{value}\n")
         if rows or path.exists():
             path.parent.mkdir(parents=True, exist_ok=True)
-            path.write_text("".join(rows[k] for k in sorted(rows)))
+            write_atomic(path, "".join(rows[k] for k in sorted(rows)))

@@ -16,9 +16,15 @@ from pathlib import Path
 import hydra
 from hydra.core.hydra_config import HydraConfig
 from hydra.types import RunMode
-from omegaconf import DictConfig
+from omegaconf import DictConfig, OmegaConf
 
-from ssrs_torchrl.config import prepare_run, saved_config_path, validate_config  # no torch: fast
+from ssrs_torchrl.config import (  # no torch: fast
+    check_logger_installed,
+    check_resolvable,
+    prepare_run,
+    saved_config_path,
+    validate_config,
+)
 from ssrs_torchrl.errors import ConfigError
 from ssrs_torchrl.registry import allow_search_paths
 from ssrs_torchrl.rundir import RunDirectoryBusy
@@ -49,11 +55,14 @@ def run(cfg: DictConfig) -> None:
 def _run(cfg: DictConfig, hydra_cfg, multirun: bool) -> None:
     output_dir = hydra_cfg.runtime.output_dir
     try:
-        check_seed_or_seeds(cfg, hydra_cfg.overrides.task)
+        overrides = OmegaConf.to_container(hydra_cfg.overrides.task, resolve=False)  # as typed: never resolved
+        check_resolvable(cfg)  # total_frames=${nope}: an error line, not a traceback at its first use
+        check_seed_or_seeds(cfg, overrides)
         allow_search_paths(hydra_cfg.searchpath)  # the modules a _registry_ entry may name, besides ours
         # resume= / auto-resume / extending a run: which config, which directory, what the history records
-        cfg, run_dir, history = prepare_run(cfg, output_dir, overrides=hydra_cfg.overrides.task, multirun=multirun)
+        cfg, run_dir, history = prepare_run(cfg, output_dir, overrides=overrides, multirun=multirun)
         validate_config(cfg)  # bad input is refused before torch, envs or networks load
+        check_logger_installed(cfg)
         if not cfg.verbose:
             from ssrs_torchrl.quiet import quiet_libraries
 
@@ -98,6 +107,7 @@ def launch(hydra_main: Callable[[], None]) -> None:
     sys.argv[1:] = quote_paths(sys.argv[1:])
     check_resume_argument(sys.argv[1:])  # before Hydra creates (or fails to log into) that directory
     check_run_dir_argument(sys.argv[1:])  # Hydra's own mkdir would raise before our code runs
+    check_no_links(sys.argv[1:])  # before Hydra opens train.log and writes .hydra/ there
     _note_logs(sys.argv[1:])
     hydra_main()
 
@@ -157,6 +167,23 @@ def restore_logs() -> None:
                 os.truncate(log_file, size)
         except OSError:
             pass
+
+
+def check_no_links(argv: list[str]) -> None:
+    """The run directory the command names (``resume=``, ``hydra.run.dir=``, where it exists) holds no symbolic
+    link (:func:`~ssrs_torchrl.rundir.refuse_symlinks`): refused (exit 2) before Hydra appends to its
+    ``train.log`` or writes its ``.hydra/`` record, so a link planted there cannot send a write elsewhere."""
+    from ssrs_torchrl.rundir import refuse_symlinks
+
+    for key in ("resume", "hydra.run.dir"):
+        value = _argument(argv, key)
+        if value in (None, "", "null") or "${" in value:
+            continue
+        try:
+            refuse_symlinks(value)
+        except ConfigError as err:
+            print(f"error: {key}={value}: {err}", file=sys.stderr)
+            sys.exit(2)
 
 
 def check_run_dir_argument(argv: list[str]) -> None:

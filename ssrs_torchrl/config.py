@@ -7,8 +7,8 @@ from pathlib import Path
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
 from ssrs_torchrl.errors import ConfigError
-from ssrs_torchrl.registry import check_entries, validate_sections
-from ssrs_torchrl.schema import CHECKPOINT, RUN, check_seeds
+from ssrs_torchrl.registry import check_entries, check_env_id, validate_sections
+from ssrs_torchrl.schema import CHECKPOINT, RUN, check_logger, check_seeds
 from ssrs_torchrl.schema import check as _check
 
 __all__ = ["ConfigError", "validate_config"]
@@ -52,12 +52,29 @@ def validate_config(cfg: DictConfig) -> None:
     RUN.validate(cfg)
     check_seeds(cfg)
     CHECKPOINT.validate(cfg.checkpoint, "checkpoint.")
+    check_logger(cfg.get("logger"))
     validate_sections(cfg)
     _check(str(cfg.device).startswith(("cpu", "cuda", "mps")), f"device={cfg.device!r}: use cpu, cuda or cuda:N.")
     if str(cfg.device).startswith("cuda"):
         import torch
 
         _check(torch.cuda.is_available(), f"device={cfg.device!r} but CUDA is not available here; set device=cpu.")
+
+
+#: the package each logger backend needs beyond torchrl (``pip install "ssrs_torchrl[<backend>]"``)
+LOGGER_PACKAGES = {"tensorboard": "tensorboard", "wandb": "wandb"}
+
+
+def check_logger_installed(cfg: DictConfig) -> None:
+    """Refuse a logger backend whose package is not installed here, before anything is built (located, not
+    imported)."""
+    from importlib.util import find_spec
+
+    backend = OmegaConf.select(cfg, "logger.backend")
+    package = LOGGER_PACKAGES.get(backend)
+    _check(package is None or find_spec(package) is not None,
+           f"logger={backend}: the {package} package is not installed here; pip install \"ssrs_torchrl[{backend}]\" "
+           "(or choose logger=csv; a resumed run may switch logger too, its metrics so far stay as they are).")
 
 
 #: what may change when a run is continued: its budget and what is only logged, evaluated or checkpointed
@@ -120,8 +137,11 @@ def load_saved_config(path) -> DictConfig:
     found = _interpolations(saved)
     _check(not found, f"{path}: {found[0] if found else ''} is an interpolation; a saved config holds plain values "
                       "(the file was edited or damaged). Restore it or start a new run; nothing was changed.")
-    try:
-        check_entries(saved)  # before anything reads, composes or imports what it names
+    try:  # before anything reads, composes or imports what it names
+        check_entries(saved, untrusted=Path(path).parent)
+        if isinstance(saved.get("env"), DictConfig) and "id" in saved.env:
+            check_env_id(saved.env.id, "env.id", untrusted=Path(path).parent)
+        check_logger(saved.get("logger"))
     except ConfigError as err:
         raise ConfigError(f"{path}: {err}") from err
     return saved
@@ -140,6 +160,18 @@ def _interpolations(node, prefix: str = "") -> list[str]:
         if isinstance(child, (DictConfig, ListConfig)) and not child._is_none() and not child._is_missing():
             found += _interpolations(child, f"{name}.")
     return found
+
+
+def check_resolvable(cfg: DictConfig) -> None:
+    """Refuse a composed config with an interpolation that cannot be resolved (``total_frames=${nope}`` on the
+    command line), naming the key, before anything reads it."""
+    for found in _interpolations(cfg):
+        key = found.split("=", 1)[0]
+        try:
+            _value(cfg, key)
+        except Exception as err:  # noqa: BLE001 - an unknown key, a resolver that fails: unresolvable either way
+            raise ConfigError(f"{found} cannot be resolved ({type(err).__name__}: {str(err).splitlines()[0]}): give "
+                              f"{key} a plain value (quote a literal ${{...}} as '\\${{...}}').") from err
 
 
 def _compose(overrides: list[str]) -> DictConfig:
@@ -306,6 +338,7 @@ def prepare_run(cfg: DictConfig, output_dir: str, *, overrides=(), multirun: boo
         new = {key: now[key] for key in differ if key in now}
         session = "auto-resume"
     _check_saved(resumed, cfg, saved)
+    read_config_history(run_dir)  # a damaged record is refused now, not after config.yaml was rewritten
     if session == "resume":  # (auto-resume compared them with the rest of the config above)
         check_registry(resumed, composed_like(resumed, saved), saved)
     changed = {}
@@ -341,23 +374,39 @@ def _fill_added_keys(resumed: DictConfig, cfg: DictConfig) -> dict:
 
 def save_run_config(cfg: DictConfig, run_dir) -> None:
     """Write ``<run dir>/config.yaml`` (resolved) atomically: a kill mid-write leaves the old file or the new one,
-    never a run that cannot resume."""
-    from pathlib import Path
+    never a run that cannot resume; the draft is opened without following a link (:func:`rundir.write_atomic`)."""
+    from ssrs_torchrl.rundir import write_atomic
 
-    path = Path(run_dir) / "config.yaml"
-    tmp = path.with_name(".config.yaml.tmp")
-    OmegaConf.save(cfg, tmp, resolve=True)
-    tmp.replace(path)
+    write_atomic(Path(run_dir) / "config.yaml", OmegaConf.to_yaml(cfg, resolve=True))
 
 
-def append_config_history(run_dir, entry: dict) -> None:
-    """Append one session's record (start / resume / auto-resume, its overrides, what changed) to
-    ``<run dir>/config_history.yaml``."""
-    from pathlib import Path
-
+def read_config_history(run_dir) -> list:
+    """The sessions ``<run dir>/config_history.yaml`` records (``[]`` where there is none yet), read as plain
+    YAML; a damaged file (no list of mappings, a YAML tag, an interpolation) is a :class:`ConfigError` naming it,
+    raised before the session writes anything."""
     path = Path(run_dir) / HISTORY
-    history = OmegaConf.to_container(OmegaConf.load(path)) if path.is_file() else []
+    if not path.is_file():
+        return []
+    fix = (f"{path} is damaged ({{why}}): it is the run's record of its sessions, and nothing was written. Move it "
+           "aside (the run's config.yaml and checkpoints are intact), then retry; a new record starts.")
+    try:
+        history = OmegaConf.load(path)
+    except Exception as err:  # noqa: BLE001 - a YAML error, a tag, a binary file: all unreadable
+        raise ConfigError(fix.format(why=f"{type(err).__name__}: {str(err).splitlines()[0] if str(err) else ''}")) from err
+    if isinstance(history, DictConfig) and not history:
+        return []  # an empty file
+    _check(isinstance(history, ListConfig), fix.format(why="it holds no list of sessions"))
+    found = _interpolations(history)
+    _check(not found, fix.format(why=f"{found[0] if found else ''} is an interpolation"))
+    _check(all(isinstance(e, DictConfig) for e in history), fix.format(why="an entry is not a mapping"))
+    return OmegaConf.to_container(history)
+
+
+def append_config_history(run_dir, entry: dict, past: list | None = None) -> None:
+    """Append one session's record (start / resume / auto-resume, its overrides, what changed) to
+    ``<run dir>/config_history.yaml`` (``past``: its entries as :func:`read_config_history` read them), atomically."""
+    from ssrs_torchrl.rundir import write_atomic
+
+    history = read_config_history(run_dir) if past is None else list(past)
     history.append(entry)
-    tmp = path.with_suffix(".tmp")
-    OmegaConf.save(OmegaConf.create(history), tmp)
-    tmp.replace(path)
+    write_atomic(Path(run_dir) / HISTORY, OmegaConf.to_yaml(OmegaConf.create(history)))
