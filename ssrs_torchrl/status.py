@@ -147,7 +147,10 @@ def sweep_left_s(statuses: list[JobStatus]) -> tuple[float, int] | None:
     Running jobs count with their own time left; each stopped or unstarted job with its steps to go at the median
     seconds per env step of the finished jobs of its arm (its overrides but the seed), else of all finished jobs
     (the running jobs' while none has finished; an unstarted job's total is the median total of the others). The
-    work is spread over as many jobs at a time as are running now, at least one."""
+    work is spread over as many jobs at a time as are running now, at least one. A population's members train in
+    lockstep in one job: the job counts once, as its first member (their steps, pace and time left are the same)."""
+    statuses = list({s.num: s for s in reversed(statuses)}.values())[::-1]  # one status per job number
+
     def arm(s: JobStatus) -> tuple:
         return tuple(o for o in s.overrides if not o.startswith(("seed=", "seeds=")))
 
