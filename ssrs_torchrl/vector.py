@@ -54,16 +54,8 @@ class PartialStepVectorEnv(gym.vector.SyncVectorEnv):
 
 class PartialStepGymWrapper(GymWrapper):
     """A :class:`~torchrl.envs.GymWrapper` of a :class:`PartialStepVectorEnv` that hands torchrl's
-    ``"_step"`` mask to it, so a partial step steps only the copies it names, and its ``"_reset"`` mask, so a
-    partial reset (``step_and_maybe_reset`` after some copies ended) resets only those (gymnasium's
-    ``reset_mask``); torchrl keeps the other copies' state as it was."""
-
-    def _reset(self, tensordict=None, **kwargs):
-        mask = None if tensordict is None else tensordict.get("_reset", None)
-        if mask is not None and not mask.all():
-            kwargs["options"] = {**kwargs.get("options", {}), "reset_mask": mask.reshape(-1).cpu().numpy().astype(bool)}
-            tensordict = tensordict.exclude("_reset")
-        return super()._reset(tensordict, **kwargs)
+    ``"_step"`` mask to it, so a partial step steps only the copies it names. (A partial reset, after some copies
+    ended, torchrl already hands on as gymnasium's ``reset_mask``: with auto-reset off it resets only those.)"""
 
     def _step(self, tensordict):
         mask = tensordict.get("_step", None)

@@ -251,3 +251,39 @@ def test_a_members_noise_from_its_stream_is_the_single_runs_global_draw():
     from_stream = explorer.perturb(action, generator=stream.generator)
     torch.manual_seed(123)
     assert torch.equal(from_stream, explorer.perturb(action))
+
+
+def test_the_batched_env_resets_a_copy_whose_episode_ended_alone():
+    """A population's env (a vector env of the members' gym envs) on CartPole's uneven episodes: each copy's states,
+    rewards and resets are those of its env stepped on its own with the same actions (a partial reset touches only
+    the copies that ended)."""
+    import gymnasium as gym
+    import numpy as np
+    from torchrl.envs import GymEnv
+
+    from ssrs_torchrl.vector import PartialStepGymWrapper, PartialStepVectorEnv
+
+    seeds = [3, 4, 5]
+    envs = [gym.make("CartPole-v1") for _ in seeds]
+    batched = PartialStepGymWrapper(PartialStepVectorEnv([lambda e=e: e for e in envs]))
+    batched.set_seed(0)  # then each copy its own seed, as make_env seeds a member's env
+    for env, seed in zip(envs, seeds):
+        env.reset(seed=seed)
+    alone = [GymEnv("CartPole-v1") for _ in seeds]
+    for env, seed in zip(alone, seeds):
+        env.set_seed(seed)
+    g = torch.Generator().manual_seed(0)
+    td, tds = batched.reset(), [env.reset() for env in alone]
+    ends = 0
+    for _ in range(150):
+        actions = torch.randint(0, 2, (len(seeds),), generator=g)
+        td.set("action", torch.nn.functional.one_hot(actions, 2))
+        out, td = batched.step_and_maybe_reset(td)
+        for i, env in enumerate(alone):
+            tds[i].set("action", torch.nn.functional.one_hot(actions[i], 2))
+            single, tds[i] = env.step_and_maybe_reset(tds[i])
+            assert torch.equal(out["next", "observation"][i], single["next", "observation"])
+            assert torch.equal(td["observation"][i], tds[i]["observation"])  # after the (partial) reset
+        ends += int(out["next", "done"].sum())
+        assert np.isfinite(td["observation"].numpy()).all()
+    assert ends >= 3  # the copies ended at different steps, so some resets were partial
