@@ -52,6 +52,45 @@ def test_each_evaluation_plays_fresh_start_states_and_every_arm_the_same_ones(tw
         assert torch.equal(g_plain, g_ssrs)
 
 
+MAZE = ["env=pointmaze_medium", "algo=ddpg", "total_frames=300", "init_random_frames=100", "eval_every=100",
+        "eval_episodes=3", "batch_size=32", "progress=false", "env.norm_init_steps=200", "seed=6"]
+
+
+@pytest.mark.slow
+def test_on_the_maze_every_arm_and_a_resumed_run_play_the_same_start_states(tmp_path):
+    """The test bed's pairing where it is easiest to break: on the maze, arms that draw randomness differently from
+    the floor (HER relabels goals from its own stream; the oracle is another env, the dense twin), and a run stopped
+    and resumed: evaluation k of each plays the same start positions and goals as the floor's evaluation k, and
+    different ones from its other evaluations (the episodes' seeds come from (seed, "eval/k/i"), not from a stream
+    the run draws from)."""
+    played, real, now = {}, trainer.evaluate, {}
+
+    def recording(env, policy, episodes, *args, evaluation=0, **kwargs):
+        metrics, rollout = real(env, policy, episodes, *args, evaluation=evaluation, **kwargs)
+        starts = torch.cat([torch.ones(1, dtype=torch.bool), rollout["next", "episode_end"].reshape(-1)[:-1]])
+        state = torch.cat([rollout["achieved_goal"][starts], rollout["desired_goal"][starts]], -1)  # start, goal
+        played.setdefault(now["arm"], {})[evaluation] = state.clone()
+        return metrics, rollout
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(trainer, "evaluate", recording)
+        for arm, overrides in (("floor", []), ("her", ["shaping=her"]), ("oracle", ["env=pointmaze_medium_dense"])):
+            now["arm"] = arm
+            trainer.train(make_cfg(*MAZE, "shaping=none", *overrides) if arm != "her" else make_cfg(*MAZE, *overrides),
+                          tmp_path / arm)
+        now["arm"] = "resumed"  # the floor stopped at 200 env steps, then resumed to 300
+        trainer.train(make_cfg(*MAZE, "shaping=none", "total_frames=200"), tmp_path / "resumed")
+        trainer.train(make_cfg(*MAZE, "shaping=none", f"resume={tmp_path / 'resumed'}"), tmp_path / "resumed")
+    floor = played["floor"]
+    assert sorted(floor) == [0, 1, 2]
+    for a, b in ((0, 1), (1, 2), (0, 2)):
+        assert not torch.allclose(floor[a][:, :2], floor[b][:, :2])  # fresh start positions at every evaluation
+    for arm in ("her", "oracle", "resumed"):
+        assert sorted(played[arm]) == [0, 1, 2], arm
+        for k in range(3):
+            assert torch.equal(played[arm][k], floor[k]), (arm, k)  # the floor's starts and goals at evaluation k
+
+
 def test_summary_names_its_code_version_and_evaluation_protocol(two_arms):
     _, summaries = two_arms
     here = code_version()
