@@ -13,7 +13,6 @@ def _die():
 
 
 def arm(phase: str) -> None:
-    from omegaconf import OmegaConf
     from torchrl.checkpoint import Checkpoint
 
     from ssrs_torchrl import checkpointing
@@ -28,14 +27,16 @@ def arm(phase: str) -> None:
             _die()
         checkpointing.write_integrity = half
     elif phase == "config":
-        real = OmegaConf.save
+        from ssrs_torchrl import rundir
 
-        def half(config, f, resolve=False):
-            if ".hydra" in Path(f).parts:  # Hydra's own record of the session
-                return real(config, f, resolve=resolve)
-            Path(f).write_text(OmegaConf.to_yaml(config, resolve=resolve)[:200])
+        real = rundir._write_all
+
+        def half(fd, data):  # the bytes of config.yaml (its draft, however it is written) cut short, then the kill
+            if Path(os.readlink(f"/proc/self/fd/{fd}")).name not in ("config.yaml", ".config.yaml.tmp"):
+                return real(fd, data)
+            real(fd, data[:200])
             _die()
-        OmegaConf.save = half
+        rundir._write_all = half
     else:
         raise SystemExit(f"unknown phase {phase}")
 

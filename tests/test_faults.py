@@ -140,3 +140,60 @@ def test_a_disk_that_fills_during_the_run_stops_it_at_the_next_checkpoint(finish
         "checkpoint-000000000100", "checkpoint-000000000200"]  # the checkpoints it had, intact
     monkeypatch.undo()
     assert resume(run_dir, "total_frames=400")["env_steps"] == 400  # room again: it continues
+
+
+# --- faults that were tracebacks (issue 53) --------------------------------------------------------------------
+
+def test_an_unresolvable_interpolation_on_the_command_line_is_an_error_line(tmp_path):
+    proc = cli("total_frames=${nope}", f"hydra.run.dir={tmp_path / 'run'}", cwd=tmp_path)
+    assert proc.returncode == 2 and proc.stderr.startswith("error: total_frames=${nope} cannot be resolved")
+    assert "Traceback" not in proc.stderr and not (tmp_path / "run").exists()
+
+
+@pytest.mark.parametrize("damage", ["- a\n- b: !!python/name:os.system\n", "session: start\n", "- 1\n- 2\n"])
+def test_a_damaged_config_history_is_refused_before_config_yaml_is_rewritten(finished, tmp_path, damage):  # noqa: F811
+    run_dir = copy_run(finished, tmp_path / "run")
+    (run_dir / "config_history.yaml").write_text(damage)
+    config = (run_dir / "config.yaml").read_bytes()
+    proc = cli(f"resume={run_dir}", "total_frames=300", cwd=tmp_path)
+    assert proc.returncode == 2 and proc.stderr.startswith(f"error: {run_dir / 'config_history.yaml'} is damaged")
+    assert "Traceback" not in proc.stderr
+    assert (run_dir / "config.yaml").read_bytes() == config
+    assert (run_dir / "config_history.yaml").read_text() == damage
+
+
+def test_a_logger_backend_that_is_not_installed_is_an_error_line(tmp_path):
+    from importlib.util import find_spec
+
+    if find_spec("tensorboard") is not None:
+        pytest.skip("tensorboard is installed here")
+    proc = cli("logger=tensorboard", f"hydra.run.dir={tmp_path / 'run'}", cwd=tmp_path)
+    assert proc.returncode == 2 and proc.stderr.startswith("error: logger=tensorboard: the tensorboard package is not")
+    assert "pip install" in proc.stderr and "Traceback" not in proc.stderr and not (tmp_path / "run").exists()
+
+
+def test_a_new_runs_first_checkpoint_that_cannot_fit_is_refused(small_disk, tmp_path):
+    """No checkpoint on disk to go by: the run's state sizes the first one (else SIGBUS on tmpfs, or ENOSPC)."""
+    from test_trust import TINY
+
+    filler = small_disk / "filler"
+    filler.write_bytes(b"\0" * max(0, shutil.disk_usage(small_disk).free - (2 << 20)))  # 2 MiB left: a run takes ~3
+    proc = cli(*TINY, f"hydra.run.dir={small_disk / 'run'}", cwd=tmp_path)
+    assert proc.returncode == 2, proc.stderr[-2000:]
+    assert proc.stderr.startswith("error: the disk holding ") and "with no checkpoint yet" in proc.stderr
+    assert "Traceback" not in proc.stderr and not list(small_disk.rglob(".*stage-*"))
+
+
+def test_the_disk_message_never_prints_one_number_for_free_and_needed(tmp_path, monkeypatch):
+    from ssrs_torchrl import checkpointing
+
+    last = tmp_path / "checkpoint-000000000100"
+    last.mkdir()
+    (last / "a.memmap").write_bytes(b"\0" * 1000)
+    needed = checkpointing.needed_bytes(1000)
+    usage = shutil.disk_usage(tmp_path)
+    monkeypatch.setattr(checkpointing.shutil, "disk_usage", lambda p: usage._replace(free=needed - 100))
+    with pytest.raises(checkpointing.DiskFull) as info:
+        checkpointing.check_free_space(tmp_path, last)
+    free, need = str(info.value).split(" free, and the next checkpoint needs about ")
+    assert free.rsplit(": ", 1)[-1] != need.split(" (", 1)[0]
