@@ -60,6 +60,16 @@ def check_name(name, where: str) -> str:
     return name
 
 
+def slug(name) -> str:
+    """``name`` (read from a run's records) as one file name of :data:`SAFE_NAME`'s characters, for what names
+    a file after many runs (a report's figures): every other character becomes ``_``, a leading dot goes.
+
+    >>> slug("fetch_reach"), slug("../../x"), slug("a1b2c3d→e4f5a6b")
+    ('fetch_reach', '_.._x', 'a1b2c3d_e4f5a6b')
+    """
+    return re.sub(r"[^A-Za-z0-9_.+-]", "_", str(name)).lstrip(".")[:MAX_NAME] or "_"
+
+
 def path_for(root: str | Path, name, where: str, suffix: str = "") -> Path:
     """``root / (name + suffix)`` for a ``name`` read from a run directory: :func:`check_name`, and the path
     must resolve inside ``root`` (:class:`UnsafeRunDirectory` otherwise)."""

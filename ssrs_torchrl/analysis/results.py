@@ -19,6 +19,7 @@ import numpy as np
 from ssrs_torchrl import schema
 from ssrs_torchrl.analysis import oracle, paired, stats
 from ssrs_torchrl.analysis.stats import ATARI_REFERENCE_SOURCE, CENTER, CENTER_RULE, Run, center_ci, fmt, mean_std, variant_label
+from ssrs_torchrl.rundir import slug
 
 # The paper's Table "Average best score of SSRS with (SSRS-ST) and without (SSRS-NST) the monotonicity
 # constraint". Its caption says "mean ± std over 3 seeds", but the ± is over the augmentation variants
@@ -512,14 +513,14 @@ def build(roots: list[str], out: str | Path, k: int = stats.DEFAULT_K, reps: int
         if plots:
             figures.mkdir(parents=True, exist_ok=True)
             for env in sorted({key[0] for key in scores}):
-                path = figures / f"{env}.png"
+                path = figures / f"{slug(env)}.png"  # names from the runs' records: one file inside figures/
                 if env_figure(env, scores, k, reps, path):
                     md.append(f"- `{_rel(path, out)}`: {env}: {CENTER} learning curves with 95 % CIs, "
                               f"final-{k} {CENTER} [CI] "
                               "per group, performance profile.")
             for task in (t for t in tasks if t.floor is not None):
                 tag = "" if task.name == task.env else f"_{task.provenance[0]}"
-                path = figures / f"testbed_{task.env}_{task.algo}_{task.budget}{tag}.png"
+                path = figures / f"{slug(f'testbed_{task.env}_{task.algo}_{task.budget}{tag}')}.png"
                 oracle.testbed_figure(task, scores, reps, path)
                 md.append(f"- `{_rel(path, out)}`: {task.env} ({task.algo}, {task.budget:,} steps): success curves of "
                           "every arm with the floor (plain, sparse) and the oracle (plain, dense twin) as grey bands.")
