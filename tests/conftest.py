@@ -18,6 +18,14 @@ def _obs_stats_cache(tmp_path_factory):
     os.environ["SSRS_TORCHRL_CACHE"] = str(tmp_path_factory.mktemp("ssrs_cache"))
 
 
+def child_env(root) -> dict:
+    """The environment of a child process the tests start (train.py, ``-m ssrs_torchrl.…``, tests/_killer.py):
+    quiet torchrl, and this checkout's package first on the path, so that a child run from elsewhere does not import
+    whatever checkout the environment has installed, editable."""
+    paths = (str(root), os.environ.get("PYTHONPATH"))
+    return {**os.environ, "RL_LOGGING_LEVEL": "WARNING", "PYTHONPATH": os.pathsep.join(p for p in paths if p)}
+
+
 #: run a child Python with these flags and pass its stderr to :func:`imported_torch`: a check that a refusal came
 #: "before anything heavy starts" without a clock (a timed assertion fails on a loaded machine)
 IMPORT_LOG = ["-X", "importtime"]

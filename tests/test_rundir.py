@@ -13,6 +13,7 @@ from pathlib import Path
 
 import pytest
 from omegaconf import OmegaConf
+from conftest import child_env
 from test_config import make_cfg
 
 from ssrs_torchrl import rundir
@@ -22,9 +23,7 @@ from ssrs_torchrl.checkpointing import write_integrity
 from ssrs_torchrl.trainer import train
 
 ROOT = Path(__file__).resolve().parents[1]
-# the children (train.py, tests/_killer.py) import this checkout's package, not an editable install of another
-ENV = {**os.environ, "RL_LOGGING_LEVEL": "WARNING",
-       "PYTHONPATH": os.pathsep.join(p for p in (str(ROOT), os.environ.get("PYTHONPATH")) if p)}
+ENV = child_env(ROOT)  # the children (train.py, tests/_killer.py) import this checkout's package
 # 400 env steps: evaluations at 100..400, checkpoints at 100..400 (the last two kept)
 SMALL = ["total_frames=400", "init_random_frames=100", "frames_per_batch=50", "eval_every=100", "eval_episodes=1",
          "batch_size=32", "checkpoint.every=100", "checkpoint.keep_last=2", "progress=false", "env.norm_init_steps=200",

@@ -10,16 +10,14 @@ import pytest
 import torch
 from omegaconf import OmegaConf
 from tensordict import NonTensorData, TensorDict
+from conftest import child_env
 from test_config import make_cfg
 
 from ssrs_torchrl.checkpointing import SafeStateDict, UnsafeCheckpoint, unsafe_cause, write_integrity
 from ssrs_torchrl.trainer import train
 
 ROOT = Path(__file__).resolve().parents[1]
-# the child imports this checkout's package (``-m ssrs_torchrl.evaluate`` run elsewhere would otherwise find
-# whatever checkout the environment has installed, editable)
-ENV = {**os.environ, "RL_LOGGING_LEVEL": "WARNING",
-       "PYTHONPATH": os.pathsep.join(p for p in (str(ROOT), os.environ.get("PYTHONPATH")) if p)}
+ENV = child_env(ROOT)  # the child imports this checkout's package (``-m ssrs_torchrl.evaluate`` runs elsewhere)
 TINY = ["total_frames=200", "init_random_frames=100", "frames_per_batch=50", "eval_every=100", "eval_episodes=1",
         "batch_size=32", "checkpoint.every=100", "progress=false", "env.norm_init_steps=200", "utd=0.25",
         "shaping=none", "logger=csv"]
