@@ -674,7 +674,8 @@ def main() -> None:
     parser.add_argument("--docs", "--readme", dest="readme", action="store_true",
                         help="rewrite the tables between docs/performance.md's markers (--readme: its former name)")
     parser.add_argument("--json", default=None, help="write every figure to this file")
-    parser.add_argument("--from-json", default=None, help="measure nothing: print / write the performance tables of a saved --json")
+    parser.add_argument("--from-json", default=None,
+                        help="measure nothing: print / write the performance tables of a saved --json")
     parser.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     parser.add_argument("--one-shot", default=None, help=argparse.SUPPRESS)
     parser.add_argument("--kwargs", default="{}", help=argparse.SUPPRESS)

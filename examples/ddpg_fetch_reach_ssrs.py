@@ -43,7 +43,7 @@ def main(total_frames: int = 20_000, init_random_frames: int = 1_000, frames_per
     torch.manual_seed(seed)
     torch.set_num_threads(1)
     env = make_env(seed)
-    obs_dim, act_dim = env.observation_spec["state"].shape[-1], env.action_spec.shape[-1]
+    act_dim = env.action_spec.shape[-1]
 
     actor = TensorDictModule(nn.Sequential(MLP(out_features=act_dim, num_cells=[256, 256]), nn.Tanh()),
                              in_keys=["state"], out_keys=["action"])

@@ -198,10 +198,11 @@ def test_the_trainer_plugin_is_the_component():
 
 
 def test_the_env_step_cadence_is_a_config_key_off_by_default_and_checked():
-    from ssrs_torchrl.config import validate_config
-    from ssrs_torchrl.errors import ConfigError
     from omegaconf import open_dict
     from test_config import make_cfg
+
+    from ssrs_torchrl.config import validate_config
+    from ssrs_torchrl.errors import ConfigError
 
     assert make_cfg().shaping.update_every_env_steps is None
     validate_config(make_cfg("shaping.update_every_env_steps=50"))

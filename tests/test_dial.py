@@ -6,8 +6,8 @@ from test_config import make_cfg
 
 from ssrs_torchrl.analysis.inference import Variant, make_pu_task, score, train_estimator
 from ssrs_torchrl.config import ConfigError, validate_config
-from ssrs_torchrl.ssrs.control import ShapedFractionController, threshold_offsets
 from ssrs_torchrl.diagnostics import landing_metrics, steps_to_next_reward
+from ssrs_torchrl.ssrs.control import ShapedFractionController, threshold_offsets
 from ssrs_torchrl.ssrs.objectives import SSRSLoss
 from ssrs_torchrl.ssrs.relabel import BufferRelabel
 from ssrs_torchrl.trainer import make_replay_buffer

@@ -8,8 +8,8 @@ from test_config import make_cfg
 from ssrs_torchrl.config import ConfigError, validate_config
 from ssrs_torchrl.diagnostics import oracle_reward, rank_correlation
 from ssrs_torchrl.envs import make_env
-from ssrs_torchrl.ssrs.estimator import RewardEstimator, RewardSet
 from ssrs_torchrl.shaping.potential import PotentialShaping, potential
+from ssrs_torchrl.ssrs.estimator import RewardEstimator, RewardSet
 
 
 def _steer(env, steps: int):

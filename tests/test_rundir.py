@@ -12,14 +12,14 @@ import time
 from pathlib import Path
 
 import pytest
-from omegaconf import OmegaConf
 from conftest import child_env
+from omegaconf import OmegaConf
 from test_config import make_cfg
 
 from ssrs_torchrl import rundir
+from ssrs_torchrl.checkpointing import write_integrity
 from ssrs_torchrl.cli import _Unbreakable, refusal
 from ssrs_torchrl.config import ConfigError, prepare_run
-from ssrs_torchrl.checkpointing import write_integrity
 from ssrs_torchrl.trainer import train
 
 ROOT = Path(__file__).resolve().parents[1]

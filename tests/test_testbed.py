@@ -146,7 +146,7 @@ def test_the_probe_set_is_one_per_task_whatever_the_run():
     assert torch.allclose(probe["state"] * 2.0 + 0.5, a["raw_state"])
     at_goal = probe["next", "reward"].reshape(-1) == 1  # the sparse reward is the env's: within 0.45 of the goal
     assert torch.equal(at_goal, probe["oracle"] > math.exp(-0.45))
-    assert (probe["oracle_maze"] <= -(-probe["oracle"].log()) + 1e-5).all()  # walls only lengthen the way
+    assert (probe["oracle_maze"] <= probe["oracle"].log() + 1e-5).all()  # walls only lengthen the way
 
 
 @pytest.mark.slow
@@ -170,7 +170,7 @@ def test_paired_comparison_by_hand():
     assert r.seeds == [0, 1, 2, 3, 4]
     d = np.array([0.1, 0.1, 0.05, 0.1, 0.05])
     assert r.diff[0] == pytest.approx(d.mean()) and r.g[0] == pytest.approx(d.mean() / 0.4)
-    assert r.diff[1] <= r.diff[0] <= r.diff[2] and 0.05 <= r.diff[1] and r.diff[2] <= 0.1
+    assert r.diff[1] <= r.diff[0] <= r.diff[2] and r.diff[1] >= 0.05 and r.diff[2] <= 0.1
     assert r.p_greater == pytest.approx(1 / 32) and r.p_less == 1.0  # every difference positive
     assert r.verdict == "helps"
     assert sign_flip_p([0.3, -0.1]) == 0.5  # signs (+,+) and (+,−) reach a mean ≥ 0.1
@@ -247,7 +247,8 @@ def test_runs_of_two_code_versions_or_protocols_are_never_pooled(tmp_path):
 def test_the_grid_composes_the_oracle_on_the_dense_twin_and_every_other_arm_on_the_sparse_task():
     """The sweep's order: the sweeper's params (seed) first, then the command line (+experiment=, then +arm=)."""
     for arm, env, shaping in (("oracle", "pointmaze_medium_dense", "none"), ("plain", "pointmaze_medium", "none"),
-                              ("her_ssrs", "pointmaze_medium", "her_ssrs"), ("ssrs_potential", "pointmaze_medium", "ssrs_potential")):
+                              ("her_ssrs", "pointmaze_medium", "her_ssrs"),
+                              ("ssrs_potential", "pointmaze_medium", "ssrs_potential")):
         cfg = make_cfg("seed=0", "+experiment=testbed_pointmaze_medium", f"+arm={arm}")
         assert (cfg.env.name, cfg.shaping.name, cfg.total_frames) == (env, shaping, 300000)
     assert make_cfg("+experiment=testbed_pointmaze_medium", "+arm=ssrs_potential").shaping.potential_scale == 50

@@ -8,9 +8,9 @@ from pathlib import Path
 
 import pytest
 import torch
+from conftest import child_env
 from omegaconf import OmegaConf
 from tensordict import NonTensorData, TensorDict
-from conftest import child_env
 from test_config import make_cfg
 
 from ssrs_torchrl.checkpointing import SafeStateDict, UnsafeCheckpoint, unsafe_cause, write_integrity
@@ -107,7 +107,7 @@ def test_a_crafted_checkpoint_is_refused_and_runs_nothing(finished, tmp_path, co
     assert "Traceback" not in proc.stderr and not marker.exists()
     assert newest.is_dir()  # refused, not set aside as unreadable nor skipped for the older checkpoint
     after = sorted(p.relative_to(run_dir) for p in run_dir.rglob("*") if not p.is_relative_to(run_dir / ".hydra"))
-    assert [p for p in after if not p.parts[0] == ".hydra"] == [p for p in before if not p.parts[0] == ".hydra"]
+    assert [p for p in after if p.parts[0] != ".hydra"] == [p for p in before if p.parts[0] != ".hydra"]
 
 
 # --- builders from an allowlist ------------------------------------------------------------------------------

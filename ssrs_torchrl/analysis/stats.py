@@ -256,7 +256,7 @@ def label_variants(runs: list[Run]) -> None:
         by_domain[_provenance_domain(env)] += [f for _, f in members]
     # two versions anywhere in a domain: every cell there names its own, even one of a single version
     provenance = {domain: {k for k in PROVENANCE_KEYS if _differs(flats, k)} for domain, flats in by_domain.items()}
-    for (env, _, shaping), members in groups.items():
+    for (_env, _, shaping), members in groups.items():
         flats = [f for _, f in members]
         by_budget = defaultdict(list)
         for r, f in members:

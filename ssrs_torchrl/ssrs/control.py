@@ -92,7 +92,8 @@ class ShapedFractionController(nn.Module):
     def __init__(self, target: float | None = None, *, p_u: float = 1.0):
         super().__init__()
         if target is not None and not 0.0 <= target <= 1.0:
-            raise ValueError(f"ShapedFractionController target={target} (φ*) must lie in [0, 1] (Hydra: shaping.target_shaped_fraction).")
+            raise ValueError(f"ShapedFractionController target={target} (φ*) must lie in [0, 1] "
+                             "(Hydra: shaping.target_shaped_fraction).")
         if target and not 0.0 < p_u <= 1.0:
             raise ValueError(f"ShapedFractionController p_u={p_u} must lie in (0, 1] for a φ* target (Hydra: shaping.p_u).")
         self.target = target
