@@ -212,3 +212,100 @@ def test_the_env_step_cadence_is_a_config_key_off_by_default_and_checked():
     with open_dict(saved):
         del saved.shaping["update_every_env_steps"]
     validate_config(saved)
+
+
+# ---- mis-wirings: each a named error or a warning, at the user's call ------------------------------------------
+
+def test_repr_shows_the_component_and_its_loss_with_the_keys_it_reads():
+    ssrs = make_ssrs()
+    text = repr(ssrs)
+    assert "SSRSLoss(" in text and "RewardEstimator(" in text
+    assert "in_keys=['observation_weak', 'observation_strong', ('next', 'observation_weak')" in repr(ssrs.loss)
+
+
+def test_the_method_package_exports_functions_that_do_not_shadow_its_modules():
+    import ssrs_torchrl.ssrs as method
+
+    assert callable(method.state_potential) and "potential" not in method.__all__
+    assert method.PotentialShaping.__module__ == "ssrs_torchrl.ssrs.potential"
+    assert method.potential.state_potential is method.state_potential  # the submodule, whatever was imported first
+
+
+def test_float64_states_are_named_where_the_user_passes_them():
+    ssrs = make_ssrs()
+    data = transitions()
+    data["observation"], data["next", "observation"] = data["observation"].double(), data["next", "observation"].double()
+    with pytest.raises(TypeError, match=r"SSRS.observe: the states at 'observation' are torch.float64.*DoubleToFloat"):
+        ssrs.observe(data)
+
+
+@pytest.mark.parametrize("action, match", [
+    (torch.full((32,), 7), r"indices at 'action' run from 7 to 7, outside \[0, 4\): build SSRS with action_dim"),
+    (torch.randn(32, 4), r"neither indices nor one-hot vectors: build SSRS with discrete_actions=False"),
+    (torch.rand(32, 1) * 3, r"floats that are not indices: build SSRS with discrete_actions=False"),
+])
+def test_actions_a_discrete_ssrs_cannot_read_are_named_at_observe(action, match):
+    ssrs = SSRS(3, 4, base_reward=0.0, discrete_actions=True, seed=0)
+    data = transitions()
+    data["action"] = action
+    with pytest.raises(ValueError, match=match):
+        ssrs.observe(data)
+    data["action"] = torch.arange(32) % 4  # indices in range: fine
+    ssrs.observe(data)
+    one_hot = SSRS(3, 4, base_reward=0.0, discrete_actions=True, seed=0)
+    data["action"] = torch.nn.functional.one_hot(torch.arange(32) % 4, 4).float()  # one-hot rows: fine
+    one_hot.observe(data)
+    assert int(ssrs.env_steps) == int(one_hot.env_steps) == 32
+
+
+def test_action_indices_given_to_a_continuous_ssrs_name_discrete_actions():
+    ssrs = SSRS(3, 6, base_reward=0.0, seed=0)
+    data = transitions()
+    data["action"] = torch.arange(32) % 6
+    with pytest.raises(ValueError, match=r"int64 of shape \(32,\), but SSRS was built for continuous actions of "
+                                         r"action_dim=6 features. Discrete actions need discrete_actions=True"):
+        ssrs.observe(data)
+
+
+@pytest.mark.parametrize("r0", [1.0, -1.0])
+def test_a_base_reward_that_is_not_the_common_reward_is_named(r0, caplog):
+    """On a 0/1 task, r0 = 1 would make most rows 'labelled'; r0 = −1 fills Z with 0 and leaves 1 out: both say
+    that r0 is wrong and which value it should be (not that N_z is too small)."""
+    ssrs = SSRS(3, 2, base_reward=r0, seed=0)
+    for seed in range(10):  # 320 rows, 4 of each 32 rewarded
+        ssrs.observe(transitions(seed=seed))
+    messages = [r.getMessage() for r in caplog.records]
+    assert any(f"base_reward={r0:g}" in m and "Build SSRS with base_reward=0." in m for m in messages), messages
+    assert not any("Set n_z" in m for m in messages)
+    assert sum("base_reward=" in m for m in messages) == 1  # once
+
+
+def test_a_right_base_reward_gives_no_warning(caplog):
+    ssrs = make_ssrs()
+    for seed in range(10):
+        ssrs.observe(transitions(seed=seed))
+    assert not [r for r in caplog.records if r.levelno >= 30]
+
+
+def test_step_without_observe_warns_once(caplog):
+    ssrs = make_ssrs()
+    batch = ssrs.transforms()[0](transitions())
+    ssrs.step(batch)
+    ssrs.step(batch)
+    warned = [r.getMessage() for r in caplog.records if "observe() has never been called" in r.getMessage()]
+    assert len(warned) == 1 and "Call ssrs.observe(data) on every collected batch" in warned[0]
+
+
+def test_sampling_without_step_warns(caplog):
+    from ssrs_torchrl.ssrs.component import STEP_CHECK_BATCHES
+
+    ssrs = make_ssrs()
+    rb = TensorDictReplayBuffer(storage=LazyTensorStorage(100), batch_size=8)
+    rb.append_transform(ssrs.transforms()[0])
+    ssrs.observe(transitions())
+    rb.extend(transitions())
+    for _ in range(STEP_CHECK_BATCHES):
+        rb.sample()
+    assert not [r for r in caplog.records if r.levelno >= 30]
+    ssrs.observe(transitions())
+    assert "SSRS.step() was never called" in caplog.records[-1].getMessage()

@@ -8,7 +8,7 @@ from test_config import make_cfg
 from ssrs_torchrl.config import ConfigError, validate_config
 from ssrs_torchrl.diagnostics import oracle_reward, rank_correlation
 from ssrs_torchrl.envs import make_env
-from ssrs_torchrl.shaping.potential import PotentialShaping, potential
+from ssrs_torchrl.shaping.potential import PotentialShaping, state_potential
 from ssrs_torchrl.ssrs.estimator import RewardEstimator, RewardSet
 
 
@@ -110,7 +110,7 @@ def test_potential_bonus_against_a_hand_computation():
     torch.testing.assert_close(out["next", "potential_bonus"].squeeze(-1), expected)
     torch.testing.assert_close(out["next", "reward"], td["next", "reward"] + expected.unsqueeze(-1))
     torch.testing.assert_close(out["next", "reward_env"], td["next", "reward"])  # the env reward is kept
-    torch.testing.assert_close(potential(est, td["state"]), phi / 2)
+    torch.testing.assert_close(state_potential(est, td["state"]), phi / 2)
     z0 = RewardEstimator(4, 2, RewardSet(2, base_reward=0.0)).eval()  # Z = {r0}: no potential at all
     assert (PotentialShaping(z0, gamma=0.9)(td.clone())["next", "potential_bonus"] == 0).all()
 

@@ -5,7 +5,7 @@ Estimator, loss and training are SSRS's own."""
 from __future__ import annotations
 
 from ssrs_torchrl.shaping.ssrs import SSRSShaping
-from ssrs_torchrl.ssrs.potential import PotentialShaping, potential  # noqa: F401 (re-exported)
+from ssrs_torchrl.ssrs.potential import PotentialShaping, potential, state_potential  # noqa: F401 (re-exported)
 
 
 class SSRSPotentialShaping(SSRSShaping):

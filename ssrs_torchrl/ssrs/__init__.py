@@ -13,7 +13,7 @@ _WHERE = {
     "RewardSet": "estimator", "RewardEstimator": "estimator", "RewardNet": "estimator", "EstimatorOutput": "estimator",
     "SSRSLoss": "objectives",
     "SSRSRelabel": "relabel", "BufferRelabel": "relabel", "adaptive_p_u": "relabel",
-    "PotentialShaping": "potential", "potential": "potential",
+    "PotentialShaping": "potential", "state_potential": "potential",
     "ShapedFractionController": "control",
 }
 __all__ = sorted(_WHERE)

@@ -49,6 +49,9 @@ MODES = ("sample", "buffer", "potential")
 #: the views SSRS makes of the states when none are named: a little Gaussian noise and the paper's entropy augmentation
 DEFAULT_WEAK = {"name": "gaussian", "sigma": 0.1}
 DEFAULT_STRONG = {"name": "entropy", "n_chunks": 16}
+#: observed rows at which SSRS checks once that r0 is the common reward (early, before a policy that succeeds often
+#: makes it rarer), and shaped batches after which it checks that step() is being called
+R0_CHECK_ROWS, STEP_CHECK_BATCHES = 256, 100
 
 
 def _nested(key: NestedKey) -> tuple:
@@ -222,7 +225,8 @@ class SSRS(nn.Module):
         self.register_buffer("env_steps", torch.zeros((), dtype=torch.long))
         self.register_buffer("estimator_steps_due", torch.zeros((), dtype=torch.long))
         self._outside_values: set[float] = set()
-        self._warned_outside = False
+        self._reward_counts: dict[float, int] = {}  # observed rows by reward value (the r0 check)
+        self._warned: set[str] = set()  # each mis-wiring warning once
         if mode == "potential":
             self.relabel = PotentialShaping(self.estimator, gamma=float(gamma), scale=float(potential_scale))
         else:
@@ -284,14 +288,20 @@ class SSRS(nn.Module):
                      f"SSRS reads obs_key={self.obs_key!r}, ('next', obs_key), action_key={self.action_key!r} and "
                      "('next', 'reward') of each collected transition: pass the collector's batch, and build SSRS with "
                      "the keys your env writes")
+        self._check_inputs(data, "SSRS.observe")
         if self.mode == "buffer":
             self.relabel.init_keys(data)
+        if getattr(self.relabel, "sampled_batches", 0) >= STEP_CHECK_BATCHES and int(self.backbone_updates) == 0:
+            self._warn_once("step", "the replay buffer has shaped %d sampled batches but SSRS.step() was never called: "
+                            "the estimator never trains, so nothing is ever shaped. Call ssrs.step(batch) after each "
+                            "backbone update, with the batch it trained on.", self.relabel.sampled_batches)
         before = int(self.env_steps)
         self.env_steps += data.numel()
         if self.update_every_env_steps:  # the steps this batch made due; what earlier ones left undone is dropped,
             k = self.update_every_env_steps  # so a warm-up without step() calls does not end in a burst
             self.estimator_steps_due.fill_(int(self.env_steps) // k - before // k)
         reward = data.get(("next", "reward")).reshape(-1)
+        self._check_base_reward(reward)
         self.reward_set.update(reward)
         outside = self.reward_set.index_of(reward) < 0  # Z was full when this value first came
         if outside.any():
@@ -307,6 +317,13 @@ class SSRS(nn.Module):
         if update is None:
             update = int(self.backbone_updates)
         self.backbone_updates.fill_(update + 1)
+        if int(self.env_steps) == 0 and "observe" not in self._warned:
+            env_reward = batch.get(("next", "reward_env"), batch.get(("next", "reward"), None))
+            if env_reward is not None and (~self.reward_set.is_base(env_reward)).any():
+                self._warn_once("observe", "SSRS.step() got a batch with rewarded transitions, but SSRS.observe() has "
+                                "never been called: Z holds only r0 = %g and the labelled store is empty, so nothing "
+                                "trains or is shaped. Call ssrs.observe(data) on every collected batch.",
+                                self.reward_set.base_reward)
         metrics = self.shaped_metrics(batch)
         if not self._estimator_step_due(update):
             return metrics
@@ -336,6 +353,7 @@ class SSRS(nn.Module):
         require_keys(batch, self.source_keys[:3], "SSRS.train_estimator",
                      f"the estimator reads obs_key={self.obs_key!r}, ('next', obs_key) and action_key={self.action_key!r}: "
                      "pass the batch rb.sample() gave")
+        self._check_inputs(batch, "SSRS.step")
         with timeit("estimator_update"):
             est_batch = self.estimator_batch(batch)
             self.estimator.train()
@@ -433,14 +451,78 @@ class SSRS(nn.Module):
             sample.set(("next", "reward_env"), sample.get(("next", "reward")))
         return sample
 
+    def _warn_once(self, what: str, message: str, *args) -> None:
+        if what not in self._warned:
+            self._warned.add(what)
+            log.warning(message, *args)
+
+    def _check_inputs(self, td: TensorDictBase, where: str) -> None:
+        """What torch would reject deep inside the estimator, as an error that names the argument to change."""
+        obs, action = td.get(self.obs_key), td.get(self.action_key)
+        dtype = self.reward_set.values.dtype
+        if obs.dtype != dtype:
+            raise TypeError(f"{where}: the states at {self.obs_key!r} are {obs.dtype}, SSRS's estimator is {dtype}: "
+                            f"cast the states (torchrl's DoubleToFloat transform on the env) or the estimator "
+                            f"(ssrs.to({obs.dtype})).")
+        n = self.estimator.net.action_dim
+        index = action.ndim < obs.ndim or (action.shape[-1] == 1 and n != 1)
+        if not self.estimator.net.discrete_actions:
+            if not (action.is_floating_point() and action.shape[-1] == n and action.ndim == obs.ndim):
+                raise ValueError(f"{where}: the actions at {self.action_key!r} are {action.dtype} of shape "
+                                 f"{tuple(action.shape)}, but SSRS was built for continuous actions of action_dim={n} "
+                                 "features. Discrete actions need discrete_actions=True and action_dim = the number of "
+                                 "actions (SSRS.from_env reads both from the env's action spec).")
+            return
+        if index:
+            if action.is_floating_point() and not torch.equal(action, action.round()):
+                raise ValueError(f"{where}: discrete_actions=True, but the actions at {self.action_key!r} are floats "
+                                 "that are not indices: build SSRS with discrete_actions=False for continuous actions.")
+            if action.numel() and not (0 <= int(action.min()) and int(action.max()) < n):
+                raise ValueError(f"{where}: discrete action indices at {self.action_key!r} run from {int(action.min())} "
+                                 f"to {int(action.max())}, outside [0, {n}): build SSRS with action_dim = the number of "
+                                 "actions (SSRS.from_env reads it from the env's action spec).")
+        elif action.shape[-1] == n and not (((action == 0) | (action == 1)).all() and (action.sum(-1) == 1).all()):
+            raise ValueError(f"{where}: discrete_actions=True, but the actions at {self.action_key!r} of shape "
+                             f"{tuple(action.shape)} are neither indices nor one-hot vectors: build SSRS with "
+                             "discrete_actions=False for continuous actions.")
+
+    def _check_base_reward(self, reward: torch.Tensor) -> None:
+        """Count the observed rows by reward value; once there are enough, warn if r0 is not the common one."""
+        before = sum(self._reward_counts.values())
+        if before >= R0_CHECK_ROWS:
+            return
+        values, counts = torch.unique(reward, return_counts=True)
+        for v, c in zip(values.tolist(), counts.tolist()):
+            self._reward_counts[v] = self._reward_counts.get(v, 0) + c
+        if before + reward.numel() >= R0_CHECK_ROWS and self._r0_is_rare():
+            self._warn_base_reward()
+
+    def _base_count(self) -> int:
+        r0, atol = self.reward_set.base_reward, self.reward_set.atol
+        return sum(c for v, c in self._reward_counts.items() if abs(v - r0) <= atol)
+
+    def _r0_is_rare(self) -> bool:
+        total = sum(self._reward_counts.values())
+        return total > 0 and self._base_count() < total / 2
+
+    def _warn_base_reward(self) -> None:
+        total, base = sum(self._reward_counts.values()), self._base_count()
+        common, count = max(self._reward_counts.items(), key=lambda kv: kv[1])
+        self._warn_once("base_reward", "SSRS base_reward=%g (r0, the 'nothing happened' reward) is the reward of %d of "
+                        "the %d transitions observed; %g is the most common (%d): SSRS shapes sparse rewards, where r0 is "
+                        "the common value and the rest are rare. Build SSRS with base_reward=%g.",
+                        self.reward_set.base_reward, base, total, common, count, common)
+
     def _count_outside(self, rewards: torch.Tensor) -> None:
         """Rewards that a full Z cannot hold: kept out of the labelled store, the loss and relabelling
         (the backbone still gets them), counted, and reported once with the N_z that would hold them."""
         self.rewards_outside_z += rewards.numel()
         new = {round(float(r), 6) for r in rewards.unique()} - self._outside_values
         self._outside_values |= new
-        if new and not self._warned_outside:
-            self._warned_outside = True
+        if new and self._r0_is_rare():
+            self._warn_base_reward()
+        elif new and "outside" not in self._warned:
+            self._warned.add("outside")
             log.warning(
                 "the reward set Z is full (N_z=%d: %s) and reward %s is not in it: such transitions are not "
                 "used to train the estimator or relabelled (the backbone still gets their reward; ssrs/rewards_outside_z "

@@ -117,6 +117,13 @@ class SSRSLoss(LossModule):
         self.labelled_confidence_mask = labelled_confidence_mask
 
     @property
+    def in_keys(self) -> list:
+        """The entries the loss reads (``repr`` lists them, as torchrl's losses do)."""
+        k = self.tensor_keys
+        return [k.weak_state, k.strong_state, k.next_weak_state, k.next_strong_state, k.action, ("next", k.reward),
+                ("next", k.reward_env)]
+
+    @property
     def threshold(self) -> float:
         """λ, read from the estimator."""
         return self.estimator.threshold

@@ -17,10 +17,13 @@ from ssrs_torchrl.errors import require_keys
 from ssrs_torchrl.ssrs.estimator import RewardEstimator
 
 
-def potential(estimator: RewardEstimator, states: torch.Tensor, scale: float = 1.0) -> torch.Tensor:
+def state_potential(estimator: RewardEstimator, states: torch.Tensor, scale: float = 1.0) -> torch.Tensor:
     """Φ(s) = scale · (E_{R_V(s)}[z] − r0), one value per row (0 for every state while Z holds only r0)."""
     z = estimator.reward_set
     return scale * (z.expectation(estimator.net.log_rv(states).exp()) - z.base_reward)
+
+
+potential = state_potential  # its former name, kept for saved code; in the package, ``ssrs.potential`` is this module
 
 
 class PotentialShaping(BufferTransform):
@@ -66,6 +69,7 @@ class PotentialShaping(BufferTransform):
         self.reward_key, self.shaped_reward_key, self.reward_env_key = reward_key, shaped_reward_key, reward_env_key
         self.bonus_key, self.terminated_key = bonus_key, terminated_key
         self.potential_key = "potential"
+        self.sampled_batches = 0  # batches shaped so far (SSRS warns when its step() is never called beside them)
 
     @property
     def estimator(self) -> RewardEstimator:
@@ -75,7 +79,7 @@ class PotentialShaping(BufferTransform):
               with_potential: bool = False):
         """F per row: γΦ(s')·(1 − terminated) − Φ(s), with Φ of s and s' in one pass (and Φ(s) with ``with_potential``)."""
         with torch.inference_mode():
-            phi, phi_next = potential(self.estimator, torch.cat([state, next_state]), self.scale).chunk(2)
+            phi, phi_next = state_potential(self.estimator, torch.cat([state, next_state]), self.scale).chunk(2)
         f = self.gamma * phi_next * ~terminated.reshape(phi_next.shape) - phi
         return (f, phi) if with_potential else f
 
@@ -86,6 +90,7 @@ class PotentialShaping(BufferTransform):
                      f"it reads the env reward (reward_key), the state and the next state (the estimator's "
                      f"obs_key={est.obs_key!r}) and ('next', 'terminated') (terminated_key)")
         reward = tensordict.get(self.reward_key)
+        self.sampled_batches += 1
         f, phi = self.bonus(tensordict.get(est.obs_key), tensordict.get(est.next_obs_key),
                             tensordict.get(self.terminated_key), with_potential=True)
         f = f.reshape(reward.shape).to(reward.dtype)

@@ -80,6 +80,7 @@ class SSRSRelabel(BufferTransform):
         self.p_u = float(p_u)
         self.reward_key, self.shaped_reward_key = reward_key, shaped_reward_key
         self.reward_env_key, self.shaped_flag_key = reward_env_key, shaped_flag_key
+        self.sampled_batches = 0  # batches shaped so far (SSRS warns when its step() is never called beside them)
         self.generator = torch.Generator()
         if seed is None:
             self.generator.seed()
@@ -104,6 +105,7 @@ class SSRSRelabel(BufferTransform):
         require_keys(tensordict, [self.reward_key], type(self).__name__,
                      "the env reward the collector writes; the argument reward_key names it")
         reward = tensordict.get(self.reward_key)
+        self.sampled_batches += 1
         z = self.estimator.reward_set
         unlabelled = z.is_base(reward)
         pick = torch.rand(reward.shape, generator=self.generator).to(reward.device) < self.p_u
