@@ -172,10 +172,12 @@ def restore_logs() -> None:
 def check_no_links(argv: list[str]) -> None:
     """The run directory the command names (``resume=``, ``hydra.run.dir=``, where it exists) holds no symbolic
     link (:func:`~ssrs_torchrl.rundir.refuse_symlinks`): refused (exit 2) before Hydra appends to its
-    ``train.log`` or writes its ``.hydra/`` record, so a link planted there cannot send a write elsewhere."""
+    ``train.log`` or writes its ``.hydra/`` record, so a link planted there cannot send a write elsewhere. The
+    same for a sweep directory (``hydra.sweep.dir=``) a multirun auto-resumes: Hydra opens each job's log there
+    before the job's own check could run."""
     from ssrs_torchrl.rundir import refuse_symlinks
 
-    for key in ("resume", "hydra.run.dir"):
+    for key in ("resume", "hydra.run.dir", "hydra.sweep.dir"):
         value = _argument(argv, key)
         if value in (None, "", "null") or "${" in value:
             continue

@@ -92,9 +92,11 @@ def _link_message(path: Path) -> str:
 
 
 def _allowed_link(path: Path, root: Path) -> bool:
-    """A link of :data:`LINKS_ALLOWED` whose target stays inside ``root``."""
+    """A link of :data:`LINKS_ALLOWED` (in a run dir anywhere under ``root``: a sweep's jobs, a population's
+    members) whose target stays inside ``root``."""
     rel = path.relative_to(root).as_posix()
-    return rel in LINKS_ALLOWED and path.resolve().is_relative_to(root.resolve())
+    return (any(rel == a or rel.endswith("/" + a) for a in LINKS_ALLOWED)
+            and path.resolve().is_relative_to(root.resolve()))
 
 
 def refuse_symlinks(run_dir: str | Path) -> None:

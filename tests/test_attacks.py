@@ -253,3 +253,19 @@ def test_a_replay_buffer_of_another_width_is_refused_before_training(scene):
     err = attack(scene)
     assert "replay buffer's 'state' rows are 8 wide, the env's are 16" in err
     assert {p: p.stat().st_mtime_ns for p in (run_dir / "metrics").rglob("*.csv")} == before  # no CSV rewritten
+
+
+def test_a_link_in_a_sweep_dir_is_refused_before_hydra_opens_a_jobs_log(tmp_path):
+    """A multirun that auto-resumes ``hydra.sweep.dir=D``: Hydra opens ``D/<job>/train.log`` before the job runs,
+    so a link there is refused up front, by the command line, with nothing written through it."""
+    from test_trust import cli as run_cli
+
+    victim = tmp_path / "victim.txt"
+    victim.write_text("keep\n")
+    job = tmp_path / "sweep" / "0-fetch_reach-ddpg-none-seed0"
+    job.mkdir(parents=True)
+    (job / "train.log").symlink_to(victim)
+    proc = run_cli("-m", f"hydra.sweep.dir={tmp_path / 'sweep'}", "seed=0", "shaping=none", "total_frames=200",
+                   cwd=tmp_path)
+    assert proc.returncode == 2 and f"{job / 'train.log'} is a symbolic link" in proc.stderr, proc.stderr[-2000:]
+    assert victim.read_text() == "keep\n"

@@ -43,6 +43,32 @@ UNIT = 1 / 300
 REPS = 100_000
 
 
+def n_for(delta: float, sd: float = 0.10, alpha: float = ALPHA, power: float = 0.8) -> int:
+    """Seeds for ``power`` in the one-sided paired t-test at ``alpha`` of an effect ``delta`` with SD(d) = ``sd``
+    (docs/confirmatory.md's calculation, by the noncentral t).
+
+    Examples:
+        >>> n_for(0.22 * 0.25), n_for(0.22 * 0.20)
+        (22, 34)
+    """
+    from scipy import stats
+
+    n = 2
+    while 1 - stats.nct.cdf(stats.t.ppf(1 - alpha, n - 1), n - 1, delta / sd * n ** 0.5) < power:
+        n += 1
+    return n
+
+
+def planned_n(gap: float, population: int = 8) -> int:
+    """The plan's rule: the smallest multiple of ``population`` at or above ``n_for(0.22 × gap)``.
+
+    Examples:
+        >>> planned_n(0.25), planned_n(0.20), planned_n(0.30)
+        (24, 40, 16)
+    """
+    return -(-n_for(REFUTE_BELOW * gap) // population) * population
+
+
 def integer_sign_flip_p(d, unit: float = UNIT, alternative: str = "greater") -> float:
     """Exact one-sided sign-flip p of mean(d) when every d_i is a multiple of ``unit``: the share of the 2^n sign
     vectors whose Σ ±|d_i| is at least (``greater``) or at most (``less``) the observed Σ d_i, counted by
