@@ -249,8 +249,8 @@ def analyse(auc: dict[str, dict[int, float]], seeds: list[int], reps: int = REPS
 def table(comparisons: list[Comparison], auc: dict[str, dict[int, float]]) -> str:
     """RESULTS.md's confirmatory table: every comparison with G, its three intervals, exact p, Holm p, verdict,
     and beside it the largest seed's share of Σd and the verdict without that seed."""
-    from ssrs_torchrl.analysis.results import _table
-    from ssrs_torchrl.analysis.stats import fmt
+    from ssrs_torchrl.analysis.render import fmt
+    from ssrs_torchrl.analysis.render import table as _table
 
     def iv(t):
         return f"[{fmt(t[0])}, {fmt(t[1])}]"

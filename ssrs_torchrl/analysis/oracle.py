@@ -16,7 +16,9 @@ from pathlib import Path
 import numpy as np
 
 from ssrs_torchrl.analysis import stats
-from ssrs_torchrl.analysis.stats import CENTER, CENTER_RULE, GroupScores, Run, fmt
+from ssrs_torchrl.analysis.render import fmt, pyplot
+from ssrs_torchrl.analysis.render import table as _table
+from ssrs_torchrl.analysis.stats import CENTER, CENTER_RULE, GroupScores, Run
 
 SUCCESS = "eval/success_rate"
 #: a task separates when the oracle reaches this final success while the floor stays at or below FLOOR_MAX
@@ -203,9 +205,7 @@ def gain_table(tasks: list[Task], scores: dict[tuple, GroupScores], k: int, reps
 
 def testbed_figure(task: Task, scores: dict[tuple, GroupScores], reps: int, path: Path) -> None:
     """Success curves (mean/IQM, 95 % CI) of every arm on a task, with the floor and the oracle as grey bands."""
-    from ssrs_torchrl.analysis.results import _plt
-
-    plt = _plt()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(8, 4.5))
     for ref, name, shade in ((task.floor, "floor: plain, sparse", "0.55"), (task.oracle, "oracle: plain, dense twin", "0.2")):
         steps, point, lo, hi = stats.center_curve(ref.runs, SUCCESS, reps=min(reps, 500))
@@ -225,9 +225,3 @@ def testbed_figure(task: Task, scores: dict[tuple, GroupScores], reps: int, path
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
-
-
-def _table(header, rows):
-    from ssrs_torchrl.analysis.results import _table as table
-
-    return table(header, rows)

@@ -37,6 +37,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ssrs_torchrl.analysis.render import fmt
+from ssrs_torchrl.analysis.render import table as _table
+
 #: pairs per cell before a verdict, and the most an undecided cell goes on to
 MIN_PAIRS, MAX_PAIRS = 5, 10
 #: the rule's lines: G's interval above HELPS_ABOVE (with p < ALPHA) helps; below NO_HELP_BELOW does not help
@@ -246,8 +249,6 @@ def find_blocks(runs) -> list[Block]:
 
 
 def _cell(t: tuple) -> str:
-    from ssrs_torchrl.analysis.stats import fmt
-
     return f"{fmt(t[0])} [{fmt(t[1])}, {fmt(t[2])}]"
 
 
@@ -275,8 +276,6 @@ def block_table(block: Block, comparisons: list) -> str:
     """The block's paired table: each arm against the floor (``her_ssrs`` also against ``her``), the verdict by
     the rule above, final-10 and final-3 beside it, and the probe-set ρ. ``comparisons``:
     :func:`block_comparisons` of the block (one bootstrap per cell, shared with :func:`next_steps`)."""
-    from ssrs_torchrl.analysis.results import _table
-    from ssrs_torchrl.analysis.stats import fmt
 
     rows = []
     for arm, ref, results in comparisons:

@@ -15,7 +15,8 @@ from collections import defaultdict
 import numpy as np
 
 from ssrs_torchrl.analysis.paired import run_scores
-from ssrs_torchrl.analysis.stats import fmt, load_runs
+from ssrs_torchrl.analysis.render import fmt
+from ssrs_torchrl.analysis.stats import load_runs
 
 TIE = 0.02
 

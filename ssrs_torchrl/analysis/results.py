@@ -18,7 +18,10 @@ import numpy as np
 
 from ssrs_torchrl import schema
 from ssrs_torchrl.analysis import oracle, paired, stats
-from ssrs_torchrl.analysis.stats import ATARI_REFERENCE_SOURCE, CENTER, CENTER_RULE, Run, center_ci, fmt, mean_std, variant_label
+from ssrs_torchrl.analysis.render import fmt, mean_std
+from ssrs_torchrl.analysis.render import pyplot as _plt
+from ssrs_torchrl.analysis.render import table as _table
+from ssrs_torchrl.analysis.stats import ATARI_REFERENCE_SOURCE, CENTER, CENTER_RULE, Run, center_ci, variant_label
 from ssrs_torchrl.rundir import slug
 
 # The paper's Table "Average best score of SSRS with (SSRS-ST) and without (SSRS-NST) the monotonicity
@@ -79,11 +82,6 @@ def dial_state(runs: list[Run]) -> str:
     if idle == len(dialled):
         return "dial never engaged: Z held only r0"
     return f"dial never engaged in {idle} of {len(dialled)} runs" if idle else "dial engaged"
-
-
-def _table(header: list[str], rows: list[list[str]]) -> str:
-    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
-    return "\n".join(lines + ["| " + " | ".join(r) + " |" for r in rows])
 
 
 def _steps(runs: list[Run]) -> str:
@@ -334,15 +332,6 @@ def _augment(r: Run) -> str:
 
 
 # --------------------------------------------------------------------------------------------- figures
-
-
-def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
 
 
 def env_figure(env: str, scores: dict, k: int, reps: int, path: Path) -> bool:

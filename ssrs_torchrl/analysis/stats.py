@@ -46,6 +46,7 @@ from typing import Any
 
 import numpy as np
 
+from ssrs_torchrl.analysis.render import fmt, mean_std  # noqa: F401 (the names these tables used before render.py)
 from ssrs_torchrl.schema import ale_label, ale_semantics
 
 # Random-agent and professional-human scores on Atari-57 (undiscounted returns, no-op starts), as (random, human),
@@ -649,24 +650,6 @@ def write_merged(runs: list[Run], path: str | Path, k: int = DEFAULT_K, all_metr
 
 
 # ---------------------------------------------------------------------------------------- formatting
-
-
-def fmt(x: float) -> str:
-    if x is None or not np.isfinite(x):
-        return "–"
-    return f"{x:.3g}" if abs(x) < 10 else f"{x:.1f}" if abs(x) < 1000 else f"{x:.0f}"
-
-
-def mean_std(values) -> str:
-    """``mean ± std`` over seeds (sample std, ddof = 1; ``–`` with one seed)."""
-    v = np.asarray(values, dtype=float)
-    v = v[np.isfinite(v)]
-    if not v.size:
-        return "–"
-    std = v.std(ddof=1) if v.size > 1 else None
-    if std is not None and std <= 1e-9 * max(1.0, abs(v.mean())):  # equal scores: no rounding residue
-        std = 0.0
-    return f"{fmt(v.mean())} ± {fmt(std) if std is not None else '–'}"
 
 
 def center_ci(values, reps: int = DEFAULT_REPS, seed: int = 0) -> str:

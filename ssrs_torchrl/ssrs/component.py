@@ -477,7 +477,7 @@ class SSRS(nn.Module):
             if action.is_floating_point() and not torch.equal(action, action.round()):
                 raise ValueError(f"{where}: discrete_actions=True, but the actions at {self.action_key!r} are floats "
                                  "that are not indices: build SSRS with discrete_actions=False for continuous actions.")
-            if action.numel() and not (0 <= int(action.min()) and int(action.max()) < n):
+            if action.numel() and not (int(action.min()) >= 0 and int(action.max()) < n):
                 raise ValueError(f"{where}: discrete action indices at {self.action_key!r} run from {int(action.min())} "
                                  f"to {int(action.max())}, outside [0, {n}): build SSRS with action_dim = the number of "
                                  "actions (SSRS.from_env reads it from the env's action spec).")
