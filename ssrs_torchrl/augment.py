@@ -18,6 +18,8 @@ from tensordict import TensorDictBase
 from torch.nn import functional as F
 from torchrl.envs.transforms import Transform
 
+from ssrs_torchrl.seeding import seed_generator
+
 
 def _view_keys(obs_key, suffix: str) -> tuple[list, list]:
     key = obs_key if isinstance(obs_key, str) else obs_key[-1]
@@ -50,10 +52,7 @@ class ViewTransform(Transform):
         self.set_seed(seed)
 
     def set_seed(self, seed: int | None) -> None:
-        if seed is None:
-            self.generator.seed()
-        else:
-            self.generator.manual_seed(int(seed))
+        seed_generator(self.generator, seed)
 
     def augment(self, x: torch.Tensor) -> torch.Tensor:  # pragma: no cover - abstract
         raise NotImplementedError

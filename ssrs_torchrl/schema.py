@@ -305,7 +305,6 @@ def _her_ssrs_shapes_at_sample(cfg: DictConfig) -> None:
 
 
 HER_SSRS = Schema(rules=SSRS.rules + HER.rules, checks=SSRS.checks + (_her_ssrs_shapes_at_sample,))
-NONE = Schema(rules=())
 PLACEBO = Schema(rules=(Rule("fraction", float, lo=0, lo_open=True, hi=1),))
 MLP = Schema(rules=(Rule("activation", str, choices=("relu", "tanh", "elu", "gelu", "silu")), Rule("layer_norm", bool)))
 

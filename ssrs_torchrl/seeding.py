@@ -25,6 +25,22 @@ def stream_seed(seed: int, name: str) -> int:
     return int(np.random.SeedSequence(entropy=int(seed), spawn_key=(key,)).generate_state(1)[0])
 
 
+def seed_generator(generator, seed: int | None):
+    """``generator`` seeded with ``seed``, or from the OS's entropy where ``seed`` is None; returned.
+
+    Examples:
+        >>> import torch
+        >>> torch.equal(torch.rand(2, generator=seed_generator(torch.Generator(), 3)),
+        ...             torch.rand(2, generator=torch.Generator().manual_seed(3)))
+        True
+    """
+    if seed is None:
+        generator.seed()
+    else:
+        generator.manual_seed(int(seed))
+    return generator
+
+
 def seed_everything(seed: int) -> None:
     """Seed Python's, NumPy's and torch's global generators from ``seed``'s ``"global"`` stream."""
     import torch

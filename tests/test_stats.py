@@ -633,8 +633,8 @@ def test_runs_of_different_ale_semantics_are_never_pooled_and_the_atari_tables_n
     run = next(r for r in runs if r.path.name == "hero_v4_none")
     run.summary["env_semantics"] = {"id": "ALE/Hero-v5", "semantics": "custom", "sticky_actions": 0.1, "frame_skip": 3,
                                     "mean_frame_skip": 3, "frames_exact": True}
-    assert results.ale_semantics(run) == "(sticky 0.1, skip 3)"
-    assert results.ale_semantics(next(r for r in runs if r.env == "fetch_reach")) == ""
+    assert results.run_ale_label(run) == "(sticky 0.1, skip 3)"
+    assert results.run_ale_label(next(r for r in runs if r.env == "fetch_reach")) == ""
 
 
 def test_an_unpaired_row_inside_a_test_bed_points_to_its_paired_verdict(tmp_path):

@@ -102,7 +102,7 @@ def eval_protocol(run: Run) -> str:
     return ("sampled" if sampled else "mode") + (f", ≤ {int(cap):,} steps" if cap else "")
 
 
-def ale_semantics(run: Run) -> str:
+def run_ale_label(run: Run) -> str:
     """The ALE semantics a run played, ``v5 (sticky 0.25, skip 4)`` or ``v4 (sticky 0, skip 2–4)`` (from its summary,
     or from its config where the summary predates ``env_semantics``); "" for a run of another family."""
     semantics = run.summary.get("env_semantics") or schema.ale_semantics(run.config.get("env"))
@@ -203,7 +203,7 @@ def atari_aggregate(scores: dict, reps: int) -> tuple[str, dict, list]:
     entering = {g: [r for (m, game), key in chosen.items() if game == g and m in shown for r in scores[key].runs]
                 for g in games}
     protocols = {g: sorted({eval_protocol(r) for r in entering[g]}) for g in games}
-    semantics = {g: sorted({ale_semantics(r) for r in entering[g]} - {""}) for g in games}
+    semantics = {g: sorted({run_ale_label(r) for r in entering[g]} - {""}) for g in games}
     games_text = ", ".join(f"{g} ({backbone.get(g, '?')}; {' / '.join(protocols[g])}"
                            + (f"; ALE {' / '.join(semantics[g])}" if semantics[g] else "") + ")" for g in games)
     mixed = len({tuple(p) for p in protocols.values()}) > 1

@@ -9,7 +9,7 @@ from torchrl._utils import timeit
 
 from ssrs_torchrl.buffers import BufferTransform
 from ssrs_torchrl.errors import require_keys
-from ssrs_torchrl.seeding import stream_seed
+from ssrs_torchrl.seeding import seed_generator, stream_seed
 from ssrs_torchrl.shaping.base import Shaping, ShapingContext
 
 
@@ -48,11 +48,7 @@ class PlaceboRelabel(BufferTransform):
         self.base_reward, self.fraction = float(base_reward), float(fraction)
         self.reward_key, self.reward_env_key, self.shaped_flag_key = reward_key, reward_env_key, shaped_flag_key
         self.register_buffer("rewarded", torch.tensor(float("nan")))  # checkpointed with the plug-in
-        self.generator = torch.Generator()
-        if seed is None:
-            self.generator.seed()
-        else:
-            self.generator.manual_seed(int(seed))
+        self.generator = seed_generator(torch.Generator(), seed)
 
     def observe(self, reward: torch.Tensor) -> None:
         """Env rewards about to be stored: the largest that is not r0 becomes the rewarded value."""

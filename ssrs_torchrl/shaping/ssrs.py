@@ -15,7 +15,6 @@ from ssrs_torchrl.shaping.base import Shaping, ShapingContext
 from ssrs_torchrl.ssrs.component import SSRS
 
 #: what the estimator reads of a transition (its views are made from these): all the labelled store keeps
-SOURCE_KEYS = [STATE_KEY, "action", ("next", STATE_KEY), ("next", "reward")]
 
 
 def ssrs_arguments(cfg, ctx: ShapingContext) -> dict:

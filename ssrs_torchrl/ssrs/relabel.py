@@ -13,6 +13,7 @@ from torchrl._utils import timeit
 
 from ssrs_torchrl.buffers import BufferTransform
 from ssrs_torchrl.errors import require_keys
+from ssrs_torchrl.seeding import seed_generator
 from ssrs_torchrl.ssrs.control import ShapedFractionController
 from ssrs_torchrl.ssrs.estimator import RewardEstimator
 
@@ -81,11 +82,7 @@ class SSRSRelabel(BufferTransform):
         self.reward_key, self.shaped_reward_key = reward_key, shaped_reward_key
         self.reward_env_key, self.shaped_flag_key = reward_env_key, shaped_flag_key
         self.sampled_batches = 0  # batches shaped so far (SSRS warns when its step() is never called beside them)
-        self.generator = torch.Generator()
-        if seed is None:
-            self.generator.seed()
-        else:
-            self.generator.manual_seed(int(seed))
+        self.generator = seed_generator(torch.Generator(), seed)
 
     @property
     def estimator(self) -> RewardEstimator:
@@ -190,11 +187,7 @@ class BufferRelabel:
         self.controller = controller or ShapedFractionController()
         self.reward_key, self.shaped_reward_key, self.shaped_flag_key = reward_key, shaped_reward_key, shaped_flag_key
         self.chunk_size = int(chunk_size)
-        self.generator = torch.Generator()
-        if seed is None:
-            self.generator.seed()
-        else:
-            self.generator.manual_seed(int(seed))
+        self.generator = seed_generator(torch.Generator(), seed)
 
     def init_keys(self, data: TensorDictBase) -> TensorDictBase:
         """Give freshly collected data its shaped reward (= env reward) and flag (False)."""
