@@ -24,6 +24,7 @@ __version__ = "0.1.0"
 #: public name -> the module defining it
 _API = {
     "SSRS": "ssrs_torchrl.ssrs.component",
+    "SSRSConfig": "ssrs_torchrl.ssrs.config",
     "RewardSet": "ssrs_torchrl.ssrs.estimator",
     "RewardEstimator": "ssrs_torchrl.ssrs.estimator",
     "SSRSLoss": "ssrs_torchrl.ssrs.objectives",
@@ -59,6 +60,7 @@ COMMANDS = (
     "ssrs_torchrl.evaluate",
     "ssrs_torchrl.status",
     "ssrs_torchrl.analysis.aggregate",
+    "ssrs_torchrl.analysis.confirm",
     "ssrs_torchrl.analysis.consensus",
     "ssrs_torchrl.analysis.inference",
     "ssrs_torchrl.analysis.paired",

@@ -13,68 +13,8 @@ from dataclasses import dataclass
 
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
-from ssrs_torchrl.errors import ConfigError
-
-_MISSING = object()
-PROBABILITY = dict(lo=0.0, hi=1.0)
-
-
-def check(ok: bool, message: str) -> None:
-    if not ok:
-        raise ConfigError(message)
-
-
-@dataclass(frozen=True)
-class Rule:
-    """One config key, relative to its section: its type and allowed range or choices."""
-
-    key: str
-    kind: type
-    lo: float | None = None
-    hi: float | None = None
-    lo_open: bool = False
-    hi_open: bool = False
-    choices: tuple = ()
-    nullable: bool = False  # ``null`` is allowed too (the feature is off)
-    optional: bool = False  # may be absent (a key added after runs were saved: absent reads as null, the old behaviour)
-
-    def allowed(self) -> str:
-        if self.kind is list:  # a list of ints (network widths), each >= lo
-            return f"a non-empty list of int >= {self.lo:g}"
-        if self.choices:
-            return "one of " + ", ".join(map(str, self.choices))
-        if self.lo is None and self.hi is None:
-            return f"any {self.kind.__name__}"
-        if self.hi is None:
-            return f"an {self.kind.__name__} {'>' if self.lo_open else '>='} {self.lo:g}"
-        left, right = "(" if self.lo_open else "[", ")" if self.hi_open else "]"
-        return f"a {self.kind.__name__} in {left}{self.lo:g}, {self.hi:g}{right}"
-
-    def check(self, node: DictConfig, prefix: str = "") -> None:
-        name = prefix + self.key
-        value = OmegaConf.select(node, self.key, default=_MISSING)
-        if value is _MISSING and self.optional:
-            return
-        check(value is not _MISSING, f"{name} is missing; it must be {self.allowed()}.")
-        if value is None and self.nullable:
-            return
-        fail = f"{name}={value!r} is not allowed: it must be {self.allowed()}{' or null' if self.nullable else ''}."
-        if self.kind is list:
-            ints = isinstance(value, (list, ListConfig)) and len(value) > 0 and all(
-                isinstance(v, int) and not isinstance(v, bool) for v in value)
-            check(ints and min(value) >= self.lo, fail)
-        elif self.kind is bool:
-            check(isinstance(value, bool), fail)
-        elif self.kind in (int, float):
-            ok_type = isinstance(value, (int, float)) and not isinstance(value, bool)
-            check(ok_type and (self.kind is float or float(value).is_integer()), fail)
-            above = self.lo is None or (value > self.lo if self.lo_open else value >= self.lo)
-            below = self.hi is None or (value < self.hi if self.hi_open else value <= self.hi)
-            check(above and below, fail)
-        elif self.kind is str:
-            check(isinstance(value, str), fail)
-        if self.choices:
-            check(value in self.choices, fail)
+from ssrs_torchrl.rules import _MISSING, PROBABILITY, Rule, check  # noqa: F401 (re-exported: the schemas' vocabulary)
+from ssrs_torchrl.ssrs.config import SSRSConfig
 
 
 @dataclass(frozen=True)
@@ -262,18 +202,10 @@ def _views_exist(cfg: DictConfig) -> None:
         Rule(f"{view}.name", str, choices=AUGMENTATION_NAMES).check(cfg.augment, "augment.")
 
 
+#: ``shaping=ssrs``: every SSRSConfig field but the potential's, in sample or buffer mode (the potential is its own
+#: method, ``shaping=ssrs_potential``, below)
 SSRS = Schema(
-    rules=(
-        Rule("n_z", int, lo=2), Rule("threshold", float, lo=0, hi=1, lo_open=True), Rule("p_u", float, **PROBABILITY),
-        Rule("beta", float, **PROBABILITY), Rule("c", float, **PROBABILITY), Rule("dropout", float, lo=0, hi=1, hi_open=True),
-        Rule("update_every", int, lo=1), Rule("update_every_env_steps", int, lo=1, nullable=True, optional=True),
-        Rule("lr", float, lo=0, lo_open=True), Rule("base_supervision", str, choices=("balanced", "uniform", "none")),
-        Rule("mode", str, choices=("sample", "buffer")),
-        Rule("relabel_every", int, lo=1), Rule("adaptive_p_u", bool), Rule("monotonicity", bool), Rule("strong_mask", bool),
-        Rule("labelled_confidence_mask", bool), Rule("base_weight", float, **PROBABILITY),
-        Rule("target_shaped_fraction", float, **PROBABILITY, nullable=True),
-        Rule("labelled_capacity", int, lo=1), Rule("labelled_batch_size", int, lo=1), Rule("hidden", list, lo=1),
-    ),
+    rules=SSRSConfig.rules(exclude=("gamma", "potential_scale"), mode={"choices": ("sample", "buffer")}),
     extra=frozenset(),
     checks=(_target_within_p_u, _target_can_be_held, _views_exist),
 )
@@ -288,7 +220,7 @@ def _potential_shapes_every_sample(cfg: DictConfig) -> None:
 
 
 SSRS_POTENTIAL = Schema(
-    rules=SSRS.rules + (Rule("gamma", float, lo=0, hi=1), Rule("potential_scale", float, lo=0, lo_open=True)),
+    rules=SSRS.rules + (SSRSConfig.rule("gamma"), SSRSConfig.rule("potential_scale")),
     checks=(_potential_shapes_every_sample, _views_exist),
 )
 SORS = Schema(

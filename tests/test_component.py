@@ -161,18 +161,62 @@ def test_a_batch_without_the_transform_is_named_by_step():
 
 
 @pytest.mark.parametrize("kwargs, match", [
-    ({"n_z": 1}, r"SSRS n_z=1 .*\(Hydra: shaping.n_z\)"),
-    ({"p_u": 1.5}, r"SSRSRelabel p_u=1.5 must lie in \[0, 1\] \(Hydra: shaping.p_u\)"),
-    ({"threshold": 0.0}, r"threshold=0.0 .*\(Hydra: shaping.threshold\)"),
-    ({"beta": 2.0}, r"SSRSLoss beta=2.0 .*\(Hydra: shaping.beta\)"),
-    ({"update_every": 0}, r"SSRS update_every=0"),
-    ({"update_every_env_steps": 0}, r"SSRS update_every_env_steps=0"),
-    ({"mode": "nope"}, r"SSRS mode='nope'"),
-    ({"target_shaped_fraction": 2.0}, r"target=2.0 .*\(Hydra: shaping.target_shaped_fraction\)"),
+    ({"n_z": 1}, r"^SSRS n_z=1 is not allowed: it must be an int >= 2\.$"),
+    ({"p_u": 1.5}, r"^SSRS p_u=1.5 is not allowed: it must be a float in \[0, 1\]\.$"),
+    ({"threshold": 0.0}, r"^SSRS threshold=0.0 is not allowed: it must be a float in \(0, 1\]\.$"),
+    ({"beta": 2.0}, r"^SSRS beta=2.0 is not allowed"),
+    ({"update_every": 0}, r"^SSRS update_every=0 is not allowed: it must be an int >= 1\.$"),
+    ({"update_every_env_steps": 0}, r"^SSRS update_every_env_steps=0 is not allowed: .* or null\.$"),
+    ({"mode": "nope"}, r"^SSRS mode='nope' is not allowed: it must be one of sample, buffer, potential\.$"),
+    ({"target_shaped_fraction": 2.0}, r"^SSRS target_shaped_fraction=2.0 is not allowed"),
+    ({"hidden": [64, 0]}, r"^SSRS hidden=\[64, 0\] is not allowed: it must be a non-empty list of int >= 1\.$"),
 ])
-def test_range_errors_name_the_constructor_argument_then_the_hydra_key(kwargs, match):
+def test_range_errors_name_the_argument_and_what_it_must_be(kwargs, match):
+    """The library's own words (an own-loop user has no Hydra keys); the trainer's schema names shaping.<key>."""
     with pytest.raises(ValueError, match=match):
         make_ssrs(**kwargs)
+    from ssrs_torchrl.ssrs import SSRSConfig
+
+    with pytest.raises(ValueError, match=match):
+        SSRSConfig(**kwargs)
+
+
+def test_an_unknown_knob_is_named_with_the_known_ones():
+    with pytest.raises(TypeError, match=r"unexpected argument 'p_U'; its knobs are the fields of SSRSConfig: n_z, "):
+        make_ssrs(p_U=0.2)
+
+
+def test_a_config_and_keywords_combine_the_keywords_on_top():
+    from ssrs_torchrl.ssrs import SSRSConfig
+
+    ssrs = make_ssrs(config=SSRSConfig(p_u=0.3, update_every=7), update_every=3)
+    assert (ssrs.config.p_u, ssrs.update_every, ssrs.relabel.p_u) == (0.3, 3, 0.3)
+
+
+def test_a_knob_is_its_dataclass_field_and_its_yaml_line():
+    """The trainer's yaml holds every SSRSConfig field (gamma and potential_scale in ssrs_potential.yaml) at the
+    same default (N_z is the env's), and the schema of shaping=ssrs is derived from the dataclass."""
+    from pathlib import Path
+
+    from omegaconf import OmegaConf
+
+    from ssrs_torchrl import schema
+    from ssrs_torchrl.ssrs import SSRSConfig
+
+    conf = Path(__file__).resolve().parents[1] / "conf" / "shaping"
+    def load(name):  # OmegaConf reads the yaml as Hydra does (1e-3 is a float), interpolations left as written
+        return OmegaConf.to_container(OmegaConf.load(conf / name), resolve=False)
+
+    section = {k: v for k, v in load("ssrs.yaml").items() if k not in ("name", "_registry_")}
+    potential = load("ssrs_potential.yaml")
+    defaults = SSRSConfig.defaults()
+    assert set(section) | {"gamma", "potential_scale"} == set(defaults)
+    for key, value in section.items():
+        expected = list(defaults[key]) if isinstance(defaults[key], tuple) else defaults[key]
+        assert value == expected or key == "n_z", (key, value, expected)
+    assert potential["potential_scale"] == defaults["potential_scale"] and potential["gamma"] == "${algo.gamma}"
+    assert {r.key for r in schema.SSRS.rules} == set(section)
+    assert {r.key for r in schema.SSRS_POTENTIAL.rules} == set(defaults)
 
 
 # ---- state ------------------------------------------------------------------------------------------------------

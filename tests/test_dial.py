@@ -33,7 +33,7 @@ def test_base_weight_zero_is_the_literal_paper_and_one_is_balanced(estimator):
     balanced = SSRSLoss(estimator)(td)["loss_r"]
     torch.testing.assert_close(SSRSLoss(estimator, base_weight=0.0)(td)["loss_r"], literal)
     torch.testing.assert_close(SSRSLoss(estimator, base_weight=1.0)(td)["loss_r"], balanced)
-    with pytest.raises(ValueError, match="shaping.base_weight"):
+    with pytest.raises(ValueError, match=r"SSRSLoss base_weight=1.5 must lie in \[0, 1\]"):
         SSRSLoss(estimator, base_weight=1.5)
 
 

@@ -183,7 +183,7 @@ def test_bad_arguments_are_refused():  # (a reward outside Z is left out: tests/
         with pytest.raises(ValueError, match=match):
             SSRSLoss(est, **kwargs)
     for lam in (0.0, 1.5):  # λ is the estimator's: refused where it is set, for the loss and every relabel
-        with pytest.raises(ValueError, match="shaping.threshold"):
+        with pytest.raises(ValueError, match=r"RewardEstimator threshold=.* \(λ\) must lie in \(0, 1\]"):
             est.threshold = lam
     assert SSRSLoss(est).threshold == est.threshold == 0.8
 

@@ -15,4 +15,4 @@ class SSRSPotentialShaping(SSRSShaping):
     name = "ssrs_potential"
 
     def __init__(self, cfg, ctx):
-        super().__init__(cfg, ctx, mode="potential", gamma=float(cfg.gamma), potential_scale=float(cfg.potential_scale))
+        super().__init__(cfg, ctx, mode="potential")  # gamma and potential_scale: read from the section by name

@@ -13,32 +13,24 @@ from ssrs_torchrl.envs import STATE_KEY
 from ssrs_torchrl.probe import probe_rank_corrs
 from ssrs_torchrl.shaping.base import Shaping, ShapingContext
 from ssrs_torchrl.ssrs.component import SSRS
+from ssrs_torchrl.ssrs.config import SSRSConfig
 
 #: what the estimator reads of a transition (its views are made from these): all the labelled store keeps
 
 
-def ssrs_arguments(cfg, ctx: ShapingContext) -> dict:
-    """The :class:`SSRS` keyword arguments a ``shaping/`` config section and the run's context give."""
-    info = ctx.info
+def ssrs_arguments(cfg, ctx: ShapingContext, **overrides) -> dict:
+    """The :class:`SSRS` arguments a ``shaping/`` config section and the run's context give: every
+    :class:`SSRSConfig` field the section holds, read by name (``overrides`` on top), and the run's keys, views,
+    network and seed."""
     # never larger than the replay buffer it draws from (it only ever holds rewarded transitions)
     capacity = int(cfg.labelled_capacity) if ctx.buffer_size is None else min(int(cfg.labelled_capacity), int(ctx.buffer_size))
     views = {}
     for kind in ("weak", "strong"):
         spec = ctx.augment[kind]
         views[kind] = OmegaConf.to_container(spec, resolve=True) if OmegaConf.is_config(spec) else dict(spec)
-    every_env_steps = cfg.get("update_every_env_steps")
-    return dict(
-        obs_key=STATE_KEY, discrete_actions=info.discrete_actions, n_z=int(cfg.n_z), threshold=float(cfg.threshold),
-        beta=float(cfg.beta), p_u=float(cfg.p_u), c=float(cfg.c), base_supervision=cfg.base_supervision,
-        monotonicity=bool(cfg.monotonicity), strong_mask=bool(cfg.strong_mask),
-        labelled_confidence_mask=bool(cfg.labelled_confidence_mask), base_weight=float(cfg.base_weight),
-        target_shaped_fraction=None if cfg.target_shaped_fraction is None else float(cfg.target_shaped_fraction),
-        mode=cfg.mode, relabel_every=int(cfg.relabel_every), adaptive_p_u=bool(cfg.adaptive_p_u),
-        update_every=int(cfg.update_every), update_every_env_steps=None if every_env_steps is None else int(every_env_steps),
-        lr=float(cfg.lr), hidden=list(cfg.hidden), dropout=float(cfg.dropout), labelled_capacity=capacity,
-        labelled_batch_size=int(cfg.labelled_batch_size), weak=views["weak"], strong=views["strong"],
-        network=ctx.network, seed=ctx.seed,
-    )
+    return dict(obs_key=STATE_KEY, discrete_actions=ctx.info.discrete_actions,
+                config=SSRSConfig.from_section(cfg, labelled_capacity=capacity, **overrides),
+                weak=views["weak"], strong=views["strong"], network=ctx.network, seed=ctx.seed)
 
 
 class SSRSShaping(SSRS, Shaping):
@@ -58,7 +50,7 @@ class SSRSShaping(SSRS, Shaping):
     name = "ssrs"
 
     def __init__(self, cfg, ctx: ShapingContext, **overrides):
-        SSRS.__init__(self, ctx.info.obs_dim, ctx.info.action_dim, ctx.base_reward, **{**ssrs_arguments(cfg, ctx), **overrides})
+        SSRS.__init__(self, ctx.info.obs_dim, ctx.info.action_dim, ctx.base_reward, **ssrs_arguments(cfg, ctx, **overrides))
 
     def update(self, batch: TensorDictBase, step: int) -> dict:
         return self.step(batch, update=step)

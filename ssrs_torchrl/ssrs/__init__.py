@@ -9,7 +9,7 @@ from importlib import import_module
 
 #: public name -> the submodule defining it
 _WHERE = {
-    "SSRS": "component", "MODES": "component",
+    "SSRS": "component", "MODES": "config", "SSRSConfig": "config",
     "RewardSet": "estimator", "RewardEstimator": "estimator", "RewardNet": "estimator", "EstimatorOutput": "estimator",
     "SSRSLoss": "objectives",
     "SSRSRelabel": "relabel", "BufferRelabel": "relabel", "adaptive_p_u": "relabel",

@@ -21,7 +21,8 @@ The trainer's plug-in (:class:`ssrs_torchrl.shaping.ssrs.SSRSShaping`) is this c
 from __future__ import annotations
 
 import logging
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
+from dataclasses import fields, replace
 
 import torch
 from tensordict import NestedKey, TensorDictBase
@@ -35,6 +36,7 @@ from ssrs_torchrl.errors import check_finite, require_keys
 from ssrs_torchrl.models import DEFAULT_NETWORK, NetworkFactory
 from ssrs_torchrl.optim import make_adam
 from ssrs_torchrl.seeding import stream_seed
+from ssrs_torchrl.ssrs.config import MODES, SSRSConfig  # noqa: F401 (MODES: re-exported)
 from ssrs_torchrl.ssrs.control import ShapedFractionController
 from ssrs_torchrl.ssrs.estimator import RewardEstimator, RewardSet
 from ssrs_torchrl.ssrs.objectives import SSRSLoss
@@ -43,9 +45,8 @@ from ssrs_torchrl.ssrs.relabel import ADAPTIVE_P_U_MAX, BufferRelabel, SSRSRelab
 
 log = logging.getLogger(__name__)
 
-#: ``sample``: the relabel transform shapes each sampled batch; ``buffer``: Algorithm 1, shaped rewards persisted in
-#: storage; ``potential``: F = γΦ(s') − Φ(s) from the estimator added to every sampled reward
-MODES = ("sample", "buffer", "potential")
+#: MODES: ``sample``: the relabel transform shapes each sampled batch; ``buffer``: Algorithm 1, shaped rewards persisted
+#: in storage; ``potential``: F = γΦ(s') − Φ(s) from the estimator added to every sampled reward
 #: the views SSRS makes of the states when none are named: a little Gaussian noise and the paper's entropy augmentation
 DEFAULT_WEAK = {"name": "gaussian", "sigma": 0.1}
 DEFAULT_STRONG = {"name": "entropy", "n_chunks": 16}
@@ -91,23 +92,9 @@ class SSRS(nn.Module):
             ``("next", obs_key)``. Defaults to ``"observation"``.
         action_key (NestedKey): the action entry. Defaults to ``"action"``.
         discrete_actions (bool): actions are indices or one-hot vectors. Defaults to ``False``.
-        n_z (int): N_z, the capacity of Z (≥ 2). Defaults to ``2`` (a binary reward).
-        threshold (float): λ in (0, 1]. Defaults to ``0.8``.
-        p_u (float): the share of sampled unlabelled transitions that may be shaped. Defaults to ``0.1``.
-        beta, c, base_supervision, monotonicity, strong_mask, labelled_confidence_mask, base_weight: the loss and
-            the estimator, see :class:`SSRSLoss` and :class:`RewardEstimator`.
-        target_shaped_fraction (float, optional): φ*, the share of unlabelled rows to hold shaped
-            (:class:`ShapedFractionController`). Defaults to ``None`` (off).
-        mode (str): one of :data:`MODES`. Defaults to ``"sample"``.
-        relabel_every (int): ``mode="buffer"``: env steps between relabelling passes. Defaults to ``1000``.
-        adaptive_p_u (bool): the authors' p_u schedule (:func:`adaptive_p_u`). Defaults to ``False``.
-        gamma, potential_scale (float): ``mode="potential"``: the backbone's discount and Φ's multiplier.
-        update_every (int): backbone updates per estimator step. Defaults to ``25``.
-        update_every_env_steps (int, optional): env steps per estimator step instead. Defaults to ``None``.
-        lr (float): the estimator's Adam learning rate. Defaults to ``1e-3``.
-        hidden (sequence of int), dropout (float): the estimator's heads. Defaults to ``(128, 64, 32)``, ``0.2``.
-        labelled_capacity (int): size of the labelled store. Defaults to ``100_000``.
-        labelled_batch_size (int): labelled rows added to each estimator batch. Defaults to ``64``.
+        config (SSRSConfig, optional): every knob of the method (N_z, λ, β, p_u, φ*, the mode, the cadence, the
+            estimator's size and optimiser...), each with its default and range: :class:`SSRSConfig`.
+        **knobs: the same knobs as keyword arguments, over ``config``'s (``SSRS(..., p_u=0.2, update_every=5)``).
         weak, strong (str or mapping): the views, an augmentation name of :data:`ssrs_torchrl.augment.AUGMENTATIONS`
             or a mapping with ``name`` and its keyword arguments. Defaults to :data:`DEFAULT_WEAK`, :data:`DEFAULT_STRONG`.
         network (NetworkFactory): builds the estimator's heads. Defaults to ReLU MLPs.
@@ -138,83 +125,52 @@ class SSRS(nn.Module):
         obs_key: NestedKey = "observation",
         action_key: NestedKey = "action",
         discrete_actions: bool = False,
-        n_z: int = 2,
-        threshold: float = 0.8,
-        beta: float = 0.5,
-        p_u: float = 0.1,
-        c: float = 0.5,
-        base_supervision: str = "balanced",
-        monotonicity: bool = True,
-        strong_mask: bool = False,
-        labelled_confidence_mask: bool = False,
-        base_weight: float = 1.0,
-        target_shaped_fraction: float | None = None,
-        mode: str = "sample",
-        relabel_every: int = 1000,
-        adaptive_p_u: bool = False,
-        gamma: float = 0.99,
-        potential_scale: float = 1.0,
-        update_every: int = 25,
-        update_every_env_steps: int | None = None,
-        lr: float = 1e-3,
-        hidden: Sequence[int] = (128, 64, 32),
-        dropout: float = 0.2,
-        labelled_capacity: int = 100_000,
-        labelled_batch_size: int = 64,
+        config: SSRSConfig | None = None,
         weak: str | Mapping | None = None,
         strong: str | Mapping | None = None,
         network: NetworkFactory = DEFAULT_NETWORK,
         seed: int | None = None,
+        **knobs,
     ):
         super().__init__()
         if base_reward is None:
             raise ValueError("SSRS base_reward is None: SSRS needs r0, the reward of the transitions where nothing "
-                             "happened (a sparse reward); a dense reward has none (Hydra: env.base_reward).")
-        if int(n_z) < 2:
-            raise ValueError(f"SSRS n_z={n_z} is below 2: Z needs the base reward and at least one other value "
-                             "(Hydra: shaping.n_z).")
-        if mode not in MODES:
-            raise ValueError(f"SSRS mode={mode!r}; choose one of {MODES} (Hydra: shaping.mode).")
-        if int(update_every) < 1:
-            raise ValueError(f"SSRS update_every={update_every} must be >= 1 (Hydra: shaping.update_every).")
-        if update_every_env_steps is not None and int(update_every_env_steps) < 1:
-            raise ValueError(f"SSRS update_every_env_steps={update_every_env_steps} must be >= 1 or None "
-                             "(Hydra: shaping.update_every_env_steps).")
-        if not float(lr) > 0:
-            raise ValueError(f"SSRS lr={lr} must be > 0 (Hydra: shaping.lr).")
-        for name, value in (("labelled_capacity", labelled_capacity), ("labelled_batch_size", labelled_batch_size),
-                            ("relabel_every", relabel_every)):
-            if int(value) < 1:
-                raise ValueError(f"SSRS {name}={value} must be >= 1 (Hydra: shaping.{name}).")
+                             "happened (a sparse reward); a dense reward has none.")
+        unknown = sorted(set(knobs) - {f.name for f in fields(SSRSConfig)})
+        if unknown:
+            raise TypeError(f"SSRS got an unexpected argument {unknown[0]!r}; its knobs are the fields of SSRSConfig: "
+                            f"{', '.join(f.name for f in fields(SSRSConfig))}.")
+        #: every knob, checked (:class:`SSRSConfig`): ``config`` with the keyword arguments on top
+        self.config = cfg = replace(config or SSRSConfig(), **knobs)
         self.obs_key, self.action_key = obs_key, action_key
         self.next_obs_key = ("next", *_nested(obs_key))
         #: what the estimator reads of a transition (its views are made from these): all the labelled store keeps
         self.source_keys = [obs_key, action_key, self.next_obs_key, ("next", "reward")]
-        self.reward_set = RewardSet(int(n_z), base_reward)
+        self.reward_set = RewardSet(int(cfg.n_z), base_reward)
         self.estimator = RewardEstimator(
             obs_dim, action_dim, self.reward_set, obs_key=obs_key, action_key=action_key,
-            discrete_actions=discrete_actions, hidden=list(hidden), dropout=float(dropout), c=float(c),
-            threshold=float(threshold), network=network,  # λ is held here, read by the loss and the relabel
+            discrete_actions=discrete_actions, hidden=list(cfg.hidden), dropout=float(cfg.dropout), c=float(cfg.c),
+            threshold=float(cfg.threshold), network=network,  # λ is held here, read by the loss and the relabel
         )
         self.loss = SSRSLoss(
-            self.estimator, beta=float(beta), base_supervision=base_supervision, monotonicity=bool(monotonicity),
-            strong_mask=bool(strong_mask), labelled_confidence_mask=bool(labelled_confidence_mask),
-            base_weight=float(base_weight),
+            self.estimator, beta=float(cfg.beta), base_supervision=cfg.base_supervision, monotonicity=bool(cfg.monotonicity),
+            strong_mask=bool(cfg.strong_mask), labelled_confidence_mask=bool(cfg.labelled_confidence_mask),
+            base_weight=float(cfg.base_weight),
         )
         leaf = _nested(obs_key)[-1]
         self.loss.set_keys(weak_state=f"{leaf}_weak", strong_state=f"{leaf}_strong", next_weak_state=("next", f"{leaf}_weak"),
                            next_strong_state=("next", f"{leaf}_strong"), action=action_key)
         # the window is sized for the smallest candidate share, so for the adaptive schedule's largest p_u
-        target = None if target_shaped_fraction is None else float(target_shaped_fraction)
-        self.controller = ShapedFractionController(target, p_u=ADAPTIVE_P_U_MAX if adaptive_p_u else float(p_u))
-        self.optimizer = make_adam(self.estimator.parameters(), lr=float(lr))
-        self.update_every = int(update_every)
-        self.update_every_env_steps = None if update_every_env_steps is None else int(update_every_env_steps)
+        target = None if cfg.target_shaped_fraction is None else float(cfg.target_shaped_fraction)
+        self.controller = ShapedFractionController(target, p_u=ADAPTIVE_P_U_MAX if cfg.adaptive_p_u else float(cfg.p_u))
+        self.optimizer = make_adam(self.estimator.parameters(), lr=float(cfg.lr))
+        self.update_every = int(cfg.update_every)
+        self.update_every_env_steps = None if cfg.update_every_env_steps is None else int(cfg.update_every_env_steps)
         weak, strong = weak if weak is not None else DEFAULT_WEAK, strong if strong is not None else DEFAULT_STRONG
         self._views = [self._make_views(weak, strong, seed, "main"), self._make_views(weak, strong, seed, "labelled")]
-        self.mode = mode
-        self.adaptive = bool(adaptive_p_u)
-        self.relabel_every = int(relabel_every)
+        self.mode = cfg.mode
+        self.adaptive = bool(cfg.adaptive_p_u)
+        self.relabel_every = int(cfg.relabel_every)
         # schedules and counters are buffers, so they are in the checkpoint with the rest of the module
         self.register_buffer("next_relabel", torch.tensor(self.relabel_every))
         self.register_buffer("estimator_updates", torch.zeros((), dtype=torch.long))
@@ -227,16 +183,16 @@ class SSRS(nn.Module):
         self._outside_values: set[float] = set()
         self._reward_counts: dict[float, int] = {}  # observed rows by reward value (the r0 check)
         self._warned: set[str] = set()  # each mis-wiring warning once
-        if mode == "potential":
-            self.relabel = PotentialShaping(self.estimator, gamma=float(gamma), scale=float(potential_scale))
+        if cfg.mode == "potential":
+            self.relabel = PotentialShaping(self.estimator, gamma=float(cfg.gamma), scale=float(cfg.potential_scale))
         else:
-            relabel_cls = SSRSRelabel if mode == "sample" else BufferRelabel
-            self.relabel = relabel_cls(self.estimator, p_u=float(p_u), controller=self.controller,
+            relabel_cls = SSRSRelabel if cfg.mode == "sample" else BufferRelabel
+            self.relabel = relabel_cls(self.estimator, p_u=float(cfg.p_u), controller=self.controller,
                                        seed=None if seed is None else stream_seed(seed, "relabel"))
         #: the reward the backbone's loss must read: ``("next", "reward")`` unless ``mode="buffer"``
         self.backbone_reward_key = self.relabel.shaped_reward_key
-        self.labelled = dump_filled_rows_only(
-            TensorDictReplayBuffer(storage=LazyTensorStorage(int(labelled_capacity)), batch_size=int(labelled_batch_size)))
+        self.labelled = dump_filled_rows_only(TensorDictReplayBuffer(
+            storage=LazyTensorStorage(int(cfg.labelled_capacity)), batch_size=int(cfg.labelled_batch_size)))
 
     @classmethod
     def from_env(cls, env, base_reward: float, *, obs_key: NestedKey = "observation", action_key: NestedKey | None = None,

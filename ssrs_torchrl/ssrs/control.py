@@ -92,10 +92,9 @@ class ShapedFractionController(nn.Module):
     def __init__(self, target: float | None = None, *, p_u: float = 1.0):
         super().__init__()
         if target is not None and not 0.0 <= target <= 1.0:
-            raise ValueError(f"ShapedFractionController target={target} (φ*) must lie in [0, 1] "
-                             "(Hydra: shaping.target_shaped_fraction).")
+            raise ValueError(f"ShapedFractionController target={target} (φ*) must lie in [0, 1].")
         if target and not 0.0 < p_u <= 1.0:
-            raise ValueError(f"ShapedFractionController p_u={p_u} must lie in (0, 1] for a φ* target (Hydra: shaping.p_u).")
+            raise ValueError(f"ShapedFractionController p_u={p_u} must lie in (0, 1] for a φ* target.")
         self.target = target
         self.register_buffer("offset", torch.tensor(-torch.inf if target == 0 else 0.0))
         # the pooled candidates (newest first) and how many of its slots are filled: in the checkpoint

@@ -49,7 +49,7 @@ class RewardSet(nn.Module):
         if int(capacity) < 2:
             raise ValueError(
                 f"RewardSet capacity={capacity} (N_z) is below 2: Z needs the base reward and at least one "
-                "other value (Hydra: shaping.n_z)."
+                "other value."
             )
         self.capacity = int(capacity)
         self.atol = float(atol)
@@ -163,7 +163,7 @@ class RewardNet(nn.Module):
     ):
         super().__init__()
         if not 0.0 <= c <= 1.0:
-            raise ValueError(f"RewardEstimator c={c} must lie in [0, 1] (Hydra: shaping.c).")
+            raise ValueError(f"RewardEstimator c={c} must lie in [0, 1].")
         self.reward_set = reward_set
         self.discrete_actions = discrete_actions
         self.obs_dim, self.action_dim = int(obs_dim), int(action_dim)
@@ -283,7 +283,7 @@ class RewardEstimator(TensorDictModule):
     @threshold.setter
     def threshold(self, value: float) -> None:
         if not 0.0 < float(value) <= 1.0:
-            raise ValueError(f"RewardEstimator threshold={value} (λ) must lie in (0, 1] (Hydra: shaping.threshold).")
+            raise ValueError(f"RewardEstimator threshold={value} (λ) must lie in (0, 1].")
         self.__dict__["_threshold"] = float(value)
 
     @property

@@ -8,9 +8,8 @@ from tensordict import NestedKey, TensorDict, TensorDictBase
 from torchrl.objectives import LossModule
 
 from ssrs_torchrl.errors import require_keys
+from ssrs_torchrl.ssrs.config import BASE_SUPERVISION
 from ssrs_torchrl.ssrs.estimator import RewardEstimator
-
-BASE_SUPERVISION = ("balanced", "uniform", "none")
 
 
 class SSRSLoss(LossModule):
@@ -103,13 +102,12 @@ class SSRSLoss(LossModule):
     ):
         super().__init__()
         if not 0.0 <= base_weight <= 1.0:
-            raise ValueError(f"SSRSLoss base_weight={base_weight} must lie in [0, 1] (Hydra: shaping.base_weight).")
+            raise ValueError(f"SSRSLoss base_weight={base_weight} must lie in [0, 1].")
         self.base_weight = float(base_weight)
         if not 0.0 <= beta <= 1.0:
-            raise ValueError(f"SSRSLoss beta={beta} must lie in [0, 1] (Hydra: shaping.beta).")
+            raise ValueError(f"SSRSLoss beta={beta} must lie in [0, 1].")
         if base_supervision not in BASE_SUPERVISION:
-            raise ValueError(f"SSRSLoss base_supervision={base_supervision!r}; choose one of {BASE_SUPERVISION} "
-                             "(Hydra: shaping.base_supervision).")
+            raise ValueError(f"SSRSLoss base_supervision={base_supervision!r}; choose one of {BASE_SUPERVISION}.")
         self.estimator = estimator
         self.beta = float(beta)
         self.base_supervision = base_supervision

@@ -61,7 +61,7 @@ class PotentialShaping(BufferTransform):
                  shaped_reward_key=("next", "reward"), reward_env_key=("next", "reward_env"),
                  bonus_key=("next", "potential_bonus"), terminated_key=("next", "terminated")):
         if not 0.0 <= gamma <= 1.0:
-            raise ValueError(f"PotentialShaping gamma={gamma} must lie in [0, 1] (Hydra: shaping.gamma).")
+            raise ValueError(f"PotentialShaping gamma={gamma} must lie in [0, 1].")
         super().__init__(in_keys=[estimator.obs_key, estimator.next_obs_key, reward_key, terminated_key],
                          out_keys=[shaped_reward_key, reward_env_key, bonus_key, "potential"])
         self.__dict__["_estimator"] = estimator  # a reference: the buffer must not own (or eval()) the live estimator

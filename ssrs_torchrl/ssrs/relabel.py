@@ -74,7 +74,7 @@ class SSRSRelabel(BufferTransform):
         seed: int | None = None,
     ):
         if not 0.0 <= p_u <= 1.0:
-            raise ValueError(f"SSRSRelabel p_u={p_u} must lie in [0, 1] (Hydra: shaping.p_u).")
+            raise ValueError(f"SSRSRelabel p_u={p_u} must lie in [0, 1].")
         super().__init__(in_keys=[reward_key], out_keys=[shaped_reward_key, reward_env_key, shaped_flag_key])
         self.__dict__["_estimator"] = estimator  # unregistered on purpose, see the class docstring
         self.__dict__["_controller"] = controller or ShapedFractionController()  # the plug-in owns and saves it
@@ -182,7 +182,7 @@ class BufferRelabel:
                  controller: ShapedFractionController | None = None, chunk_size: int = 65536,
                  seed: int | None = None):
         if not 0.0 <= p_u <= 1.0:
-            raise ValueError(f"BufferRelabel p_u={p_u} must lie in [0, 1] (Hydra: shaping.p_u).")
+            raise ValueError(f"BufferRelabel p_u={p_u} must lie in [0, 1].")
         self.estimator, self.p_u = estimator, float(p_u)
         self.controller = controller or ShapedFractionController()
         self.reward_key, self.shaped_reward_key, self.shaped_flag_key = reward_key, shaped_reward_key, shaped_flag_key
