@@ -30,7 +30,10 @@ from pathlib import Path
 
 import numpy as np
 
-PLAN = Path(__file__).resolve().parents[2] / "conf" / "experiment" / "confirm_pointmaze_medium.yaml"
+#: the plan, in a checkout's conf/ (an installed package has the same file under ssrs_torchrl/conf/)
+PLAN = next((p for p in (Path(__file__).resolve().parents[level] / conf / "experiment" / "confirm_pointmaze_medium.yaml"
+                         for level, conf in ((2, "conf"), (1, "conf"))) if p.is_file()),
+            Path(__file__).resolve().parents[2] / "conf" / "experiment" / "confirm_pointmaze_medium.yaml")
 FLOOR, ORACLE, PRIMARY_ARM = "floor", "oracle", "ssrs_target_0.02"
 #: the secondary family, Holm-adjusted together: five arms against the floor, then three between arms
 SECONDARY = (("ssrs", FLOOR), ("supervised_target_0.02", FLOOR), ("placebo_0.02", FLOOR),
@@ -204,6 +207,8 @@ def planned_seeds(plan: Path = PLAN) -> list[int]:
     """Every seed the plan's sweep runs: the integers of its ``hydra.sweeper.params.seeds`` lists."""
     import yaml
 
+    if not plan.is_file():
+        raise SystemExit(f"error: no plan at {plan}: pass the committed plan with --plan <conf/experiment/....yaml>")
     params = ((yaml.safe_load(plan.read_text()) or {}).get("hydra") or {}).get("sweeper", {}).get("params", {})
     if "seeds" not in params:
         raise SystemExit(f"error: {plan} names no hydra.sweeper.params.seeds: it is not the confirmatory plan")
