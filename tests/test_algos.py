@@ -258,7 +258,12 @@ def test_lean_discrete_sac_loss_gives_torchrls_discrete_sac_losses_and_gradients
         if k % 2:
             batch["priority_weight"] = torch.rand(batch.shape)
         (o1, g1, e1), (o2, g2, e2) = step(ours.loss, batch.clone()), step(theirs, batch.clone())
-        assert set(o1.keys()) == set(o2.keys()) == {"loss_actor", "loss_qvalue", "loss_alpha", "alpha", "entropy"}
+        assert set(o2.keys()) == {"loss_actor", "loss_qvalue", "loss_alpha", "alpha", "entropy"}
+        assert set(o1.keys()) == set(o2.keys()) | {"q_mean"}  # ours also reports the Q of the batch's actions
+        state_key, _, qnets, _ = ours.loss._lean_parts()
+        q = torch.stack([qnet(batch[state_key]) for qnet in qnets])  # both Q nets, every action
+        taken = q.gather(-1, batch["action"].argmax(-1).expand(2, -1).unsqueeze(-1))
+        assert torch.allclose(o1["q_mean"], taken.mean(), atol=1e-6)
         for term in o2.keys():
             assert torch.allclose(o1[term], o2[term], rtol=1e-5, atol=1e-6), (k, term, o1[term], o2[term])
         assert [g is None for g in g1] == [g is None for g in g2] and all(g is not None for g in g1)

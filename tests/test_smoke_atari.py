@@ -63,6 +63,13 @@ def test_every_game_backbone_and_shaping(tmp_path, game, algo, shaping):
         overrides.remove("shaping.labelled_batch_size=8")
     check(train(make_cfg(*overrides), tmp_path), game, algo)
     assert (tmp_path / "summary.json").exists()
+    # the soft actor-critic's temperature, entropy and Q (what decides whether it stalls)
+    for name in ("alpha", "entropy", "q_mean") if algo == "discrete_sac" else ():
+        values = read_scalar(tmp_path / "metrics" / "scalars" / "train" / f"{name}.csv")
+        assert values and all(math.isfinite(v) for _, v in values), name
+    if algo == "discrete_sac":
+        log_h = math.log(18)  # the entropy of a policy over Atari's 18 actions is at most log 18
+        assert all(0 <= v <= log_h + 1e-5 for _, v in read_scalar(tmp_path / "metrics" / "scalars" / "train" / "entropy.csv"))
     if shaping == "ssrs":
         assert (tmp_path / "metrics" / "scalars" / "ssrs" / "heldout_specificity.csv").exists()
         scored = stored_a_reward(tmp_path)

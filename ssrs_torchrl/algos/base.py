@@ -66,6 +66,11 @@ class Backbone:
         metrics = {f"train/{k}": v.detach() for k, v in terms.items()}
         if "pred_value" in out.keys():  # the critic's scale (DDPG, C51): what a shaping bonus is measured against
             metrics["train/q_mean"] = out.get("pred_value").detach().float().mean()
+        # what decides whether a soft actor-critic explores or settles: its temperature, the policy's entropy and
+        # the soft Q (mostly entropy bonus while α is large; docs/atari_protocol.md)
+        for key in ("alpha", "entropy", "q_mean"):
+            if key in out.keys():
+                metrics[f"train/{key}"] = out.get(key).detach().float().mean()
         return metrics
 
     def _check_reward_bounds(self, reward: torch.Tensor) -> None:

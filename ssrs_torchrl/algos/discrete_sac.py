@@ -82,7 +82,7 @@ class LeanDiscreteSACLoss(LeanLoss, DiscreteSACLoss):
         ...                           "done": torch.zeros(6, 1, dtype=torch.bool),
         ...                           "terminated": torch.zeros(6, 1, dtype=torch.bool)}}, [6])
         >>> sorted(loss(td).keys())
-        ['alpha', 'entropy', 'loss_actor', 'loss_alpha', 'loss_qvalue']
+        ['alpha', 'entropy', 'loss_actor', 'loss_alpha', 'loss_qvalue', 'q_mean']
     """
 
     def forward(self, tensordict: TensorDictBase) -> TensorDict:
@@ -115,7 +115,8 @@ class LeanDiscreteSACLoss(LeanLoss, DiscreteSACLoss):
         expected_log_prob = (log_prob * prob).sum(-1).detach()
         loss_alpha = self._reduce_loss(self._alpha_loss(expected_log_prob), tensordict=tensordict, weights=weights)
         return TensorDict({"loss_actor": loss_actor, "loss_qvalue": loss_qvalue, "loss_alpha": loss_alpha,
-                           "alpha": alpha, "entropy": -expected_log_prob.mean()}, batch_size=[])
+                           "alpha": alpha, "entropy": -expected_log_prob.mean(),
+                           "q_mean": chosen.detach().mean()}, batch_size=[])
 
     def _bind(self):
         actor, qvalue = self.actor_network, self.qvalue_network
