@@ -99,7 +99,8 @@ def integer_sign_flip_p(d, unit: float = UNIT, alternative: str = "greater") -> 
 
 
 def _g(d, gap, axis=-1):
-    return np.mean(d, axis=axis) / np.mean(gap, axis=axis)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.mean(d, axis=axis) / np.mean(gap, axis=axis)
 
 
 def intervals(d, gap, reps: int = REPS, seed: int = 0, size: float = 0.95) -> dict[str, tuple[float, float]]:
@@ -115,6 +116,8 @@ def intervals(d, gap, reps: int = REPS, seed: int = 0, size: float = 0.95) -> di
     from ssrs_torchrl.analysis.paired import paired_bootstrap
 
     d, gap = np.asarray(d, dtype=float), np.asarray(gap, dtype=float)
+    if d.size < 2 or abs(gap.mean()) < 1e-12:  # no interval from one seed, no G without a gap
+        return {name: (float("nan"), float("nan")) for name in ("bca", "percentile", "t")}
     g = float(_g(d, gap))
     if np.allclose(d, g * gap, rtol=0, atol=1e-12):  # every resample gives G itself: BCa's bias term is undefined
         bca = (g, g)
@@ -125,8 +128,8 @@ def intervals(d, gap, reps: int = REPS, seed: int = 0, size: float = 0.95) -> di
         bca = (float(ci.low), float(ci.high))
     _, (_, p_lo, p_hi) = paired_bootstrap(d, gap, reps=reps, seed=seed, size=size)
     half = stats.t.ppf((1 + size) / 2, d.size - 1) * d.std(ddof=1) / np.sqrt(d.size)
-    return {"bca": bca, "percentile": (p_lo, p_hi),
-            "t": ((d.mean() - half) / gap.mean(), (d.mean() + half) / gap.mean())}
+    t_ends = sorted(((d.mean() - half) / gap.mean(), (d.mean() + half) / gap.mean()))  # ordered under a gap < 0 too
+    return {"bca": bca, "percentile": (p_lo, p_hi), "t": (t_ends[0], t_ends[1])}
 
 
 def holm(pvalues) -> list[float]:
