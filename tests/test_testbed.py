@@ -1,6 +1,7 @@
 """The test bed's protocol: fresh paired evaluation episodes, provenance in summary.json, HER then SSRS, the
 shared probe set and the paired statistics with their verdict rule."""
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -297,3 +298,46 @@ def test_the_paired_command_prints_the_verdicts_and_the_runs_the_rule_asks_for_n
             "seed=5,6,7,8,9 +arm=plain,oracle,ssrs,her_ssrs,her\n") in out
     with pytest.raises(SystemExit, match="no floor and oracle runs"):
         paired.main([str(tmp_path / "nothing")])
+
+
+# ---- the README's and docs' numbers recompute from the committed runs -------------------------------------------
+
+RESULTS = Path(__file__).resolve().parents[1] / "results"
+
+
+def test_the_readmes_test_bed_verdicts_recompute_from_the_committed_runs():
+    """Each verdict line of the README's answer (G [95 % CI], p) is what analysis.paired gives on results/."""
+    from ssrs_torchrl.analysis import paired
+    from ssrs_torchrl.analysis.stats import load_runs
+
+    readme = " ".join((RESULTS.parent / "README.md").read_text().split())  # the claims wrap across lines
+    runs = load_runs(RESULTS / "testbed_pointmaze_medium_v2", RESULTS / "testbed_pointmaze_medium_v2_seeds5-9")
+    (block,) = [b for b in paired.find_blocks(runs) if b.code == "860d2a6"]
+    found = {arm: results[paired.PRIMARY] for arm, ref, results in paired.block_comparisons(block) if ref == "floor"}
+
+    def claim(g):
+        return f"G {g[0]:.2f} [{g[1]:.2f}, {g[2]:.2f}]".replace("-", "−")
+
+    assert f"{claim(found['ssrs_target_0.02'].g)}, p = {found['ssrs_target_0.02'].p_greater:.3f}" in readme
+    assert f"{claim(found['supervised'].g)}, p = {found['supervised'].p_greater:.2f}" in readme
+    assert f"{claim(found['ssrs_potential (scale 50)'].g)}, p = {found['ssrs_potential (scale 50)'].p_greater:.2f}" in readme
+    g = found["ssrs"].g  # printed −0.00: the rounding of a small negative
+    assert f"G −0.00 [{g[1]:.2f}, {g[2]:.2f}]".replace("-", "−") in readme and abs(g[0]) < 0.005
+
+
+def test_the_population_calibrations_gap_in_the_docs_recomputes_from_its_runs():
+    from ssrs_torchrl.analysis import confirm, paired
+    from ssrs_torchrl.analysis.stats import load_runs
+
+    runs = load_runs(RESULTS / "calibrate_population_pointmaze_medium")
+    auc = {(paired.arm_name(r), r.seed): paired.run_scores(r)["auc"] for r in runs}
+    seeds = sorted(s for arm, s in auc if arm == "floor")
+    assert seeds == list(range(200, 208))
+    floor, oracle = (np.mean([auc[arm, s] for s in seeds]) for arm in ("floor", "oracle"))
+    gap = oracle - floor
+    assert gap < 0.2  # the criterion, not met at 64²
+    testbed = (RESULTS.parent / "docs" / "testbed.md").read_text()
+    assert f"| **64²** (populations, seeds 200–207) | `a9fd4c2` | {floor:.3f}" in testbed
+    assert f"| {oracle:.3f} (" in testbed and f"**{gap:.3f}**" in testbed
+    assert f"at {gap:.3f} over 8 seeds" in " ".join((RESULTS.parent / "README.md").read_text().split())
+    assert f"would ask for {confirm.planned_n(gap)} seeds a cell" in (RESULTS.parent / "docs" / "confirmatory.md").read_text()
