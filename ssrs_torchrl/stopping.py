@@ -147,16 +147,22 @@ def local_sweep_job(sweep: LocalSweep):
 
     Yields its :class:`StopRequested`, installed before anything heavy starts, so a signal that arrives while
     the job starts up still stops it. A signal to the job alone stops the sweep too: no job starts after it."""
-    with sweep.job(), StopRequested() as stop:
-        try:
-            yield stop
-        except SystemExit as err:
-            if stop.signum is None or err.code != 128 + stop.signum:
-                raise
-            # returning, not exiting: joblib takes a worker that exits for a crash, and kills the others mid-save
-        finally:
-            if stop.signum is not None:
-                sweep.stop(stop.signum)
+    with sweep.job():
+        with StopRequested() as stop:
+            try:
+                yield stop
+            except SystemExit as err:
+                if stop.signum is None or err.code != 128 + stop.signum:
+                    raise
+                # returning, not exiting: joblib takes a worker that exits for a crash, and kills the others mid-save
+            finally:
+                if stop.signum is not None:
+                    sweep.stop(stop.signum)
+        if stop.signum is not None and signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+            # a joblib worker of a stopped sweep (the sweep's own process keeps its handler): a Ctrl-C reaches it
+            # twice, from the terminal and passed on by the sweep's process, and the second copy may come after
+            # this job saved and returned, where it would be a KeyboardInterrupt inside joblib (exit -2, not 130)
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 class StopLocalSweep(Callback):

@@ -12,7 +12,7 @@ import types
 from pathlib import Path
 
 import pytest
-from conftest import IMPORT_LOG, imported_torch
+from conftest import IMPORT_LOG, child_env, imported_torch
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 from torchrl.checkpoint import CheckpointRotation
@@ -497,3 +497,30 @@ def test_a_run_saved_before_a_config_group_existed_continues(tmp_path, how):
     assert cfg.model.activation == "relu" and cfg.model._registry_.builder == "ssrs_torchrl.models:make_mlp"
     assert entry["added"]["model"]["name"] == "mlp" and set(entry["added"]) == {"model"}
     assert cfg.algo.name == "c51" and "schema" not in cfg.algo._registry_ and "lr_actor" not in cfg.algo
+
+
+def test_a_late_ctrl_c_in_a_stopped_sweeps_worker_is_no_keyboardinterrupt(tmp_path):
+    """The window of a Ctrl-C'd local sweep: the terminal's SIGINT stops a job, and the copy the sweep's process
+    passes on arrives after the job returned. In a worker (Python's default SIGINT handler outside the job) it is
+    ignored from then on; in the sweep's own process (n_jobs=1: its handler, here a stand-in) the handler stays."""
+    script = f"""
+import os, signal
+from ssrs_torchrl.stopping import LocalSweep, local_sweep_job
+sweep = LocalSweep({str(tmp_path)!r})
+with local_sweep_job(sweep) as stop:
+    os.kill(os.getpid(), signal.SIGINT)  # the terminal's Ctrl-C, during the job
+    assert stop.signum == signal.SIGINT
+    raise SystemExit(128 + signal.SIGINT)  # the trainer saved and handed over
+os.kill(os.getpid(), signal.SIGINT)  # the sweep process's copy, late: no KeyboardInterrupt
+assert sweep.signum == signal.SIGINT
+seen = []
+signal.signal(signal.SIGINT, lambda s, f: seen.append(s))  # the sweep's own process: its handler
+with local_sweep_job(sweep) as stop:
+    os.kill(os.getpid(), signal.SIGINT)
+os.kill(os.getpid(), signal.SIGINT)
+assert seen == [signal.SIGINT], seen
+print("ok")
+"""
+    proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120,
+                          env=child_env(ROOT))
+    assert proc.returncode == 0 and proc.stdout.strip() == "ok", proc.stderr[-2000:]
