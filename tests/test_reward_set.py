@@ -69,7 +69,7 @@ def test_state_dict_round_trip():
 
 @pytest.mark.parametrize("capacity", [0, 1])
 def test_capacity_below_two_is_refused(capacity):
-    with pytest.raises(ValueError, match="n_z"):
+    with pytest.raises(ValueError, match=r"capacity=\d \(N_z\) is below 2"):
         RewardSet(capacity, base_reward=0.0)
 
 
