@@ -31,9 +31,9 @@ from pathlib import Path
 import numpy as np
 
 #: the plan, in a checkout's conf/ (an installed package has the same file under ssrs_torchrl/conf/)
-PLAN = next((p for p in (Path(__file__).resolve().parents[level] / conf / "experiment" / "confirm_pointmaze_medium.yaml"
-                         for level, conf in ((2, "conf"), (1, "conf"))) if p.is_file()),
-            Path(__file__).resolve().parents[2] / "conf" / "experiment" / "confirm_pointmaze_medium.yaml")
+_CHECKOUT, _INSTALLED = (Path(__file__).resolve().parents[k] / "conf" / "experiment" / "confirm_pointmaze_medium.yaml"
+                         for k in (2, 1))
+PLAN = _INSTALLED if _INSTALLED.is_file() and not _CHECKOUT.is_file() else _CHECKOUT
 FLOOR, ORACLE, PRIMARY_ARM = "floor", "oracle", "ssrs_target_0.02"
 #: the secondary family, Holm-adjusted together: five arms against the floor, then three between arms
 SECONDARY = (("ssrs", FLOOR), ("supervised_target_0.02", FLOOR), ("placebo_0.02", FLOOR),
@@ -122,9 +122,8 @@ def intervals(d, gap, reps: int = REPS, seed: int = 0, size: float = 0.95) -> di
     if np.allclose(d, g * gap, rtol=0, atol=1e-12):  # every resample gives G itself: BCa's bias term is undefined
         bca = (g, g)
     else:
-        with np.errstate(invalid="ignore", divide="ignore"):
-            ci = stats.bootstrap((d, gap), _g, paired=True, vectorized=True, n_resamples=reps, confidence_level=size,
-                                 method="BCa", rng=np.random.default_rng(seed)).confidence_interval
+        ci = stats.bootstrap((d, gap), _g, paired=True, vectorized=True, n_resamples=reps, confidence_level=size,
+                             method="BCa", rng=np.random.default_rng(seed)).confidence_interval  # _g: no 0/0 warnings
         bca = (float(ci.low), float(ci.high))
     _, (_, p_lo, p_hi) = paired_bootstrap(d, gap, reps=reps, seed=seed, size=size)
     half = stats.t.ppf((1 + size) / 2, d.size - 1) * d.std(ddof=1) / np.sqrt(d.size)
