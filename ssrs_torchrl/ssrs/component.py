@@ -164,13 +164,8 @@ class SSRS(nn.Module):
         target = None if cfg.target_shaped_fraction is None else float(cfg.target_shaped_fraction)
         self.controller = ShapedFractionController(target, p_u=ADAPTIVE_P_U_MAX if cfg.adaptive_p_u else float(cfg.p_u))
         self.optimizer = make_adam(self.estimator.parameters(), lr=float(cfg.lr))
-        self.update_every = int(cfg.update_every)
-        self.update_every_env_steps = None if cfg.update_every_env_steps is None else int(cfg.update_every_env_steps)
         weak, strong = weak if weak is not None else DEFAULT_WEAK, strong if strong is not None else DEFAULT_STRONG
         self._views = [self._make_views(weak, strong, seed, "main"), self._make_views(weak, strong, seed, "labelled")]
-        self.mode = cfg.mode
-        self.adaptive = bool(cfg.adaptive_p_u)
-        self.relabel_every = int(cfg.relabel_every)
         # schedules and counters are buffers, so they are in the checkpoint with the rest of the module
         self.register_buffer("next_relabel", torch.tensor(self.relabel_every))
         self.register_buffer("estimator_updates", torch.zeros((), dtype=torch.long))
@@ -193,6 +188,14 @@ class SSRS(nn.Module):
         self.backbone_reward_key = self.relabel.shaped_reward_key
         self.labelled = dump_filled_rows_only(TensorDictReplayBuffer(
             storage=LazyTensorStorage(int(cfg.labelled_capacity)), batch_size=int(cfg.labelled_batch_size)))
+
+    # the knobs the loop reads, from the config (one copy of each)
+    mode = property(lambda self: self.config.mode)
+    adaptive = property(lambda self: bool(self.config.adaptive_p_u))
+    relabel_every = property(lambda self: int(self.config.relabel_every))
+    update_every = property(lambda self: int(self.config.update_every))
+    update_every_env_steps = property(
+        lambda self: None if self.config.update_every_env_steps is None else int(self.config.update_every_env_steps))
 
     @classmethod
     def from_env(cls, env, base_reward: float, *, obs_key: NestedKey = "observation", action_key: NestedKey | None = None,
