@@ -1,6 +1,7 @@
 """The confirmatory analysis (docs/confirmatory.md): its exact test, its intervals, Holm, the verdicts and the one look."""
 import itertools
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -11,6 +12,8 @@ pytest.importorskip("statsmodels")
 from test_stats import make_run  # noqa: E402
 
 from ssrs_torchrl.analysis import confirm, paired  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def test_the_integer_sign_flip_test_counts_every_sign_vector():
@@ -135,3 +138,48 @@ def test_runs_of_two_code_versions_are_no_look(tmp_path, capsys):
     with pytest.raises(SystemExit):
         confirm.main([str(tmp_path / "a"), str(tmp_path / "b"), "--plan", str(plan), "--reps", "200"])
     assert "more than one block" in capsys.readouterr().out
+
+
+# ---- the committed plan ---------------------------------------------------------------------------------------
+
+#: the calibration that measured each candidate backbone's floor-oracle gap (docs/confirmatory.md's rule): the
+#: populations of 8 at 64² and 128² (seeds 200-207), the v2 grid's single runs at 256² (seeds 0-9)
+CALIBRATIONS = {64: ["calibrate_population_pointmaze_medium"], 128: ["calibrate_population_pointmaze_medium_128"],
+                256: ["testbed_pointmaze_medium_v2", "testbed_pointmaze_medium_v2_seeds5-9"]}
+
+
+def calibrated_gap(width: int) -> tuple[float, int]:
+    """The mean over seeds of AUC(oracle) − AUC(floor) at ``width``², from the committed runs, and the seeds."""
+    from ssrs_torchrl.analysis.stats import load_runs
+
+    runs = [r for d in CALIBRATIONS[width] for r in load_runs(ROOT / "results" / d)]
+    auc = {(paired.arm_name(r), r.seed): paired.run_scores(r)["auc"] for r in runs}
+    seeds = sorted({s for arm, s in auc if arm == "floor"} & {s for arm, s in auc if arm == "oracle"})
+    return float(np.mean([auc["oracle", s] - auc["floor", s] for s in seeds])), len(seeds)
+
+
+def test_the_committed_plan_sweeps_fresh_seeds_in_populations_of_eight_at_the_rules_n():
+    """conf/experiment/confirm_pointmaze_medium.yaml: the backbone the calibration chose by the pre-fixed rule
+    (the first of 64², 128² whose gap is >= 0.2 at >= 5 seeds, else 256²), seeds 1000 onwards as Hydra's sweeper
+    splits them (lists of 8, one population each), n = planned_n(that backbone's committed gap), every arm at it."""
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+    from omegaconf import OmegaConf
+    from test_config import make_cfg
+
+    plan = OmegaConf.load(confirm.PLAN)
+    width = plan.algo.hidden_sizes[0]
+    assert list(plan.algo.hidden_sizes) == [width, width]
+    passing = [w for w in (64, 128) if (lambda g, n: g >= 0.2 and n >= 5)(*calibrated_gap(w))]
+    assert width == (passing[0] if passing else 256)
+    gap, n_seeds = calibrated_gap(width)
+    sweep = OverridesParser.create().parse_overrides([f"seeds={plan.hydra.sweeper.params.seeds}"])[0]
+    populations = list(sweep.sweep_iterator())
+    assert all(len(p) == 8 for p in populations)
+    seeds = [s for p in populations for s in p]
+    assert seeds == confirm.planned_seeds() == list(range(1000, 1000 + len(seeds)))
+    assert len(seeds) == confirm.planned_n(gap) and f"gap {gap:.3f}" in confirm.PLAN.read_text()
+    for arm in ("plain", "oracle", *confirm.ARMS[2:]):
+        cfg = make_cfg("+experiment=confirm_pointmaze_medium", f"+arm={arm}")
+        assert list(cfg.algo.hidden_sizes) == [width, width] and cfg.total_frames == 300_000
+        assert cfg.eval_episodes == 10 and cfg.eval_every == 10_000
+        assert cfg.env.name == ("pointmaze_medium_dense" if arm == "oracle" else "pointmaze_medium")

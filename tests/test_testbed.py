@@ -341,3 +341,25 @@ def test_the_population_calibrations_gap_in_the_docs_recomputes_from_its_runs():
     assert f"| {oracle:.3f} (" in testbed and f"**{gap:.3f}**" in testbed
     assert f"at {gap:.3f} over 8 seeds" in " ".join((RESULTS.parent / "README.md").read_text().split())
     assert f"would ask for {confirm.planned_n(gap)} seeds a cell" in (RESULTS.parent / "docs" / "confirmatory.md").read_text()
+
+
+def test_the_128_calibration_that_chose_the_confirmatory_backbone_recomputes_from_its_runs():
+    from ssrs_torchrl.analysis import confirm, paired
+    from ssrs_torchrl.analysis.stats import load_runs
+
+    runs = load_runs(RESULTS / "calibrate_population_pointmaze_medium_128")
+    assert {r.summary.get("code") for r in runs} == {"1f251d9"}
+    assert all(list(r.get("algo.hidden_sizes")) == [128, 128] for r in runs)
+    auc = {(paired.arm_name(r), r.seed): paired.run_scores(r)["auc"] for r in runs}
+    seeds = sorted(s for arm, s in auc if arm == "floor")
+    assert seeds == list(range(200, 208)) == sorted(s for arm, s in auc if arm == "oracle")
+    gaps = np.array([auc["oracle", s] - auc["floor", s] for s in seeds])
+    floor, oracle = (np.mean([auc[arm, s] for s in seeds]) for arm in ("floor", "oracle"))
+    gap = gaps.mean()
+    assert 0.2 <= gap < 0.21 and (gaps > 0).all()  # the criterion, met by a hair
+    row = next(line for line in (RESULTS.parent / "docs" / "testbed.md").read_text().splitlines() if "**128²**" in line)
+    assert f"| {floor:.3f} (" in row and f"| {oracle:.3f} (" in row and f"**{gap:.3f}**" in row
+    assert "[" + ", ".join(f"{g:.3f}" for g in gaps) + "]" in row and "**met**" in row
+    assert f"128² met it at {gap:.3f}" in " ".join((RESULTS.parent / "README.md").read_text().split())
+    confirmatory = (RESULTS.parent / "docs" / "confirmatory.md").read_text()
+    assert f"mean gap **{gap:.3f}**" in confirmatory and f"n = **{confirm.planned_n(gap)} seeds a cell**" in confirmatory
