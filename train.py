@@ -3,7 +3,7 @@ The installed command ``ssrs-train`` is the same, on the configs installed with 
 import hydra
 from omegaconf import DictConfig
 
-from ssrs_torchrl.cli import launch, run
+from ssrs_torchrl.train.cli import launch, run
 
 
 @hydra.main(config_path="conf", config_name="config", version_base="1.3")  # this checkout's conf/, edits included

@@ -20,12 +20,14 @@ import torch  # noqa: E402
 from hydra import compose, initialize_config_dir  # noqa: E402
 from torchrl.checkpoint import CheckpointRotation  # noqa: E402
 
-from ssrs_torchrl.algos import make_backbone  # noqa: E402
-from ssrs_torchrl.checkpointing import RunState, load_latest_good, make_checkpoint, save_checkpoint  # noqa: E402
+from ssrs_torchrl.algos import (
+    make_backbone,  # noqa: E402
+    make_network_factory,  # noqa: E402
+)
 from ssrs_torchrl.envs import describe_env, make_env  # noqa: E402
-from ssrs_torchrl.models import make_network_factory  # noqa: E402
-from ssrs_torchrl.shaping import make_shaping  # noqa: E402
-from ssrs_torchrl.trainer import make_replay_buffer  # noqa: E402
+from ssrs_torchrl.train.checkpointing import RunState, load_latest_good, make_checkpoint, save_checkpoint  # noqa: E402
+from ssrs_torchrl.train.loop import make_replay_buffer  # noqa: E402
+from ssrs_torchrl.train.shaping import make_shaping  # noqa: E402
 
 CONF = Path(__file__).resolve().parents[1] / "conf"
 

@@ -24,7 +24,7 @@ every tree once per configuration, so a change in machine load hits all of them 
   update, estimator update), and per-component times (one buffer sample with and without the SSRS
   transforms, one backbone update, one estimator update);
 * start-up: wall time and peak RSS of ``python train.py total_frames=50`` (FetchReach) and of the import
-  of ``ssrs_torchrl.trainer``;
+  of ``ssrs_torchrl.train.loop``;
 * checkpoints: bytes, write and verify + restore time of a Seaquest C51 + SSRS run after 2000 env steps
   (the ``paper_seaquest`` preset), next to what the replay buffer and the labelled store really hold,
   and that run's peak RSS.
@@ -124,7 +124,7 @@ def _phases(timeit) -> dict:
 def job_train(tree: str, overrides: list[str], init: int, learn: int) -> dict:
     import torch
 
-    from ssrs_torchrl import trainer
+    from ssrs_torchrl.train import loop as trainer
 
     try:
         from torchrl._utils import timeit
@@ -177,11 +177,10 @@ def job_components(tree: str, overrides: list[str], n: int) -> dict:
     """One buffer sample with and without the SSRS transforms, one backbone update, one estimator step."""
     import torch
 
-    from ssrs_torchrl.algos import make_backbone
+    from ssrs_torchrl.algos import make_backbone, make_network_factory
     from ssrs_torchrl.envs import describe_env, make_env
-    from ssrs_torchrl.models import make_network_factory
-    from ssrs_torchrl.shaping import make_shaping
-    from ssrs_torchrl.trainer import make_replay_buffer
+    from ssrs_torchrl.train.loop import make_replay_buffer
+    from ssrs_torchrl.train.shaping import make_shaping
 
     fetch = any(o == "env=fetch_reach" for o in overrides)
     cfg = _compose(tree, [*overrides, "shaping=ssrs", *(["env.norm_init_steps=200"] if fetch else [])])
@@ -235,7 +234,7 @@ def job_eval(tree: str, overrides: list[str], repeats: int, policy: str = "fresh
     :func:`_ram_policy` (``"varied"``): wall seconds, counted env steps, and the env steps the copies took."""
     import inspect
 
-    from ssrs_torchrl import trainer
+    from ssrs_torchrl.train import loop as trainer
 
     cfg = _compose(tree, [*overrides, "shaping=none"])
     with tempfile.TemporaryDirectory() as run_dir:
@@ -304,7 +303,7 @@ def job_project(tree: str, steps: int) -> dict:
     import torch
     from torchrl._utils import timeit
 
-    from ssrs_torchrl import trainer
+    from ssrs_torchrl.train import loop as trainer
 
     timeit.erase()
     cfg = _compose(tree, [PROJECT["preset"], f"total_frames={steps}", "progress=false", "logger=none"])
@@ -500,10 +499,9 @@ def job_floor(tree: str, overrides: list[str], n: int) -> dict:
 def _torchrl_collect_ms(cfg, steps: int) -> float:
     """CPU ms per env step of the project's env (its transforms) collected by torchrl's ``Collector`` with
     the backbone's exploration policy: the env side of the training loop, without any learning."""
-    from ssrs_torchrl.algos import make_backbone
+    from ssrs_torchrl.algos import make_backbone, make_network_factory
     from ssrs_torchrl.envs import make_env
-    from ssrs_torchrl.models import make_network_factory
-    from ssrs_torchrl.trainer import make_collector
+    from ssrs_torchrl.train.loop import make_collector
 
     env = make_env(cfg.env, seed=0)
     backbone = make_backbone(env, cfg.algo, make_network_factory(cfg.model))
@@ -544,8 +542,8 @@ def job_checkpoint(tree: str, steps: int) -> dict:
     import torch
     from torchrl.checkpoint import CheckpointRotation
 
-    from ssrs_torchrl import trainer
-    from ssrs_torchrl.checkpointing import load_latest_good, save_checkpoint
+    from ssrs_torchrl.train import loop as trainer
+    from ssrs_torchrl.train.checkpointing import load_latest_good, save_checkpoint
 
     cfg = _compose(tree, ["+experiment=paper_seaquest", f"total_frames={steps}", f"eval_every={10 * steps}",
                           "eval_episodes=1", "env.eval_max_steps=200", "progress=false", "logger=none",
@@ -589,7 +587,7 @@ def _needed_bytes(rb, keys) -> int:
 
 def job_startup_import(tree: str) -> dict:
     start = time.perf_counter()
-    import ssrs_torchrl.trainer  # noqa: F401
+    import ssrs_torchrl.train.loop  # noqa: F401
 
     return {"import_s": time.perf_counter() - start}
 
@@ -785,7 +783,7 @@ def main() -> None:
                                    "import_s": import_s, "load": loadavg()}
                             results["startup"].append(res)
                             say(f"startup {res['tree']:<14} ({cache}) train.py total_frames=50: {wall:5.1f} s, peak RSS "
-                                f"{rss:5.0f} MiB; import ssrs_torchrl.trainer {import_s:4.1f} s   load {res['load']}")
+                                f"{rss:5.0f} MiB; import ssrs_torchrl.train.loop {import_s:4.1f} s   load {res['load']}")
         if "checkpoint" not in skip:
             steps = 300 if args.smoke else 2000
             for t in trees:
@@ -970,7 +968,7 @@ def markdown(res: dict) -> str:
                          f"{c['backbone_update']:.2f} ms | {c['estimator_update']:.2f} ms (K={c['update_every']}) |")
     if res["startup"]:
         lines += ["", "| tree | `python train.py total_frames=50`, first run | again (cached observation statistics) "
-                  "| of it, `import ssrs_torchrl.trainer` | peak RSS |", "|---|---|---|---|---|"]
+                  "| of it, `import ssrs_torchrl.train.loop` | peak RSS |", "|---|---|---|---|---|"]
         for t in trees:
             rows = [r for r in res["startup"] if r["tree"] == t]
             if rows:

@@ -48,8 +48,8 @@ hydra:
     dir: multirun/${now:%Y%m%d-%H%M%S}
     subdir: ${hydra.job.num}-${env.name}-${algo.name}-${shaping.name}-${ssrs.seed_label:${seed},${seeds}}  # short; job num keeps it unique
   callbacks:
-    stop_local_sweep:  # a signal stops a local (joblib) sweep as a whole: ssrs_torchrl/stopping.py
-      _target_: ssrs_torchrl.stopping.StopLocalSweep
+    stop_local_sweep:  # a signal stops a local (joblib) sweep as a whole: ssrs_torchrl/train/stopping.py
+      _target_: ssrs_torchrl.train.stopping.StopLocalSweep
   job:
     name: train         # train.log, whichever entry point runs (train.py, ssrs-train, python -m ssrs_torchrl)
     chdir: false

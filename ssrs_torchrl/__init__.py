@@ -32,14 +32,14 @@ _API = {
     "BufferRelabel": "ssrs_torchrl.ssrs.relabel",
     "PotentialShaping": "ssrs_torchrl.ssrs.potential",
     "ShapedFractionController": "ssrs_torchrl.ssrs.control",
-    "GaussianNoise": "ssrs_torchrl.augment",
-    "EntropyAugmentation": "ssrs_torchrl.augment",
-    "Cutout": "ssrs_torchrl.augment",
-    "Smooth": "ssrs_torchrl.augment",
-    "Translate": "ssrs_torchrl.augment",
-    "ViewTransform": "ssrs_torchrl.augment",
-    "make_view": "ssrs_torchrl.augment",
-    "BufferTransform": "ssrs_torchrl.buffers",
+    "GaussianNoise": "ssrs_torchrl.ssrs.augment",
+    "EntropyAugmentation": "ssrs_torchrl.ssrs.augment",
+    "Cutout": "ssrs_torchrl.ssrs.augment",
+    "Smooth": "ssrs_torchrl.ssrs.augment",
+    "Translate": "ssrs_torchrl.ssrs.augment",
+    "ViewTransform": "ssrs_torchrl.ssrs.augment",
+    "make_view": "ssrs_torchrl.ssrs.augment",
+    "BufferTransform": "ssrs_torchrl.ssrs.buffers",
 }
 __all__ = ["__version__", *_API]
 
@@ -71,7 +71,7 @@ COMMANDS = (
 
 
 def _refuse_a_module_that_is_not_a_command() -> None:
-    """``python -m ssrs_torchrl.trainer total_frames=500`` would import the module and exit 0, having trained
+    """``python -m ssrs_torchrl.train.loop total_frames=500`` would import the module and exit 0, having trained
     nothing: refuse it (exit 2) and name the command. While ``-m`` imports the package, ``sys.argv[0]`` is
     ``"-m"`` and ``sys.orig_argv`` holds the module's name."""
     if sys.argv[:1] != ["-m"]:

@@ -1,4 +1,4 @@
 """``python -m ssrs_torchrl``: the training command, as ``ssrs-train``."""
-from ssrs_torchrl.cli import main
+from ssrs_torchrl.train.cli import main
 
 main()

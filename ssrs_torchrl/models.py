@@ -22,8 +22,6 @@ from typing import Protocol
 from torch import nn
 from torchrl.modules import MLP
 
-from ssrs_torchrl.registry import build
-
 #: the activations ``model.activation`` may name (the torch-free ``schema.MLP`` lists the same names)
 ACTIVATIONS = {"relu": nn.ReLU, "tanh": nn.Tanh, "elu": nn.ELU, "gelu": nn.GELU, "silu": nn.SiLU}
 
@@ -75,8 +73,3 @@ DEFAULT_NETWORK = MLPFactory()
 def make_mlp(cfg) -> MLPFactory:
     """The builder of ``conf/model/mlp.yaml``."""
     return MLPFactory(activation=cfg.activation, layer_norm=bool(cfg.layer_norm))
-
-
-def make_network_factory(cfg) -> NetworkFactory:
-    """The factory a ``model/`` config describes (its yaml names the builder)."""
-    return build(cfg, "model", cfg)

@@ -7,7 +7,7 @@ A backbone (``conf/algo/``), a shaping (``conf/shaping/``) or an env (``conf/env
 
     name: rcp
     _registry_:
-      builder: ssrs_torchrl.baselines.rcp:make_rcp   # "module:function", imported only to build
+      builder: ssrs_torchrl.train.shaping.rcp:make_rcp   # "module:function", imported only to build
       schema: ssrs_torchrl.schema:SSRS               # optional: types and ranges of this section's keys
       requires:                                      # optional: what it works with
         actions: [continuous, discrete]              #   env action types
@@ -40,6 +40,8 @@ SECTIONS = ("env", "algo", "shaping", "model")
 
 
 PROJECT = "ssrs_torchrl"
+#: modules saved runs' configs name that have moved since (the loop's wing, train/): old package -> new one
+MOVED = {"ssrs_torchrl.shaping": "ssrs_torchrl.train.shaping", "ssrs_torchrl.baselines": "ssrs_torchrl.train.shaping"}
 _trusted = {"roots": (), "packages": (), "searchpaths": ()}  # from the command line's: allow_search_paths
 
 
@@ -103,9 +105,16 @@ def check_allowed(path: str, where: str, untrusted: Path | None = None) -> None:
 
 
 def load(path: str, where: str = "_registry_"):
-    """The object named by ``"package.module:attribute"``, once :func:`check_allowed` allows it."""
+    """The object named by ``"package.module:attribute"``, once :func:`check_allowed` allows it; a module that
+    has moved is read where it lives now (:data:`MOVED`), so a saved run's config still loads.
+
+    >>> load("ssrs_torchrl.shaping.ssrs:SSRSShaping") is load("ssrs_torchrl.train.shaping.ssrs:SSRSShaping")
+    True
+    """
     check_allowed(path, where)
     module, _, attribute = str(path).partition(":")
+    old = next((o for o in MOVED if module == o or module.startswith(f"{o}.")), None)
+    module = MOVED[old] + module[len(old):] if old else module
     try:
         return getattr(import_module(module), attribute)
     except (ImportError, AttributeError) as err:

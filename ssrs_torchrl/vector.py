@@ -2,7 +2,7 @@
 
 torchrl marks the sub-envs a step is for with a boolean ``"_step"`` entry (a :class:`~torchrl.envs.SerialEnv`
 steps only those); a :class:`~torchrl.envs.GymWrapper` of a gymnasium vector env ignores it and steps every
-copy. :func:`~ssrs_torchrl.trainer.play_first_episodes` leaves the copies whose counted episode is over (and
+copy. :func:`~ssrs_torchrl.train.loop.play_first_episodes` leaves the copies whose counted episode is over (and
 those with no episode to play) out of each step, so on these two classes an evaluation's emulator steps are
 those of its counted episodes only.
 """

@@ -15,7 +15,7 @@ def _die():
 def arm(phase: str) -> None:
     from torchrl.checkpoint import Checkpoint
 
-    from ssrs_torchrl import checkpointing
+    from ssrs_torchrl.train import checkpointing
 
     if phase == "stage":
         Checkpoint._publish_path = staticmethod(lambda source, destination: _die())
@@ -27,7 +27,7 @@ def arm(phase: str) -> None:
             _die()
         checkpointing.write_integrity = half
     elif phase == "config":
-        from ssrs_torchrl import rundir
+        from ssrs_torchrl.train import rundir
 
         real = rundir._write_all
 

@@ -4,8 +4,8 @@ from test_config import make_cfg
 
 from ssrs_torchrl.algos import make_backbone
 from ssrs_torchrl.algos.c51 import make_c51_network
-from ssrs_torchrl.config import ConfigError, validate_config
 from ssrs_torchrl.envs import make_env
+from ssrs_torchrl.train.config import ConfigError, validate_config
 
 
 @pytest.fixture(scope="module")

@@ -10,7 +10,7 @@ import pytest
 from omegaconf import OmegaConf
 from test_trust import cli, copy_run, finished  # noqa: F401 (finished: the module's fixture)
 
-from ssrs_torchrl.checkpointing import write_integrity
+from ssrs_torchrl.train.checkpointing import write_integrity
 
 
 @pytest.fixture
@@ -135,8 +135,8 @@ def test_train_from_python_refuses_a_link_without_the_command_lines_check(scene)
     """The guard is in the lock (every writer takes it), not only in ``train.py``'s argument checks."""
     from test_config import make_cfg
 
-    from ssrs_torchrl.config import ConfigError, prepare_run
-    from ssrs_torchrl.trainer import train
+    from ssrs_torchrl.train.config import ConfigError, prepare_run
+    from ssrs_torchrl.train.loop import train
 
     run_dir, victim, _ = scene
     before = snapshot(victim)
@@ -150,7 +150,7 @@ def test_train_from_python_refuses_a_link_without_the_command_lines_check(scene)
 
 def test_writes_in_a_run_dir_open_their_file_without_following_a_link(tmp_path):
     """The second line of defence, without the scan: a draft that is a link is refused, its target untouched."""
-    from ssrs_torchrl.rundir import UnsafeRunDirectory, write_atomic
+    from ssrs_torchrl.train.rundir import UnsafeRunDirectory, write_atomic
 
     target = tmp_path / "victim.txt"
     target.write_text("keep")

@@ -6,7 +6,7 @@ from conftest import make_batch
 from tensordict import TensorDict
 from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
 
-from ssrs_torchrl.augment import (
+from ssrs_torchrl.ssrs.augment import (
     Cutout,
     EntropyAugmentation,
     GaussianNoise,

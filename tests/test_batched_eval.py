@@ -11,7 +11,7 @@ from torchrl.envs import GymEnv, RenameTransform, TransformedEnv
 
 from ssrs_torchrl import registry
 from ssrs_torchrl.envs import gym_base, gym_envs, make_env, make_eval_env
-from ssrs_torchrl.trainer import episode_returns, episode_successes, evaluate
+from ssrs_torchrl.train.loop import episode_returns, episode_successes, evaluate
 
 CONF = Path(__file__).resolve().parents[1] / "conf"
 EPISODES, MAX_STEPS = 5, 120

@@ -137,7 +137,7 @@ def test_bad_input_exits_with_a_clear_error_and_keeps_existing_files(tmp_path, o
 
 
 def test_a_kept_run_directory_loses_only_the_refused_sessions_hydra_record(tmp_path):
-    from ssrs_torchrl.cli import remove_if_untouched
+    from ssrs_torchrl.train.cli import remove_if_untouched
 
     run_dir = tmp_path / "run"
     for record in ("20261218-101500", "20261218-153000"):  # an earlier session's, then this one's

@@ -234,9 +234,9 @@ def test_a_state_dict_without_the_cadence_counts_still_loads():
 
 
 def test_the_trainer_plugin_is_the_component():
-    from ssrs_torchrl.shaping.her_ssrs import HERSSRSShaping
-    from ssrs_torchrl.shaping.potential import SSRSPotentialShaping
-    from ssrs_torchrl.shaping.ssrs import SSRSShaping
+    from ssrs_torchrl.train.shaping.her_ssrs import HERSSRSShaping
+    from ssrs_torchrl.train.shaping.potential import SSRSPotentialShaping
+    from ssrs_torchrl.train.shaping.ssrs import SSRSShaping
 
     assert all(issubclass(cls, SSRS) for cls in (SSRSShaping, SSRSPotentialShaping, HERSSRSShaping))
 
@@ -245,8 +245,8 @@ def test_the_env_step_cadence_is_a_config_key_off_by_default_and_checked():
     from omegaconf import open_dict
     from test_config import make_cfg
 
-    from ssrs_torchrl.config import validate_config
     from ssrs_torchrl.errors import ConfigError
+    from ssrs_torchrl.train.config import validate_config
 
     assert make_cfg().shaping.update_every_env_steps is None
     validate_config(make_cfg("shaping.update_every_env_steps=50"))

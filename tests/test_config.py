@@ -5,7 +5,7 @@ import pytest
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
-from ssrs_torchrl.config import ConfigError, validate_config
+from ssrs_torchrl.train.config import ConfigError, validate_config
 
 ROOT = Path(__file__).resolve().parents[1]
 CONF = ROOT / "conf"
@@ -242,8 +242,8 @@ def test_threshold_of_one_is_allowed():
 
 
 def test_every_registered_builder_and_schema_loads():
-    from ssrs_torchrl.augment import AUGMENTATIONS
     from ssrs_torchrl.registry import AUGMENTATION_NAMES, load
+    from ssrs_torchrl.ssrs.augment import AUGMENTATIONS
 
     assert sorted(AUGMENTATIONS) == sorted(AUGMENTATION_NAMES)
     for group in ("env", "algo", "shaping"):
@@ -273,5 +273,5 @@ def test_validation_imports_no_torch():
     import subprocess
     import sys
 
-    code = "import sys, ssrs_torchrl.config; print('torch' in sys.modules)"
+    code = "import sys, ssrs_torchrl.train.config; print('torch' in sys.modules)"
     assert subprocess.run([sys.executable, "-c", code], capture_output=True, text=True).stdout.strip() == "False"

@@ -5,12 +5,12 @@ from conftest import make_batch, set_constant_logits
 from test_config import make_cfg
 
 from ssrs_torchrl.analysis.inference import Variant, make_pu_task, score, train_estimator
-from ssrs_torchrl.config import ConfigError, validate_config
-from ssrs_torchrl.diagnostics import landing_metrics, steps_to_next_reward
 from ssrs_torchrl.ssrs.control import ShapedFractionController, threshold_offsets
+from ssrs_torchrl.ssrs.diagnostics import landing_metrics, steps_to_next_reward
 from ssrs_torchrl.ssrs.objectives import SSRSLoss
 from ssrs_torchrl.ssrs.relabel import BufferRelabel
-from ssrs_torchrl.trainer import make_replay_buffer
+from ssrs_torchrl.train.config import ConfigError, validate_config
+from ssrs_torchrl.train.loop import make_replay_buffer
 
 TEST = make_pu_task(20_000, torch.Generator().manual_seed(99))
 
@@ -184,7 +184,7 @@ def test_steps_to_next_reward_and_landing_on_a_hand_built_rollout():
 
 def test_the_plug_in_logs_the_unlabelled_share_and_the_offset(estimator):
     from ssrs_torchrl.envs import EnvInfo
-    from ssrs_torchrl.shaping import make_shaping
+    from ssrs_torchrl.train.shaping import make_shaping
 
     cfg = make_cfg("env=venture", "algo=c51", "augment=gaussian", "shaping.p_u=1.0", "shaping.target_shaped_fraction=0.25")
     info = EnvInfo(obs_dim=4, action_dim=2, discrete_actions=False, has_success=False, frame_skip=1)

@@ -6,7 +6,7 @@ import torch
 from conftest import set_constant_logits
 from test_config import make_cfg
 
-from ssrs_torchrl.trainer import make_run
+from ssrs_torchrl.train.loop import make_run
 
 BASE = ["env.norm_init_steps=200", "batch_size=64", "shaping.p_u=1.0", "logger=none", "progress=false"]
 

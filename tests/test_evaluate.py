@@ -15,7 +15,7 @@ import pytest
 import torch
 
 from ssrs_torchrl.errors import ConfigError
-from ssrs_torchrl.evaluate import parse_args
+from ssrs_torchrl.train.evaluate import parse_args
 
 ROOT = Path(__file__).resolve().parents[1]
 TINY = ["total_frames=400", "init_random_frames=100", "frames_per_batch=50", "eval_every=200",
@@ -92,7 +92,7 @@ def test_both_commands_on_a_real_run_leave_it_untouched(tiny_run):
 
 
 def test_restore_skips_an_unreadable_checkpoint_without_renaming_it(tiny_run, tmp_path):
-    from ssrs_torchrl.runs import RunRestoreError, load_checkpoint_readonly, restore_run
+    from ssrs_torchrl.train.runs import RunRestoreError, load_checkpoint_readonly, restore_run
 
     run_dir = tmp_path / "run"
     shutil.copytree(tiny_run, run_dir, ignore=shutil.ignore_patterns(*OUTPUTS))

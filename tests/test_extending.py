@@ -23,7 +23,7 @@ from torchrl.envs.transforms import Transform
 from torchrl.modules import MLP
 
 from ssrs_torchrl.algos.ddpg import make_ddpg
-from ssrs_torchrl.shaping import Shaping
+from ssrs_torchrl.train.shaping import Shaping
 
 
 class Bonus(Transform):

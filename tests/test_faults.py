@@ -8,8 +8,8 @@ import pytest
 from test_config import make_cfg
 from test_trust import cli, copy_run, finished  # noqa: F401 (finished: the module's fixture)
 
-from ssrs_torchrl.config import ConfigError, prepare_run
-from ssrs_torchrl.trainer import train
+from ssrs_torchrl.train.config import ConfigError, prepare_run
+from ssrs_torchrl.train.loop import train
 
 
 def resume(run_dir, *overrides):
@@ -48,7 +48,7 @@ def test_when_no_manifest_is_readable_both_are_named_and_kept(finished, tmp_path
 
 
 def test_evaluate_names_a_damaged_manifest_and_leaves_it(finished, tmp_path, caplog):  # noqa: F811
-    from ssrs_torchrl.runs import restore_run
+    from ssrs_torchrl.train.runs import restore_run
 
     run_dir = copy_run(finished, tmp_path / "run")
     newest = run_dir / "checkpoints" / "checkpoint-000000000200"
@@ -62,7 +62,7 @@ def test_evaluate_names_a_damaged_manifest_and_leaves_it(finished, tmp_path, cap
 # --- a full disk -----------------------------------------------------------------------------------------------
 
 def test_the_free_space_check_refuses_with_the_numbers(tmp_path, monkeypatch):
-    from ssrs_torchrl import checkpointing
+    from ssrs_torchrl.train import checkpointing
 
     last = tmp_path / "checkpoint-000000000100"
     last.mkdir()
@@ -124,7 +124,7 @@ def test_a_resume_onto_a_nearly_full_disk_is_refused_with_the_numbers(finished, 
 
 
 def test_a_disk_that_fills_during_the_run_stops_it_at_the_next_checkpoint(finished, tmp_path, monkeypatch):  # noqa: F811
-    from ssrs_torchrl import checkpointing
+    from ssrs_torchrl.train import checkpointing
 
     run_dir = copy_run(finished, tmp_path / "run")
     usage, calls = shutil.disk_usage(tmp_path), []
@@ -185,7 +185,7 @@ def test_a_new_runs_first_checkpoint_that_cannot_fit_is_refused(small_disk, tmp_
 
 
 def test_the_disk_message_never_prints_one_number_for_free_and_needed(tmp_path, monkeypatch):
-    from ssrs_torchrl import checkpointing
+    from ssrs_torchrl.train import checkpointing
 
     last = tmp_path / "checkpoint-000000000100"
     last.mkdir()

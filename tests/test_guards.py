@@ -7,7 +7,7 @@ from test_config import make_cfg
 from ssrs_torchrl.algos import make_backbone
 from ssrs_torchrl.envs import make_env
 from ssrs_torchrl.errors import NonFiniteLossError
-from ssrs_torchrl.trainer import train
+from ssrs_torchrl.train.loop import train
 
 
 def test_non_finite_loss_never_reaches_the_weights():

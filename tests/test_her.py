@@ -2,10 +2,10 @@ import pytest
 import torch
 from test_config import make_cfg
 
-from ssrs_torchrl.baselines.her import HERShaping
-from ssrs_torchrl.config import ConfigError, validate_config
 from ssrs_torchrl.envs import describe_env, make_env, obs_norm_stats
-from ssrs_torchrl.shaping import ShapingContext
+from ssrs_torchrl.train.config import ConfigError, validate_config
+from ssrs_torchrl.train.shaping import ShapingContext
+from ssrs_torchrl.train.shaping.her import HERShaping
 
 
 @pytest.fixture(scope="module")

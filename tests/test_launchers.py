@@ -17,10 +17,10 @@ from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 from torchrl.checkpoint import CheckpointRotation
 
-from ssrs_torchrl.checkpointing import RunState, save_checkpoint, verify_integrity
-from ssrs_torchrl.config import ConfigError, prepare_run
-from ssrs_torchrl.status import collect_finished, format_status, sweep_left_s, sweep_status
-from ssrs_torchrl.stopping import LocalSweep, StopRequested, local_sweep_job
+from ssrs_torchrl.train.checkpointing import RunState, save_checkpoint, verify_integrity
+from ssrs_torchrl.train.config import ConfigError, prepare_run
+from ssrs_torchrl.train.status import collect_finished, format_status, sweep_left_s, sweep_status
+from ssrs_torchrl.train.stopping import LocalSweep, StopRequested, local_sweep_job
 
 ROOT = Path(__file__).resolve().parents[1]
 CONF = ROOT / "conf"
@@ -192,7 +192,7 @@ def test_the_status_of_a_sweep_names_each_jobs_state(tmp_path):
 
 
 def test_the_sweeps_time_left_falls_back_on_the_running_jobs_pace():
-    from ssrs_torchrl.status import JobStatus
+    from ssrs_torchrl.train.status import JobStatus
 
     running = JobStatus(0, [], Path("0"), "running", env_steps=200, total=1000, left_s=80.0)  # 0.1 s per step
     queued = [JobStatus(1, [], Path("1"), "stopped", env_steps=500, total=1000), JobStatus(2, [], None, "not started")]
@@ -399,14 +399,14 @@ def test_auto_resume_continues_only_the_same_run(tmp_path):
     assert cfg.resume == str(run_dir)
     # a run saved when its builder lived elsewhere (the same class, re-exported) is the same run
     saved = OmegaConf.load(run_dir / "config.yaml")
-    saved.shaping._registry_.builder = "ssrs_torchrl.shaping:NoShaping"
+    saved.shaping._registry_.builder = "ssrs_torchrl.train.shaping:NoShaping"
     OmegaConf.save(saved, run_dir / "config.yaml")
     cfg, _, entry = prepare_run(make_cfg(*TINY, "seed=0"), str(run_dir), multirun=True)
     assert entry["session"] == "auto-resume"
     # another builder is another run: compared as any key (a run directory cannot choose the code that runs)
-    saved.shaping._registry_.builder = "ssrs_torchrl.shaping:SSRSShaping"
+    saved.shaping._registry_.builder = "ssrs_torchrl.train.shaping:SSRSShaping"
     OmegaConf.save(saved, run_dir / "config.yaml")
-    with pytest.raises(ConfigError, match=r"shaping._registry_.builder \(ssrs_torchrl.shaping:SSRSShaping -> "):
+    with pytest.raises(ConfigError, match=r"shaping._registry_.builder \(ssrs_torchrl.train.shaping:SSRSShaping -> "):
         prepare_run(make_cfg(*TINY, "seed=0"), str(run_dir), multirun=True)
     # a new directory just starts
     cfg, out, entry = prepare_run(make_cfg(*TINY), str(tmp_path / "new"), multirun=True)
@@ -448,7 +448,7 @@ def test_a_signal_is_handed_over_to_the_previous_handler():
 def test_wandb_logger_receives_its_settings(tmp_path, monkeypatch):
     import torchrl.record.loggers.wandb as torchrl_wandb
 
-    from ssrs_torchrl.trainer import make_logger
+    from ssrs_torchrl.train.loop import make_logger
 
     calls = []
 
@@ -505,7 +505,7 @@ def test_a_late_ctrl_c_in_a_stopped_sweeps_worker_is_no_keyboardinterrupt(tmp_pa
     ignored from then on; in the sweep's own process (n_jobs=1: its handler, here a stand-in) the handler stays."""
     script = f"""
 import os, signal
-from ssrs_torchrl.stopping import LocalSweep, local_sweep_job
+from ssrs_torchrl.train.stopping import LocalSweep, local_sweep_job
 sweep = LocalSweep({str(tmp_path)!r})
 with local_sweep_job(sweep) as stop:
     os.kill(os.getpid(), signal.SIGINT)  # the terminal's Ctrl-C, during the job

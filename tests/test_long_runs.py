@@ -11,9 +11,9 @@ from test_config import make_cfg
 
 from ssrs_torchrl.envs import EnvInfo
 from ssrs_torchrl.seeding import stream_seed
-from ssrs_torchrl.shaping import make_shaping
 from ssrs_torchrl.ssrs.objectives import SSRSLoss
-from ssrs_torchrl.trainer import make_run, train
+from ssrs_torchrl.train.loop import make_run, train
+from ssrs_torchrl.train.shaping import make_shaping
 
 INFO = EnvInfo(obs_dim=4, action_dim=2, discrete_actions=False, has_success=False, frame_skip=1)
 BUFFER = OmegaConf.create({"buffer_size": 10_000, "batch_size": 64})

@@ -4,12 +4,12 @@ import torch
 from test_config import make_cfg
 from torch import nn
 
-from ssrs_torchrl.algos import make_backbone
-from ssrs_torchrl.config import ConfigError, validate_config
+from ssrs_torchrl.algos import make_backbone, make_network_factory
 from ssrs_torchrl.envs import describe_env, make_env
-from ssrs_torchrl.models import ACTIVATIONS, DEFAULT_NETWORK, MLPFactory, make_network_factory
+from ssrs_torchrl.models import ACTIVATIONS, DEFAULT_NETWORK, MLPFactory
 from ssrs_torchrl.schema import MLP as MLP_SCHEMA
-from ssrs_torchrl.shaping import make_shaping
+from ssrs_torchrl.train.config import ConfigError, validate_config
+from ssrs_torchrl.train.shaping import make_shaping
 
 
 def activations(*modules: nn.Module) -> set[type]:

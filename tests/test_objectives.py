@@ -5,7 +5,7 @@ import torch
 from tensordict import TensorDict
 from torch import nn
 
-from ssrs_torchrl.augment import EntropyAugmentation, GaussianNoise
+from ssrs_torchrl.ssrs.augment import EntropyAugmentation, GaussianNoise
 from ssrs_torchrl.ssrs.estimator import RewardEstimator, RewardSet
 from ssrs_torchrl.ssrs.objectives import SSRSLoss
 

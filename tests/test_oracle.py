@@ -5,11 +5,11 @@ from conftest import make_batch
 from tensordict import TensorDict
 from test_config import make_cfg
 
-from ssrs_torchrl.config import ConfigError, validate_config
-from ssrs_torchrl.diagnostics import oracle_reward, rank_correlation
 from ssrs_torchrl.envs import make_env
-from ssrs_torchrl.shaping.potential import PotentialShaping, state_potential
+from ssrs_torchrl.ssrs.diagnostics import oracle_reward, rank_correlation
 from ssrs_torchrl.ssrs.estimator import RewardEstimator, RewardSet
+from ssrs_torchrl.train.config import ConfigError, validate_config
+from ssrs_torchrl.train.shaping.potential import PotentialShaping, state_potential
 
 
 def _steer(env, steps: int):
@@ -145,7 +145,7 @@ def test_potential_shaping_refuses_what_does_not_apply():
 def test_a_pointmaze_run_logs_how_its_learned_reward_ranks_against_the_dense_twin(tmp_path, shaping, metric):
     import math
 
-    from ssrs_torchrl.trainer import train
+    from ssrs_torchrl.train.loop import train
 
     overrides = ["env=pointmaze_umaze", f"shaping={shaping}", "total_frames=1800", "init_random_frames=900", "eval_every=900",
                  "eval_episodes=2", "batch_size=32", "progress=false", "env.norm_init_steps=200", "seed=1"]

@@ -37,10 +37,10 @@ def test_the_command_modules_are_the_modules_with_a_main_block():
 
 
 def test_a_module_that_is_not_a_command_refuses_to_run_as_one(tmp_path):
-    proc = subprocess.run([sys.executable, "-m", "ssrs_torchrl.trainer", "total_frames=500"], cwd=tmp_path,
+    proc = subprocess.run([sys.executable, "-m", "ssrs_torchrl.train.loop", "total_frames=500"], cwd=tmp_path,
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 2
-    assert "ssrs_torchrl.trainer is not a command" in proc.stderr and "ssrs-train" in proc.stderr
+    assert "ssrs_torchrl.train.loop is not a command" in proc.stderr and "ssrs-train" in proc.stderr
     assert list(tmp_path.iterdir()) == []
 
 

@@ -9,7 +9,7 @@ import torch
 from tensordict import TensorDict
 from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
 
-from ssrs_torchrl.shaping.placebo import PlaceboRelabel
+from ssrs_torchrl.train.shaping.placebo import PlaceboRelabel
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -20,10 +20,9 @@ import torch
 import yaml
 from hydra import compose, initialize_config_dir
 
-from ssrs_torchrl.algos import make_backbone
+from ssrs_torchrl.algos import make_backbone, make_network_factory
 from ssrs_torchrl.envs import make_env
-from ssrs_torchrl.models import make_network_factory
-from ssrs_torchrl.population import StackedDDPG
+from ssrs_torchrl.train.population import StackedDDPG
 
 ROOT = Path(__file__).resolve().parents[1]
 ENV = {**os.environ, "RL_LOGGING_LEVEL": "WARNING"}

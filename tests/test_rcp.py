@@ -8,10 +8,10 @@ from torch import nn
 from torchrl.envs import ExplorationType, set_exploration_type
 
 from ssrs_torchrl.algos import make_backbone
-from ssrs_torchrl.baselines.rcp import RTG_KEY, TARGET_KEY, EpisodeAssembler, TargetConditioner
-from ssrs_torchrl.config import ConfigError, validate_config
 from ssrs_torchrl.envs import make_env
-from ssrs_torchrl.trainer import train
+from ssrs_torchrl.train.config import ConfigError, validate_config
+from ssrs_torchrl.train.loop import train
+from ssrs_torchrl.train.shaping.rcp import RTG_KEY, TARGET_KEY, EpisodeAssembler, TargetConditioner
 
 
 def steps(rewards, done_last=True, obs_dim=16):

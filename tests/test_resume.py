@@ -14,10 +14,10 @@ import torch
 from omegaconf import OmegaConf
 from torchrl.checkpoint import Checkpoint
 
-from ssrs_torchrl.checkpointing import BufferDump
 from ssrs_torchrl.envs import describe_env, make_env
-from ssrs_torchrl.shaping import make_shaping
-from ssrs_torchrl.trainer import make_replay_buffer
+from ssrs_torchrl.train.checkpointing import BufferDump
+from ssrs_torchrl.train.loop import make_replay_buffer
+from ssrs_torchrl.train.shaping import make_shaping
 
 ROOT = Path(__file__).resolve().parents[1]
 TOTAL = 1200
@@ -161,7 +161,7 @@ def test_truncated_csv_logs_keep_the_loggers_bytes(tmp_path):
     """Rows after the restored step go; the rest are written as torchrl's CSV logger writes them, with "\\n" line
     ends (old "\\r\\n" rewrites mended), so a resumed run's CSV is one format; a last row without its line end
     (a write cut short by a kill) is dropped."""
-    from ssrs_torchrl.checkpointing import truncate_csv_logs
+    from ssrs_torchrl.train.checkpointing import truncate_csv_logs
 
     scalars = tmp_path / "metrics" / "scalars" / "train"
     scalars.mkdir(parents=True)
@@ -175,7 +175,7 @@ def test_truncated_csv_logs_keep_the_loggers_bytes(tmp_path):
 def test_a_checkpoint_from_before_an_added_component_still_loads(tmp_path):
     from torchrl.checkpoint import CheckpointRotation
 
-    from ssrs_torchrl.checkpointing import GeneratorStates, RunState, load_latest_good, save_checkpoint
+    from ssrs_torchrl.train.checkpointing import GeneratorStates, RunState, load_latest_good, save_checkpoint
 
     rotation = CheckpointRotation(tmp_path / "checkpoints", keep_last=2)
     old = RunState()
@@ -196,8 +196,8 @@ def test_a_restored_c51_backbone_copies_its_target_at_the_same_updates():
     from test_config import make_cfg
 
     from ssrs_torchrl.algos import make_backbone
-    from ssrs_torchrl.checkpointing import _Counter
     from ssrs_torchrl.envs import make_env
+    from ssrs_torchrl.train.checkpointing import _Counter
 
     cfg = make_cfg("env=venture", "algo=c51", "algo.target_update_interval=4", "shaping=none")
     env = make_env(cfg.env, seed=0)
@@ -237,7 +237,7 @@ def test_a_stop_mid_evaluation_saves_at_once_and_the_resumed_run_plays_that_eval
     plays it before collecting, so its evaluations fall on the same steps with the same scores."""
     from test_config import make_cfg
 
-    from ssrs_torchrl import trainer
+    from ssrs_torchrl.train import loop as trainer
 
     overrides = ["total_frames=400", "init_random_frames=100", "frames_per_batch=50", "eval_every=100",
                  "eval_episodes=3", "eval_envs=2", "batch_size=32", "checkpoint.every=100", "progress=false",

@@ -3,7 +3,7 @@ from conftest import make_batch, set_constant_logits
 from omegaconf import OmegaConf
 
 from ssrs_torchrl.ssrs.relabel import SSRSRelabel
-from ssrs_torchrl.trainer import make_replay_buffer, make_reward_scale
+from ssrs_torchrl.train.loop import make_replay_buffer, make_reward_scale
 
 REWARDS = [0.0] * 8 + [200.0, -20.0, 200.0, 5.0]
 

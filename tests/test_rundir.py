@@ -16,11 +16,11 @@ from conftest import child_env
 from omegaconf import OmegaConf
 from test_config import make_cfg
 
-from ssrs_torchrl import rundir
-from ssrs_torchrl.checkpointing import write_integrity
-from ssrs_torchrl.cli import _Unbreakable, refusal
-from ssrs_torchrl.config import ConfigError, prepare_run
-from ssrs_torchrl.trainer import train
+from ssrs_torchrl.train import rundir
+from ssrs_torchrl.train.checkpointing import write_integrity
+from ssrs_torchrl.train.cli import _Unbreakable, refusal
+from ssrs_torchrl.train.config import ConfigError, prepare_run
+from ssrs_torchrl.train.loop import train
 
 ROOT = Path(__file__).resolve().parents[1]
 ENV = child_env(ROOT)  # the children (train.py, tests/_killer.py) import this checkout's package
@@ -69,7 +69,7 @@ def copy_run(src, dst):
 def test_a_load_that_fails_partway_starts_really_from_scratch(reference, tmp_path, monkeypatch):
     straight, stopped = reference
     run_dir = copy_run(stopped, tmp_path / "run")
-    from ssrs_torchrl.shaping.ssrs import SSRSShaping
+    from ssrs_torchrl.train.shaping.ssrs import SSRSShaping
 
     def incompatible(self, state, strict=True):  # the plug-in fails after the loop's counters were restored
         raise RuntimeError('Missing key(s) in state_dict: "controller.offset"')
@@ -152,7 +152,7 @@ def test_refusals_are_messages_not_tracebacks_and_leave_no_directory(tmp_path):
 def test_a_full_disk_keeps_the_last_checkpoint_and_names_the_disk(reference, tmp_path, monkeypatch):
     _, stopped = reference
     run_dir = copy_run(stopped, tmp_path / "run")
-    import ssrs_torchrl.trainer as trainer
+    import ssrs_torchrl.train.loop as trainer
 
     real, calls = trainer.save_checkpoint, []
 
@@ -199,7 +199,7 @@ def test_ctrl_c_behind_a_dead_tee_still_saves(tmp_path):
 
 
 def test_the_evaluation_checks_where_it_writes_before_it_runs(reference, tmp_path, capsys):
-    from ssrs_torchrl import evaluate
+    from ssrs_torchrl.train import evaluate
 
     _, stopped = reference
     blocker = tmp_path / "a_file"

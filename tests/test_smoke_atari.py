@@ -13,7 +13,7 @@ import math
 import pytest
 from test_config import make_cfg
 
-from ssrs_torchrl.trainer import train
+from ssrs_torchrl.train.loop import train
 
 GAMES = ["venture", "montezuma", "kangaroo", "seaquest", "hero"]
 SCORES_IN_BUDGET = {"seaquest"}  # games where random play is rewarded within the 200 steps (seed 0)

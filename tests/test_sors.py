@@ -8,8 +8,8 @@ from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
 from torchrl.envs import TransformedEnv
 from torchrl.testing.mocking_classes import ContinuousActionVecMockEnv
 
-from ssrs_torchrl.baselines.sors import RewardEnsemble, SORSReward, TrajectoryStore, ranking_loss
-from ssrs_torchrl.trainer import train
+from ssrs_torchrl.train.loop import train
+from ssrs_torchrl.train.shaping.sors import RewardEnsemble, SORSReward, TrajectoryStore, ranking_loss
 
 
 def episode(rewards, obs_dim=3, seed=0):
@@ -79,9 +79,9 @@ def test_learned_reward_replaces_the_env_reward_in_sampled_batches():
 def test_training_ranks_the_rewarded_trajectory_higher():
     from omegaconf import OmegaConf
 
-    from ssrs_torchrl.baselines.sors import SORSShaping
     from ssrs_torchrl.envs import EnvInfo
-    from ssrs_torchrl.shaping import ShapingContext
+    from ssrs_torchrl.train.shaping import ShapingContext
+    from ssrs_torchrl.train.shaping.sors import SORSShaping
 
     torch.manual_seed(0)
     cfg = OmegaConf.create({"ensemble": 2, "hidden": [32], "lr": 3e-3, "trajectories": 50, "update_every": 10,

@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 from omegaconf import OmegaConf
 
-from ssrs_torchrl.checkpointing import verify_integrity
+from ssrs_torchrl.train.checkpointing import verify_integrity
 
 ROOT = Path(__file__).resolve().parents[1]
 ENV = {**os.environ, "RL_LOGGING_LEVEL": "WARNING"}

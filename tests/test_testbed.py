@@ -9,13 +9,13 @@ import torch
 from conftest import set_constant_logits
 from test_config import make_cfg
 
-from ssrs_torchrl import trainer
 from ssrs_torchrl.analysis.paired import compare, sign_flip_p, verdict
 from ssrs_torchrl.envs import describe_env, make_env, obs_norm_stats
-from ssrs_torchrl.probe import make_probe, normalise_probe
-from ssrs_torchrl.provenance import EVAL_PROTOCOL, code_label, code_version
-from ssrs_torchrl.shaping import ShapingContext
-from ssrs_torchrl.shaping.her_ssrs import HERSSRSShaping
+from ssrs_torchrl.train import loop as trainer
+from ssrs_torchrl.train.probe import make_probe, normalise_probe
+from ssrs_torchrl.train.provenance import EVAL_PROTOCOL, code_label, code_version
+from ssrs_torchrl.train.shaping import ShapingContext
+from ssrs_torchrl.train.shaping.her_ssrs import HERSSRSShaping
 
 TINY = ["total_frames=300", "init_random_frames=100", "eval_every=100", "eval_episodes=3", "batch_size=32",
         "progress=false", "env.norm_init_steps=200", "seed=4"]
@@ -131,7 +131,7 @@ def test_her_ssrs_shapes_what_her_left_unrewarded():
 
 
 def test_her_ssrs_refuses_buffer_mode():
-    from ssrs_torchrl.config import ConfigError, validate_config
+    from ssrs_torchrl.train.config import ConfigError, validate_config
 
     with pytest.raises(ConfigError, match="shaping=her_ssrs.*shaping.mode=sample"):
         validate_config(make_cfg("shaping=her_ssrs", "shaping.mode=buffer", "env=pointmaze_umaze"))

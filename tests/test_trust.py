@@ -13,8 +13,8 @@ from omegaconf import OmegaConf
 from tensordict import NonTensorData, TensorDict
 from test_config import make_cfg
 
-from ssrs_torchrl.checkpointing import SafeStateDict, UnsafeCheckpoint, unsafe_cause, write_integrity
-from ssrs_torchrl.trainer import train
+from ssrs_torchrl.train.checkpointing import SafeStateDict, UnsafeCheckpoint, unsafe_cause, write_integrity
+from ssrs_torchrl.train.loop import train
 
 ROOT = Path(__file__).resolve().parents[1]
 ENV = child_env(ROOT)  # the child imports this checkout's package (``-m ssrs_torchrl.evaluate`` runs elsewhere)
@@ -140,7 +140,7 @@ def test_a_config_naming_subprocess_run_is_refused_and_runs_nothing(finished, tm
 
 def test_an_entry_outside_the_allowlist_is_refused_before_it_is_imported(tmp_path, monkeypatch):
     from ssrs_torchrl import registry
-    from ssrs_torchrl.config import ConfigError, validate_config
+    from ssrs_torchrl.train.config import ConfigError, validate_config
 
     (tmp_path / "conf").mkdir()
     (tmp_path / "loud_module.py").write_text(f"open({str(tmp_path / 'imported')!r}, 'w').close()\nSCHEMA = None\n")
@@ -162,7 +162,7 @@ def test_an_entry_outside_the_allowlist_is_refused_before_it_is_imported(tmp_pat
 
 def test_resume_compares_the_saved_registry_with_this_checkouts(finished, tmp_path):
     """A builder of the project's own, but not the one the run's algo names, is a change like any other."""
-    from ssrs_torchrl.config import ConfigError, prepare_run
+    from ssrs_torchrl.train.config import ConfigError, prepare_run
 
     run_dir = copy_run(finished, tmp_path / "run")
     tamper(run_dir, algo={"_registry_": {"builder": "ssrs_torchrl.algos.sac:make_sac"}})
@@ -179,7 +179,7 @@ def test_resume_compares_the_saved_registry_with_this_checkouts(finished, tmp_pa
 # --- every refusal an error: line, exit 2 ----------------------------------------------------------------------
 
 def test_an_interpolation_in_the_saved_config_is_refused(finished, tmp_path):
-    from ssrs_torchrl.config import ConfigError, prepare_run
+    from ssrs_torchrl.train.config import ConfigError, prepare_run
 
     run_dir = copy_run(finished, tmp_path / "run")
     path = run_dir / "config.yaml"
@@ -191,7 +191,7 @@ def test_an_interpolation_in_the_saved_config_is_refused(finished, tmp_path):
 
 @pytest.mark.parametrize("damage", ["bad_value", "cut_short", "interpolation"])
 def test_evaluate_validates_the_saved_config_as_resume_does(finished, tmp_path, capsys, damage):
-    from ssrs_torchrl import evaluate
+    from ssrs_torchrl.train import evaluate
 
     run_dir = copy_run(finished, tmp_path / "run")
     path = run_dir / "config.yaml"
@@ -247,7 +247,7 @@ def test_run_directories_with_spaces_and_non_ascii_names_work(tmp_path):
 def test_a_refused_second_writer_keeps_the_live_runs_records(finished, tmp_path):
     import time
 
-    from ssrs_torchrl import rundir
+    from ssrs_torchrl.train import rundir
 
     run_dir = copy_run(finished, tmp_path / "run")
     now = time.time()  # the live run's records for every second the refused one may start in
@@ -261,8 +261,8 @@ def test_a_refused_second_writer_keeps_the_live_runs_records(finished, tmp_path)
 
 
 def test_the_saved_config_is_replaced_atomically(tmp_path, monkeypatch):
-    from ssrs_torchrl import rundir
-    from ssrs_torchrl.config import save_run_config
+    from ssrs_torchrl.train import rundir
+    from ssrs_torchrl.train.config import save_run_config
 
     (tmp_path / "config.yaml").write_text("seed: 0\n")
 

@@ -2,7 +2,7 @@
 # Discrete (categorical) or continuous (tanh-Gaussian) actions. Use with shaping=none.
 name: rcp
 _registry_:  # builder, schema and requirements of this method (ssrs_torchrl/registry.py)
-  builder: ssrs_torchrl.baselines.rcp:make_rcp
+  builder: ssrs_torchrl.train.shaping.rcp:make_rcp
   schema: ssrs_torchrl.schema:RCP
   requires: {shapings: [none]}
   why: "RCP learns from env returns stored with each episode; it is a baseline to SSRS, not a backbone for it"

@@ -5,7 +5,7 @@ defaults:
   - _self_
 name: her_ssrs
 _registry_:
-  builder: ssrs_torchrl.shaping.her_ssrs:HERSSRSShaping
+  builder: ssrs_torchrl.train.shaping.her_ssrs:HERSSRSShaping
   schema: ssrs_torchrl.schema:HER_SSRS
   requires: {families: [fetch, maze], sparse_reward: true}
   why: "HER relabels goals (a goal-conditioned env) and SSRS infers the rewards of the transitions that carry r0"

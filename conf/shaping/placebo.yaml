@@ -3,7 +3,7 @@
 # share (shaping.target_shaped_fraction), it says whether SSRS's gain needs its estimator at all.
 name: placebo
 _registry_:  # builder, schema and requirements of this method (ssrs_torchrl/registry.py)
-  builder: ssrs_torchrl.shaping.placebo:PlaceboShaping
+  builder: ssrs_torchrl.train.shaping.placebo:PlaceboShaping
   schema: ssrs_torchrl.schema:PLACEBO
   requires: {sparse_reward: true}
   why: "the placebo shapes the transitions that carry r0"

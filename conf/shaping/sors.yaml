@@ -2,7 +2,7 @@
 # sparse return (Bradley-Terry); its mean replaces the env reward for the backbone.
 name: sors
 _registry_:  # builder, schema and requirements of this method (ssrs_torchrl/registry.py)
-  builder: ssrs_torchrl.baselines.sors:SORSShaping
+  builder: ssrs_torchrl.train.shaping.sors:SORSShaping
   schema: ssrs_torchrl.schema:SORS
 ensemble: 4             # reward-model members
 hidden: [64, 64]        # MLP widths of each member

@@ -1,7 +1,7 @@
 # Semi-Supervised Reward Shaping. Symbols follow the paper (Methodology, Algorithm 1).
 name: ssrs
 _registry_:  # builder, schema and requirements of this method (ssrs_torchrl/registry.py)
-  builder: ssrs_torchrl.shaping.ssrs:SSRSShaping
+  builder: ssrs_torchrl.train.shaping.ssrs:SSRSShaping
   schema: ssrs_torchrl.schema:SSRS
   requires: {sparse_reward: true}
   why: "SSRS infers the rewards of the transitions that carry r0"

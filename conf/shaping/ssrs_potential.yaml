@@ -7,7 +7,7 @@ defaults:
   - _self_
 name: ssrs_potential
 _registry_:
-  builder: ssrs_torchrl.shaping.potential:SSRSPotentialShaping
+  builder: ssrs_torchrl.train.shaping.potential:SSRSPotentialShaping
   schema: ssrs_torchrl.schema:SSRS_POTENTIAL
   requires: {sparse_reward: true}
   why: "Φ is the estimator's expected reward above r0"

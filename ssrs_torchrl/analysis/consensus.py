@@ -162,7 +162,7 @@ def run_consensus(run_dir: str | Path, *, samples: int = 1000, repeats: int = 10
                   out: str | Path | None = None) -> dict:
     """Restore the run (read-only), build its ordered consensus matrix, write PNG, ``.npy`` and ``.json``."""
     from ssrs_torchrl.errors import ConfigError
-    from ssrs_torchrl.runs import load_run_config, restore_run
+    from ssrs_torchrl.train.runs import load_run_config, restore_run
 
     shaping = load_run_config(run_dir).shaping.name
     if shaping != "ssrs":  # refused before anything is built

@@ -23,9 +23,9 @@ from pathlib import Path
 import torch
 from tensordict import TensorDict
 
-from ssrs_torchrl.augment import EntropyAugmentation, GaussianNoise
-from ssrs_torchrl.diagnostics import BINS
+from ssrs_torchrl.ssrs.augment import EntropyAugmentation, GaussianNoise
 from ssrs_torchrl.ssrs.control import ShapedFractionController
+from ssrs_torchrl.ssrs.diagnostics import BINS
 from ssrs_torchrl.ssrs.estimator import RewardEstimator, RewardSet
 from ssrs_torchrl.ssrs.objectives import SSRSLoss
 

@@ -233,7 +233,7 @@ class Block:
 def find_blocks(runs) -> list[Block]:
     """Every (sparse task, algo, budget, code, protocol) with recorded provenance and both references."""
     from ssrs_torchrl.analysis.stats import provenance_items
-    from ssrs_torchrl.provenance import UNRECORDED
+    from ssrs_torchrl.train.provenance import UNRECORDED
 
     blocks: dict[tuple, dict] = {}
     for r in runs:

@@ -22,7 +22,7 @@ from ssrs_torchrl.analysis.render import fmt, mean_std
 from ssrs_torchrl.analysis.render import pyplot as _plt
 from ssrs_torchrl.analysis.render import table as _table
 from ssrs_torchrl.analysis.stats import ATARI_REFERENCE_SOURCE, CENTER, CENTER_RULE, Run, center_ci, variant_label
-from ssrs_torchrl.rundir import slug
+from ssrs_torchrl.train.rundir import slug
 
 # The paper's Table "Average best score of SSRS with (SSRS-ST) and without (SSRS-NST) the monotonicity
 # constraint". Its caption says "mean ± std over 3 seeds", but the ± is over the augmentation variants
@@ -231,7 +231,7 @@ def atari_aggregate(scores: dict, reps: int) -> tuple[str, dict, list]:
 def shaping_table(scores: dict) -> str:
     """What SSRS had to learn from and what it shaped, per SSRS group (mean over its runs): the size of Z and
     the estimator steps at the end, the shaped share of unlabelled sampled rows over the run, and the held-out
-    recall, specificity and lift of each run's latest evaluation that reports them (see ``ssrs_torchrl.diagnostics``),
+    recall, specificity and lift of each run's latest evaluation that reports them (see ``ssrs_torchrl.ssrs.diagnostics``),
     the lift averaged geometrically."""
     def mean(values):
         v = np.asarray([x for x in values if np.isfinite(x)], dtype=float)

@@ -220,7 +220,7 @@ PROVENANCE_KEYS = ("code", "protocol")
 
 def provenance_items(summary: dict) -> dict[str, str]:
     """The code version and evaluation protocol a run's ``summary.json`` names (``unrecorded`` in older runs)."""
-    from ssrs_torchrl.provenance import UNRECORDED
+    from ssrs_torchrl.train.provenance import UNRECORDED
 
     return {"code": summary.get("code", UNRECORDED),
             "protocol": (summary.get("eval_protocol") or {}).get("id", UNRECORDED)}

@@ -1,7 +1,7 @@
 """The SSRS method: the reward set and its estimator (:mod:`.estimator`), the estimator's loss (:mod:`.objectives`),
 the relabel transforms (:mod:`.relabel`), the potential-based variant (:mod:`.potential`), the φ* controller
 (:mod:`.control`), and :class:`SSRS` (:mod:`.component`), which wires them into any TorchRL loop. The trainer's
-plug-ins (:mod:`ssrs_torchrl.shaping`) are thin over these.
+plug-ins (:mod:`ssrs_torchrl.train.shaping`) are thin over these.
 
 Names load on first use, so importing a submodule (the config schema reads :mod:`.control`) stays light.
 """

@@ -15,7 +15,7 @@ A loop that already has a collector, a replay buffer and a backbone loss adds fo
             ...backbone update on batch...
             ssrs.step(batch)                              # an estimator step when one is due
 
-The trainer's plug-in (:class:`ssrs_torchrl.shaping.ssrs.SSRSShaping`) is this class, so the loop of
+The trainer's plug-in (:class:`ssrs_torchrl.train.shaping.ssrs.SSRSShaping`) is this class, so the loop of
 ``train.py`` and a user's own loop run the same code.
 """
 from __future__ import annotations
@@ -30,12 +30,12 @@ from torch import nn
 from torchrl._utils import timeit
 from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
 
-from ssrs_torchrl.augment import make_view
-from ssrs_torchrl.buffers import dump_filled_rows_only
 from ssrs_torchrl.errors import check_finite, require_keys
 from ssrs_torchrl.models import DEFAULT_NETWORK, NetworkFactory
 from ssrs_torchrl.optim import make_adam
 from ssrs_torchrl.seeding import stream_seed
+from ssrs_torchrl.ssrs.augment import make_view
+from ssrs_torchrl.ssrs.buffers import BufferDump, dump_filled_rows_only
 from ssrs_torchrl.ssrs.config import MODES, SSRSConfig  # noqa: F401 (MODES: re-exported)
 from ssrs_torchrl.ssrs.control import ShapedFractionController
 from ssrs_torchrl.ssrs.estimator import RewardEstimator, RewardSet
@@ -95,7 +95,7 @@ class SSRS(nn.Module):
         config (SSRSConfig, optional): every knob of the method (N_z, λ, β, p_u, φ*, the mode, the cadence, the
             estimator's size and optimiser...), each with its default and range: :class:`SSRSConfig`.
         **knobs: the same knobs as keyword arguments, over ``config``'s (``SSRS(..., p_u=0.2, update_every=5)``).
-        weak, strong (str or mapping): the views, an augmentation name of :data:`ssrs_torchrl.augment.AUGMENTATIONS`
+        weak, strong (str or mapping): the views, an augmentation name of :data:`ssrs_torchrl.ssrs.augment.AUGMENTATIONS`
             or a mapping with ``name`` and its keyword arguments. Defaults to :data:`DEFAULT_WEAK`, :data:`DEFAULT_STRONG`.
         network (NetworkFactory): builds the estimator's heads. Defaults to ReLU MLPs.
         seed (int, optional): seeds the views' and the relabel's own generators (the network's initial weights
@@ -385,8 +385,6 @@ class SSRS(nn.Module):
     def checkpoint_components(self) -> dict:
         """State beside the module's own ``state_dict`` (Z, estimator, controller, counters): its optimiser and the
         labelled store, as :class:`torchrl.checkpoint.Checkpoint` components."""
-        from ssrs_torchrl.checkpointing import BufferDump
-
         return {"shaping_optimizer": self.optimizer, "labelled_store": BufferDump(self.labelled)}
 
     def _load_from_state_dict(self, state_dict, prefix, *args, **kwargs):

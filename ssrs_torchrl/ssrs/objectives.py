@@ -157,7 +157,8 @@ class SSRSLoss(LossModule):
         for key, (view, what, name) in views.items():
             maker = "GaussianNoise" if view == "weak" else "EntropyAugmentation"
             require_keys(td, [key], "SSRSLoss",
-                         f"the {view} view of the {what}: a view transform of ssrs_torchrl.augment writes it (e.g. {maker}), "
+                         f"the {view} view of the {what}: a view transform of ssrs_torchrl.ssrs.augment writes it "
+                         f"(e.g. {maker}), "
                          f"or SSRS.estimator_batch(batch) makes both views; loss.set_keys({name}=...) renames it")
         require_keys(td, [keys.action], "SSRSLoss", "the action; loss.set_keys(action=...) renames it")
         reward = ("next", keys.reward)

@@ -12,8 +12,8 @@ import torch
 from tensordict import TensorDictBase
 from torchrl._utils import timeit
 
-from ssrs_torchrl.buffers import BufferTransform
 from ssrs_torchrl.errors import require_keys
+from ssrs_torchrl.ssrs.buffers import BufferTransform
 from ssrs_torchrl.ssrs.estimator import RewardEstimator
 
 

@@ -11,7 +11,7 @@ ray:
     runtime_env:        # a worker starts in its raylet's directory: the jobs' relative paths are the driver's
       env_vars:
         SSRS_DRIVER_CWD: ${hydra.runtime.cwd}
-      worker_process_setup_hook: ssrs_torchrl.launchers.enter_driver_cwd
+      worker_process_setup_hook: ssrs_torchrl.train.launchers.enter_driver_cwd
     address: ${oc.env:RAY_ADDRESS,auto}  # auto: the cluster `ray start` left on this machine
     # The plugin would set its own object-store size, which ray.init refuses when joining a cluster
     # ("object_store_memory must not be provided"): the cluster's own size stands.

@@ -10,7 +10,7 @@ ray:
     runtime_env:        # a worker starts in its raylet's directory: the jobs' relative paths are the driver's
       env_vars:
         SSRS_DRIVER_CWD: ${hydra.runtime.cwd}
-      worker_process_setup_hook: ssrs_torchrl.launchers.enter_driver_cwd
+      worker_process_setup_hook: ssrs_torchrl.train.launchers.enter_driver_cwd
     num_cpus: null      # null: every core of this machine
   remote:
     num_cpus: 1         # a job is one env and one learner on `threads` torch threads (default 1)

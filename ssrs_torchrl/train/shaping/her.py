@@ -6,7 +6,7 @@ achieved later in the same episode and recomputes the reward with the env's own 
 ``state`` the networks read is rebuilt from the relabelled goal in :meth:`HERShaping.post_sample`
 (normalised with the env's statistics). ``shaping=her_ssrs`` composes the two: HER first, then SSRS's
 relabel in ``post_sample`` (as a buffer transform it would shape pre-HER rewards of goals that HER then
-replaces): :mod:`ssrs_torchrl.shaping.her_ssrs`.
+replaces): :mod:`ssrs_torchrl.train.shaping.her_ssrs`.
 """
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ from torchrl.data import HERReplayBuffer, LazyTensorStorage
 from torchrl.envs.transforms import Compose
 
 from ssrs_torchrl.envs import FETCH_KEYS, STATE_KEY, obs_norm_stats
-from ssrs_torchrl.shaping.base import Shaping
+from ssrs_torchrl.train.shaping.base import Shaping
 
 STRATEGIES = ("future", "final", "episode", "random")
 

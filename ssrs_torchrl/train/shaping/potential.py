@@ -4,8 +4,8 @@ R_V head as the potential: the :class:`~ssrs_torchrl.ssrs.SSRS` component in ``m
 Estimator, loss and training are SSRS's own."""
 from __future__ import annotations
 
-from ssrs_torchrl.shaping.ssrs import SSRSShaping
 from ssrs_torchrl.ssrs.potential import PotentialShaping, potential, state_potential  # noqa: F401 (re-exported)
+from ssrs_torchrl.train.shaping.ssrs import SSRSShaping
 
 
 class SSRSPotentialShaping(SSRSShaping):

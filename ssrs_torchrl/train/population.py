@@ -1,6 +1,6 @@
 """A population: K seeds of one configuration trained side by side in one process (``seeds=[0,1,2,3]``).
 
-Each member is a whole run (:class:`~ssrs_torchrl.trainer.Session`) in its own directory ``<out>/seed<k>/``, in
+Each member is a whole run (:class:`~ssrs_torchrl.train.loop.Session`) in its own directory ``<out>/seed<k>/``, in
 the format of a single run at that seed: its config says ``seed: k``, its checkpoints, metrics and
 ``summary.json`` are a single run's (the summary also names the population), so ``resume=``, ``evaluate``,
 ``status --collect`` and the analysis read a member as a run. What the members share is the per-call cost
@@ -39,13 +39,13 @@ from torchrl.envs import ExplorationType, set_exploration_type
 from torchrl.objectives.utils import distance_loss
 from torchrl.objectives.value import TD0Estimator
 
-from ssrs_torchrl import rundir
-from ssrs_torchrl.checkpointing import retire_later_checkpoints
-from ssrs_torchrl.config import POPULATION_CONFIG
 from ssrs_torchrl.envs import make_population_env
 from ssrs_torchrl.errors import check_finite
 from ssrs_torchrl.seeding import PrivateRNG
-from ssrs_torchrl.stopping import StopRequested
+from ssrs_torchrl.train import rundir
+from ssrs_torchrl.train.checkpointing import retire_later_checkpoints
+from ssrs_torchrl.train.config import POPULATION_CONFIG
+from ssrs_torchrl.train.stopping import StopRequested
 
 log = logging.getLogger(__name__)
 
@@ -66,11 +66,11 @@ def member_config(cfg: DictConfig, seed: int, run_dir: Path) -> DictConfig:
 
 
 class Member:
-    """One seed of a population: its :class:`~ssrs_torchrl.trainer.Session` and its own stream of torch's global
+    """One seed of a population: its :class:`~ssrs_torchrl.train.loop.Session` and its own stream of torch's global
     generator, entered around everything the member does (``with member:``)."""
 
     def __init__(self, cfg: DictConfig, run_dir: Path, history: dict | None):
-        from ssrs_torchrl.trainer import Session
+        from ssrs_torchrl.train.loop import Session
 
         self.seed, self.run_dir = int(cfg.seed), run_dir
         self.rng = PrivateRNG(0)  # make_run seeds it as a single run seeds the global generator; a resume restores it
@@ -355,7 +355,7 @@ def _rewind(members: list[Member], make) -> list[Member]:
 def train_population(cfg: DictConfig, out_dir: str | Path, *, history: dict | None = None) -> list[dict]:
     """Train (or continue) the population ``cfg.seeds`` in ``out_dir``: one member run per seed in
     ``out_dir/seed<k>/``; returns the members' summaries."""
-    from ssrs_torchrl.config import validate_config
+    from ssrs_torchrl.train.config import validate_config
 
     validate_config(cfg)
     out_dir = Path(out_dir)

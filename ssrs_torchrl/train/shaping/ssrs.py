@@ -8,12 +8,12 @@ import torch
 from omegaconf import OmegaConf
 from tensordict import TensorDictBase
 
-from ssrs_torchrl.diagnostics import landing_metrics, oracle_reward, rank_correlation, steps_to_next_reward
 from ssrs_torchrl.envs import STATE_KEY
-from ssrs_torchrl.probe import probe_rank_corrs
-from ssrs_torchrl.shaping.base import Shaping, ShapingContext
 from ssrs_torchrl.ssrs.component import SSRS
 from ssrs_torchrl.ssrs.config import SSRSConfig
+from ssrs_torchrl.ssrs.diagnostics import landing_metrics, oracle_reward, rank_correlation, steps_to_next_reward
+from ssrs_torchrl.train.probe import probe_rank_corrs
+from ssrs_torchrl.train.shaping.base import Shaping, ShapingContext
 
 #: what the estimator reads of a transition (its views are made from these): all the labelled store keeps
 
@@ -73,7 +73,7 @@ class SSRSShaping(SSRS, Shaping):
     @torch.no_grad()
     def evaluate_probe(self, probe: TensorDictBase) -> dict:
         """ρ of P(rewarded) = 1 − q_0 with the dense twin's reward and with the maze's shortest path, on the
-        task's probe set (every arm scores the same transitions: :mod:`ssrs_torchrl.probe`)."""
+        task's probe set (every arm scores the same transitions: :mod:`ssrs_torchrl.train.probe`)."""
         if len(self.reward_set) < 2:
             return {}
         est = self.estimator
@@ -84,7 +84,7 @@ class SSRSShaping(SSRS, Shaping):
     def evaluate(self, rollout: TensorDictBase) -> dict:
         """α(q, λ) (at the controller's current offset) on held-out evaluation transitions: recall on
         labelled ones, specificity on unlabelled ones, their mean, and where the would-be shaped rewards
-        land relative to the next env reward (:mod:`ssrs_torchrl.diagnostics`), and on goal tasks the rank
+        land relative to the next env reward (:mod:`ssrs_torchrl.ssrs.diagnostics`), and on goal tasks the rank
         correlation of P(rewarded) = 1 − q_0 with the dense twin's reward (``ssrs/oracle_rank_corr``)."""
         rollout = rollout.reshape(-1)
         reward = rollout.get(("next", "reward")).reshape(-1)

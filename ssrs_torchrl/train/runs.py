@@ -3,8 +3,8 @@
     run = restore_run("runs/fetch_reach/ddpg-ssrs/seed0_20261213-101500", checkpoint="best")
     run.backbone.eval_policy, run.shaping.estimator, run.rb, run.state.env_steps, run.checkpoint_path
 
-The run's own ``config.yaml`` rebuilds every component (:func:`~ssrs_torchrl.trainer.make_run`) and
-one checkpoint is loaded into them. Unlike ``resume=`` (:func:`~ssrs_torchrl.checkpointing.load_latest_good`),
+The run's own ``config.yaml`` rebuilds every component (:func:`~ssrs_torchrl.train.loop.make_run`) and
+one checkpoint is loaded into them. Unlike ``resume=`` (:func:`~ssrs_torchrl.train.checkpointing.load_latest_good`),
 nothing in the run directory is renamed, pruned or written: a checkpoint that fails its integrity check
 is reported and skipped (``latest``) or refused (``best``, an explicit path), and stays where it is.
 """
@@ -17,7 +17,7 @@ from pathlib import Path
 from omegaconf import DictConfig
 
 from ssrs_torchrl.errors import ConfigError
-from ssrs_torchrl.trainer import Run, make_run
+from ssrs_torchrl.train.loop import Run, make_run
 
 log = logging.getLogger(__name__)
 
@@ -30,8 +30,8 @@ class RunRestoreError(ConfigError):
 
 def load_run_config(run_dir: str | Path) -> DictConfig:
     """The resolved config a run saved in ``<run dir>/config.yaml``, checked as ``resume=`` checks it
-    (:func:`~ssrs_torchrl.config.check_saved_run`): a damaged or edited file is refused, naming the key."""
-    from ssrs_torchrl.config import check_saved_run
+    (:func:`~ssrs_torchrl.train.config.check_saved_run`): a damaged or edited file is refused, naming the key."""
+    from ssrs_torchrl.train.config import check_saved_run
 
     try:
         return check_saved_run(run_dir)
@@ -55,7 +55,7 @@ def checkpoint_candidates(rotation, which: str | Path, run_dir: Path) -> list[Pa
     """The checkpoints to try for ``which``, in order: newest first (``latest``), the rotation's kept
     best (``best``), or the one directory named (a path, or a name under ``<run dir>/checkpoints``)."""
     if which == "latest":
-        from ssrs_torchrl.checkpointing import unrecognised
+        from ssrs_torchrl.train.checkpointing import unrecognised
 
         for path, why in unrecognised(rotation).items():  # named, left in place (read-only)
             log.warning("checkpoint %s is unreadable (%s); skipped (left in place)", path, why)
@@ -71,7 +71,7 @@ def load_checkpoint_readonly(checkpoint, candidates: list[Path], *, components=N
 
     ``fall_back=False`` refuses (rather than skips) a candidate that fails its integrity check.
     """
-    from ssrs_torchrl.checkpointing import refuse_unsafe_files, unsafe_cause, verify_integrity
+    from ssrs_torchrl.train.checkpointing import refuse_unsafe_files, unsafe_cause, verify_integrity
 
     for path in candidates:
         refuse_unsafe_files(path)  # refused, not skipped: see checkpointing.UnsafeCheckpoint
@@ -108,7 +108,7 @@ def _sync_eval_normaliser(env, eval_env) -> None:
 
 @dataclass(kw_only=True)  # after Run's defaulted fields (probe): built by keyword only
 class RestoredRun(Run):
-    """A :class:`~ssrs_torchrl.trainer.Run` restored from disk, with where it came from."""
+    """A :class:`~ssrs_torchrl.train.loop.Run` restored from disk, with where it came from."""
 
     cfg: DictConfig
     run_dir: Path

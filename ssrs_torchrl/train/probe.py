@@ -24,8 +24,8 @@ import numpy as np
 import torch
 from tensordict import TensorDict
 
-from ssrs_torchrl.diagnostics import rank_correlation
 from ssrs_torchrl.envs import FETCH_KEYS, STATE_KEY
+from ssrs_torchrl.ssrs.diagnostics import rank_correlation
 
 #: the probe's seed: fixed, so every run of a task (any arm, any seed) scores the same transitions
 PROBE_SEED = 20_261_222

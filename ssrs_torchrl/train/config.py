@@ -207,7 +207,7 @@ def composed_like(saved: DictConfig, path) -> DictConfig:
 def check_registry(saved: DictConfig, composed: DictConfig, path) -> None:
     """Refuse a saved config whose ``_registry_`` builds a section with other code than this checkout's yaml
     for the same option: compared as any key the run cannot change, by what the entry names. An entry
-    written where the code used to live (``ssrs_torchrl.shaping:SSRSShaping``, re-exported) names the same
+    written where the code used to live (``ssrs_torchrl.shaping.ssrs:SSRSShaping``, moved to train/) names the same
     object and is the same run; one the run predates (a ``schema`` added since) is absent, not changed.
     Only differing entries are imported, and only once the allowlist admits them."""
     from ssrs_torchrl.registry import SECTIONS, load
@@ -375,7 +375,7 @@ def _fill_added_keys(resumed: DictConfig, cfg: DictConfig) -> dict:
 def save_run_config(cfg: DictConfig, run_dir) -> None:
     """Write ``<run dir>/config.yaml`` (resolved) atomically: a kill mid-write leaves the old file or the new one,
     never a run that cannot resume; the draft is opened without following a link (:func:`rundir.write_atomic`)."""
-    from ssrs_torchrl.rundir import write_atomic
+    from ssrs_torchrl.train.rundir import write_atomic
 
     write_atomic(Path(run_dir) / "config.yaml", OmegaConf.to_yaml(cfg, resolve=True))
 
@@ -405,7 +405,7 @@ def read_config_history(run_dir) -> list:
 def append_config_history(run_dir, entry: dict, past: list | None = None) -> None:
     """Append one session's record (start / resume / auto-resume, its overrides, what changed) to
     ``<run dir>/config_history.yaml`` (``past``: its entries as :func:`read_config_history` read them), atomically."""
-    from ssrs_torchrl.rundir import write_atomic
+    from ssrs_torchrl.train.rundir import write_atomic
 
     history = read_config_history(run_dir) if past is None else list(past)
     history.append(entry)

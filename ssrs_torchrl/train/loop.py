@@ -25,9 +25,21 @@ from torchrl.record.loggers import get_logger
 from tqdm.auto import tqdm
 
 import ssrs_torchrl
-from ssrs_torchrl import rundir
-from ssrs_torchrl.algos import make_backbone
-from ssrs_torchrl.checkpointing import (
+from ssrs_torchrl.algos import make_backbone, make_network_factory
+from ssrs_torchrl.envs import (
+    EnvInfo,
+    check_base_reward,
+    describe_env,
+    make_base_env,
+    make_env,
+    make_eval_env,
+    obs_norm_stats,
+    seed_episodes,
+)
+from ssrs_torchrl.schema import ale_semantics, mean_frame_skip
+from ssrs_torchrl.seeding import PrivateRNG, seed_everything, stream_seed
+from ssrs_torchrl.train import rundir
+from ssrs_torchrl.train.checkpointing import (
     RunState,
     check_free_space,
     clean_interrupted_saves,
@@ -39,24 +51,11 @@ from ssrs_torchrl.checkpointing import (
     state_bytes,
     truncate_csv_logs,
 )
-from ssrs_torchrl.config import append_config_history, read_config_history, save_run_config, validate_config
-from ssrs_torchrl.envs import (
-    EnvInfo,
-    check_base_reward,
-    describe_env,
-    make_base_env,
-    make_env,
-    make_eval_env,
-    obs_norm_stats,
-    seed_episodes,
-)
-from ssrs_torchrl.models import make_network_factory
-from ssrs_torchrl.probe import make_probe, normalise_probe, probe_baselines
-from ssrs_torchrl.provenance import EVAL_PROTOCOL, code_label, code_version, run_code_label
-from ssrs_torchrl.schema import ale_semantics, mean_frame_skip
-from ssrs_torchrl.seeding import PrivateRNG, seed_everything, stream_seed
-from ssrs_torchrl.shaping import Shaping, make_replay_buffer, make_shaping  # noqa: F401 (re-exported)
-from ssrs_torchrl.stopping import StopRequested
+from ssrs_torchrl.train.config import append_config_history, read_config_history, save_run_config, validate_config
+from ssrs_torchrl.train.probe import make_probe, normalise_probe, probe_baselines
+from ssrs_torchrl.train.provenance import EVAL_PROTOCOL, code_label, code_version, run_code_label
+from ssrs_torchrl.train.shaping import Shaping, make_replay_buffer, make_shaping  # noqa: F401 (re-exported)
+from ssrs_torchrl.train.stopping import StopRequested
 
 log = logging.getLogger(__name__)
 # the loop draws several batches in one rb.sample(k * batch_size) (see _batches): the size it asks for is meant
@@ -176,7 +175,7 @@ def play_first_episodes(env: EnvBase, policy, max_steps: int, copies: int | None
     copy that ended, or has no episode to play, stands still and costs no env step (a
     :class:`~torchrl.envs.SerialEnv` and :func:`~ssrs_torchrl.envs.gym_base`'s vector env honour the mask;
     :func:`evaluate` counts each copy's rows up to its first end). ``stop``: checked every step (the
-    training loop's :class:`~ssrs_torchrl.stopping.StopRequested`); once it is true this raises
+    training loop's :class:`~ssrs_torchrl.train.stopping.StopRequested`); once it is true this raises
     :class:`EvaluationInterrupted`, so a signal never waits for a long evaluation to end."""
     copies = env.batch_size[0] if copies is None else copies
     td = env.reset()
@@ -346,7 +345,7 @@ class Session:
     """One session of one run (a start or a resume): its :class:`Run`, restored where ``cfg.resume`` says,
     and what the loop does around each collected batch (store it, draw the update batches, log, evaluate,
     checkpoint) and at the end (``summary.json``). :func:`train` drives one session with a torchrl collector;
-    :mod:`ssrs_torchrl.population` drives one per seed in lockstep.
+    :mod:`ssrs_torchrl.train.population` drives one per seed in lockstep.
 
     ``finished`` is the run's summary where it had already reached ``total_frames`` (nothing else is built)."""
 

@@ -7,10 +7,10 @@ import torch
 from tensordict import TensorDictBase
 from torchrl._utils import timeit
 
-from ssrs_torchrl.buffers import BufferTransform
 from ssrs_torchrl.errors import require_keys
 from ssrs_torchrl.seeding import seed_generator, stream_seed
-from ssrs_torchrl.shaping.base import Shaping, ShapingContext
+from ssrs_torchrl.ssrs.buffers import BufferTransform
+from ssrs_torchrl.train.shaping.base import Shaping, ShapingContext
 
 
 class PlaceboRelabel(BufferTransform):

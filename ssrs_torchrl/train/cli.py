@@ -18,17 +18,17 @@ from hydra.core.hydra_config import HydraConfig
 from hydra.types import RunMode
 from omegaconf import DictConfig, OmegaConf
 
-from ssrs_torchrl.config import (  # no torch: fast
+from ssrs_torchrl.errors import ConfigError
+from ssrs_torchrl.registry import allow_search_paths
+from ssrs_torchrl.train.config import (  # no torch: fast
     check_logger_installed,
     check_resolvable,
     prepare_run,
     saved_config_path,
     validate_config,
 )
-from ssrs_torchrl.errors import ConfigError
-from ssrs_torchrl.registry import allow_search_paths
-from ssrs_torchrl.rundir import RunDirectoryBusy
-from ssrs_torchrl.stopping import LocalSweep, local_sweep_job
+from ssrs_torchrl.train.rundir import RunDirectoryBusy
+from ssrs_torchrl.train.stopping import LocalSweep, local_sweep_job
 
 log = logging.getLogger(__name__)
 INSTALLED_CONFIG = "pkg://ssrs_torchrl.conf"  # the top-level conf/, which pyproject.toml installs as this package
@@ -68,11 +68,11 @@ def _run(cfg: DictConfig, hydra_cfg, multirun: bool) -> None:
 
             quiet_libraries()
         if cfg.get("seeds"):  # a population: one member run per seed, under run_dir
-            from ssrs_torchrl.population import train_population
+            from ssrs_torchrl.train.population import train_population
 
             train_population(cfg, run_dir, history=history)
         else:
-            from ssrs_torchrl.trainer import train
+            from ssrs_torchrl.train.loop import train
 
             train(cfg, run_dir, history=history)
     except (ConfigError, OSError) as err:
@@ -171,11 +171,11 @@ def restore_logs() -> None:
 
 def check_no_links(argv: list[str]) -> None:
     """The run directory the command names (``resume=``, ``hydra.run.dir=``, where it exists) holds no symbolic
-    link (:func:`~ssrs_torchrl.rundir.refuse_symlinks`): refused (exit 2) before Hydra appends to its
+    link (:func:`~ssrs_torchrl.train.rundir.refuse_symlinks`): refused (exit 2) before Hydra appends to its
     ``train.log`` or writes its ``.hydra/`` record, so a link planted there cannot send a write elsewhere. The
     same for a sweep directory (``hydra.sweep.dir=``) a multirun auto-resumes: Hydra opens each job's log there
     before the job's own check could run."""
-    from ssrs_torchrl.rundir import refuse_symlinks
+    from ssrs_torchrl.train.rundir import refuse_symlinks
 
     for key in ("resume", "hydra.run.dir", "hydra.sweep.dir"):
         value = _argument(argv, key)

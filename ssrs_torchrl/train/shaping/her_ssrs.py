@@ -13,8 +13,8 @@ from __future__ import annotations
 
 from tensordict import TensorDictBase
 
-from ssrs_torchrl.baselines.her import HERShaping
-from ssrs_torchrl.shaping.ssrs import SSRSShaping
+from ssrs_torchrl.train.shaping.her import HERShaping
+from ssrs_torchrl.train.shaping.ssrs import SSRSShaping
 
 
 class HERSSRSShaping(SSRSShaping):

@@ -36,7 +36,15 @@ from torchrl.checkpoint import (
 from torchrl.checkpoint._checkpoint import _decode_state_dict_value  # the JSON schema -> state dict half of its load
 
 from ssrs_torchrl.errors import ConfigError
-from ssrs_torchrl.rundir import path_for, write_atomic
+from ssrs_torchrl.ssrs.buffers import (  # noqa: F401 - the checkpoint's safety rules, beside the buffer dump
+    SAFE_NAMES,
+    SAFE_SUFFIXES,
+    BufferDump,
+    IncompatibleCheckpoint,
+    UnsafeCheckpoint,
+    refuse_unsafe_files,
+)
+from ssrs_torchrl.train.rundir import path_for, write_atomic
 
 log = logging.getLogger(__name__)
 # torchrl warns when a buffer restored from disk is saved before its next write; the cursor it lacks
@@ -75,7 +83,7 @@ def check_history(history) -> None:
     :func:`truncate_csv_logs` writes ``metrics/scalars/<key>.csv`` for each key."""
     from numbers import Real
 
-    from ssrs_torchrl.rundir import UnsafeRunDirectory, check_name
+    from ssrs_torchrl.train.rundir import UnsafeRunDirectory, check_name
 
     where = "the checkpoint's run state (components/*-run), history"
     if not isinstance(history, list):
@@ -125,35 +133,6 @@ class EnvRNGState:
     def load_state_dict(self, state: dict) -> None:
         for i, env in enumerate(self.envs):
             self._np_random(env).bit_generator.state = state[str(i)]
-
-
-class UnsafeCheckpoint(ConfigError):
-    """A checkpoint holding a file that loading would unpickle (or one no checkpoint of ours holds): refused
-    outright, never skipped for an older one, since the directory is not what this code wrote."""
-
-
-#: every file a checkpoint of ours holds: memory-mapped tensors, JSON, the empty-buffer marker, and the
-#: integrity record's draft (left by a kill between the two writes, never read)
-SAFE_SUFFIXES = (".memmap", ".json")
-SAFE_NAMES = ("EMPTY", ".integrity.json.tmp")
-
-
-def refuse_unsafe_files(path: Path) -> None:
-    """Raise :class:`UnsafeCheckpoint` naming the first file under ``path`` that is not a tensor or JSON.
-
-    >>> import tempfile; d = Path(tempfile.mkdtemp()); (d / "a.memmap").touch(); refuse_unsafe_files(d)
-    >>> (d / "other.pickle").touch(); refuse_unsafe_files(d)
-    Traceback (most recent call last):
-    ...
-    ssrs_torchrl.checkpointing.UnsafeCheckpoint: ...other.pickle: ...
-    """
-    for file in sorted(Path(path).rglob("*")):
-        if (file.is_file() or file.is_symlink()) and not (file.suffix in SAFE_SUFFIXES or file.name in SAFE_NAMES):
-            raise UnsafeCheckpoint(
-                f"{file}: a checkpoint holds only memory-mapped tensors and JSON, and this file would be unpickled "
-                "(or is foreign to it); nothing was loaded from it, and nothing in the run was changed. A run "
-                "directory from someone else cannot run code here: ask its author for a clean copy (or, if you "
-                "wrote it yourself, delete the file and retry).")
 
 
 class SafeStateDict(StateDictCheckpointAdapter):
@@ -229,56 +208,6 @@ def entry_widths(env) -> dict:
     replay buffer's rows must have (:meth:`BufferDump.load`). Scalar entries are left out."""
     specs = {**dict(env.full_observation_spec.items(True, True)), **dict(env.full_action_spec.items(True, True))}
     return {key: int(spec.shape[-1]) for key, spec in specs.items() if len(spec.shape) > len(env.batch_size)}
-
-
-class IncompatibleCheckpoint(UnsafeCheckpoint):
-    """A checkpoint that does not fit the components this config builds (a replay buffer of another env's
-    observation width): refused before training starts, whatever else of it was loaded."""
-
-
-class BufferDump:
-    """A replay buffer as a checkpoint component, tensors only.
-
-    torchrl refuses to dump an uninitialised storage (the labelled store is empty until the first
-    rewarded transition), so an empty buffer is a marker file. ``ReplayBuffer.loads`` unpickles what it
-    finds (a ``prefetch.pkl``, a ``transform.t``, tensordict's ``other.pickle``): we write none of them, and
-    :func:`refuse_unsafe_files` refuses a dump that holds one before torchrl reads anything.
-    """
-
-    PICKLE = "prefetch.pkl"
-
-    def __init__(self, rb, widths: dict | None = None):
-        self.rb, self.widths = rb, widths or {}
-
-    def dump(self, path) -> None:
-        path = Path(path)
-        path.mkdir(parents=True, exist_ok=True)
-        if len(self.rb):
-            self.rb.dumps(path)
-            (path / self.PICKLE).unlink(missing_ok=True)
-        else:
-            (path / "EMPTY").touch()
-
-    def load(self, path) -> None:
-        path = Path(path)
-        refuse_unsafe_files(path)
-        if not (path / "EMPTY").exists():
-            self.rb.loads(path)
-            self.check_widths(path)
-
-    def check_widths(self, path: Path) -> None:
-        """Raise :class:`IncompatibleCheckpoint` where a restored entry's last dimension is not the env's
-        (:func:`entry_widths`), for each key and its ``("next", key)``: a buffer of another env would crash at
-        the first extend, with the other components already restored."""
-        data = getattr(self.rb.storage, "_storage", None)
-        for key, width in self.widths.items() if data is not None else ():
-            for stored_key in (key, ("next", *((key,) if isinstance(key, str) else key))):
-                stored = data.get(stored_key, None)
-                if stored is not None and stored.ndim >= 2 and stored.shape[-1] != width:
-                    raise IncompatibleCheckpoint(
-                        f"{path}: the replay buffer's {stored_key!r} rows are {stored.shape[-1]} wide, the env's are "
-                        f"{width}: the buffer is another env's (or the checkpoint was edited). Nothing was trained "
-                        "or written; resume it with the config it was made with, or start a new run.")
 
 
 class _Counter:
@@ -402,7 +331,7 @@ def _tensor_bytes(node) -> int:
 
 def state_bytes(checkpoint: Checkpoint) -> int:
     """What a save of ``checkpoint`` writes at least, before any checkpoint is on disk to go by: the tensors of
-    its components' states, and the replay buffer's filled rows (:func:`~ssrs_torchrl.buffers.dump_filled_rows_only`)."""
+    its components' states, and the replay buffer's filled rows (:func:`~ssrs_torchrl.ssrs.buffers.dump_filled_rows_only`)."""
     total = 0
     for value in checkpoint.components.values():
         if isinstance(value, BufferDump):

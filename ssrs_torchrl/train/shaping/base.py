@@ -16,10 +16,10 @@ from torch import nn
 from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
 from torchrl.envs.transforms import Compose, Transform
 
-from ssrs_torchrl.buffers import BufferTransform, dump_filled_rows_only  # noqa: F401 (re-exported)
 from ssrs_torchrl.envs import EnvInfo
 from ssrs_torchrl.models import DEFAULT_NETWORK, NetworkFactory
 from ssrs_torchrl.registry import build
+from ssrs_torchrl.ssrs.buffers import BufferTransform, dump_filled_rows_only  # noqa: F401 (re-exported)
 
 
 def make_replay_buffer(cfg, transforms: list[Transform]) -> TensorDictReplayBuffer:
@@ -86,7 +86,7 @@ class Shaping(nn.Module):
     scores_probe = False
 
     def evaluate_probe(self, probe: TensorDictBase) -> dict:
-        """Diagnostics on the task's fixed probe transitions (:mod:`ssrs_torchrl.probe`), shared by every arm."""
+        """Diagnostics on the task's fixed probe transitions (:mod:`ssrs_torchrl.train.probe`), shared by every arm."""
         return {}
 
 

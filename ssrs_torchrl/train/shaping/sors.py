@@ -16,14 +16,14 @@ from torch import nn
 from torch.nn import functional as F
 from torchrl.envs.transforms import Transform
 
-from ssrs_torchrl.buffers import BufferTransform
-from ssrs_torchrl.diagnostics import oracle_reward, rank_correlation
 from ssrs_torchrl.envs import STATE_KEY
 from ssrs_torchrl.models import DEFAULT_NETWORK, NetworkFactory
 from ssrs_torchrl.optim import make_adam
 from ssrs_torchrl.seeding import stream_seed
-from ssrs_torchrl.shaping.base import Shaping
+from ssrs_torchrl.ssrs.buffers import BufferTransform
+from ssrs_torchrl.ssrs.diagnostics import oracle_reward, rank_correlation
 from ssrs_torchrl.ssrs.estimator import encode_action
+from ssrs_torchrl.train.shaping.base import Shaping
 
 TIES = ("half", "skip")
 
