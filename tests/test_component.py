@@ -353,3 +353,58 @@ def test_sampling_without_step_warns(caplog):
     assert not [r for r in caplog.records if r.levelno >= 30]
     ssrs.observe(transitions())
     assert "SSRS.step() was never called" in caplog.records[-1].getMessage()
+
+
+def test_a_reward_key_of_ones_own_is_read_kept_and_shaped_under_its_name():
+    """``reward_key="sparse"``: Z grows from ("next", "sparse"), the transform shapes it there and keeps the env's
+    at ("next", "sparse_env"), the loss reads both, and ("next", "reward") is never touched: step for step the same
+    rewards, flags and losses as the default key given the same data under ("next", "reward")."""
+    from tensordict import TensorDict
+
+    def make(**keys):
+        torch.manual_seed(0)
+        return SSRS(3, 2, base_reward=0.0, update_every=1, labelled_batch_size=4, p_u=1.0, threshold=0.5, seed=0, **keys)
+
+    custom, default = make(reward_key="sparse"), make()
+    assert custom.reward_key == ("next", "sparse") and custom.backbone_reward_key == ("next", "sparse")
+    gen = torch.Generator().manual_seed(1)
+    sparse = (torch.rand(64, 1, generator=gen) < 0.2).float()
+    base = {"observation": torch.randn(64, 3, generator=gen), "action": torch.randn(64, 2, generator=gen),
+            ("next", "observation"): torch.randn(64, 3, generator=gen)}
+    ours = TensorDict({**base, ("next", "sparse"): sparse, ("next", "reward"): torch.full((64, 1), -5.0)}, [64])
+    theirs = TensorDict({**base, ("next", "reward"): sparse}, [64])
+    custom.observe(ours)
+    default.observe(theirs)
+    assert sorted(custom.reward_set.values.tolist()) == [0.0, 1.0] and len(custom.labelled) == len(default.labelled) > 0
+    shaped_rows = 0
+    for k in range(20):  # the labelled draw and dropout use torch's global generator: the same state for each
+        a, b = custom.transforms()[0](ours.clone()), default.transforms()[0](theirs.clone())
+        assert torch.equal(a["next", "sparse_env"], sparse) and torch.equal(a["next", "reward"], ours["next", "reward"])
+        assert torch.equal(a["next", "sparse"], b["next", "reward"]) and torch.equal(a["next", "shaped"], b["next", "shaped"])
+        shaped_rows += int(a["next", "shaped"].sum())
+        la = (torch.manual_seed(k), custom.step(a))[1]["ssrs/loss"]
+        lb = (torch.manual_seed(k), default.step(b))[1]["ssrs/loss"]
+        assert torch.isfinite(la) and torch.allclose(la, lb)
+    assert int(custom.estimator_updates) == 20 and shaped_rows > 0, shaped_rows  # the comparison saw shaping
+    with pytest.raises(KeyError, match="reward_key"):
+        custom.observe(ours.exclude(("next", "sparse")))
+
+
+def test_a_backbone_loss_reading_another_reward_is_refused_with_the_fix():
+    from torchrl.modules import QValueActor
+    from torchrl.objectives import DQNLoss
+
+    def loss():
+        return DQNLoss(QValueActor(torch.nn.Linear(3, 2), in_keys=["observation"], action_space="one-hot"),
+                       action_space="one-hot")
+
+    ssrs = SSRS(3, 2, base_reward=0.0)
+    assert ssrs.transforms(loss()) == [ssrs.relabel]  # the default: both read ("next", "reward")
+    custom = loss()
+    custom.set_keys(reward="other")
+    with pytest.raises(ValueError, match=r"reads the reward at \('next', 'other'\).*loss.set_keys\(reward='reward'\)"):
+        ssrs.transforms(custom)
+    with pytest.raises(ValueError, match=r"set_keys\(reward='reward_shaped'\)"):
+        SSRS(3, 2, base_reward=0.0, mode="buffer").check_loss(loss())
+    with pytest.raises(TypeError, match="tensor_keys.reward"):
+        ssrs.check_loss(torch.nn.Linear(1, 1))

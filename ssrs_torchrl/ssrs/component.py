@@ -91,6 +91,9 @@ class SSRS(nn.Module):
         obs_key (NestedKey): the state entry (one flat vector per transition); the next state is read at
             ``("next", obs_key)``. Defaults to ``"observation"``.
         action_key (NestedKey): the action entry. Defaults to ``"action"``.
+        reward_key (NestedKey): the env reward's name under ``"next"``, as torchrl's losses name it
+            (``loss.set_keys(reward=...)``); the env reward is kept beside it at ``<leaf>_env`` and the shaped rows
+            flagged at ``"shaped"``, both under the same parent. Defaults to ``"reward"``: ``("next", "reward")``.
         discrete_actions (bool): actions are indices or one-hot vectors. Defaults to ``False``.
         config (SSRSConfig, optional): every knob of the method (N_z, λ, β, p_u, φ*, the mode, the cadence, the
             estimator's size and optimiser...), each with its default and range: :class:`SSRSConfig`.
@@ -124,6 +127,7 @@ class SSRS(nn.Module):
         *,
         obs_key: NestedKey = "observation",
         action_key: NestedKey = "action",
+        reward_key: NestedKey = "reward",
         discrete_actions: bool = False,
         config: SSRSConfig | None = None,
         weak: str | Mapping | None = None,
@@ -144,8 +148,12 @@ class SSRS(nn.Module):
         self.config = cfg = replace(config or SSRSConfig(), **knobs)
         self.obs_key, self.action_key = obs_key, action_key
         self.next_obs_key = ("next", *_nested(obs_key))
+        *parent, leaf = _nested(reward_key)
+        #: the env reward as collected, where the sample-mode transform keeps it once shaped, the shaped rows' flag
+        self.reward_key, self.reward_env_key = ("next", *parent, leaf), ("next", *parent, f"{leaf}_env")
+        self.shaped_flag_key = ("next", *parent, "shaped")
         #: what the estimator reads of a transition (its views are made from these): all the labelled store keeps
-        self.source_keys = [obs_key, action_key, self.next_obs_key, ("next", "reward")]
+        self.source_keys = [obs_key, action_key, self.next_obs_key, self.reward_key]
         self.reward_set = RewardSet(int(cfg.n_z), base_reward)
         self.estimator = RewardEstimator(
             obs_dim, action_dim, self.reward_set, obs_key=obs_key, action_key=action_key,
@@ -157,9 +165,11 @@ class SSRS(nn.Module):
             strong_mask=bool(cfg.strong_mask), labelled_confidence_mask=bool(cfg.labelled_confidence_mask),
             base_weight=float(cfg.base_weight),
         )
-        leaf = _nested(obs_key)[-1]
-        self.loss.set_keys(weak_state=f"{leaf}_weak", strong_state=f"{leaf}_strong", next_weak_state=("next", f"{leaf}_weak"),
-                           next_strong_state=("next", f"{leaf}_strong"), action=action_key)
+        obs_leaf = _nested(obs_key)[-1]
+        self.loss.set_keys(weak_state=f"{obs_leaf}_weak", strong_state=f"{obs_leaf}_strong",
+                           next_weak_state=("next", f"{obs_leaf}_weak"),
+                           next_strong_state=("next", f"{obs_leaf}_strong"), action=action_key,
+                           reward=tuple(self.reward_key[1:]), reward_env=tuple(self.reward_env_key[1:]))
         # the window is sized for the smallest candidate share, so for the adaptive schedule's largest p_u
         target = None if cfg.target_shaped_fraction is None else float(cfg.target_shaped_fraction)
         self.controller = ShapedFractionController(target, p_u=ADAPTIVE_P_U_MAX if cfg.adaptive_p_u else float(cfg.p_u))
@@ -178,13 +188,20 @@ class SSRS(nn.Module):
         self._outside_values: set[float] = set()
         self._reward_counts: dict[float, int] = {}  # observed rows by reward value (the r0 check)
         self._warned: set[str] = set()  # each mis-wiring warning once
+        keys = {"reward_key": self.reward_key}
+        relabel_seed = None if seed is None else stream_seed(seed, "relabel")
         if cfg.mode == "potential":
-            self.relabel = PotentialShaping(self.estimator, gamma=float(cfg.gamma), scale=float(cfg.potential_scale))
-        else:
-            relabel_cls = SSRSRelabel if cfg.mode == "sample" else BufferRelabel
-            self.relabel = relabel_cls(self.estimator, p_u=float(cfg.p_u), controller=self.controller,
-                                       seed=None if seed is None else stream_seed(seed, "relabel"))
-        #: the reward the backbone's loss must read: ``("next", "reward")`` unless ``mode="buffer"``
+            self.relabel = PotentialShaping(self.estimator, gamma=float(cfg.gamma), scale=float(cfg.potential_scale),
+                                            shaped_reward_key=self.reward_key, reward_env_key=self.reward_env_key, **keys)
+        elif cfg.mode == "sample":
+            self.relabel = SSRSRelabel(self.estimator, p_u=float(cfg.p_u), controller=self.controller, seed=relabel_seed,
+                                       shaped_reward_key=self.reward_key, reward_env_key=self.reward_env_key,
+                                       shaped_flag_key=self.shaped_flag_key, **keys)
+        else:  # the shaped reward persists beside the env's, which the buffer keeps
+            self.relabel = BufferRelabel(self.estimator, p_u=float(cfg.p_u), controller=self.controller, seed=relabel_seed,
+                                         shaped_reward_key=(*self.reward_key[:-1], f"{leaf}_shaped"),
+                                         shaped_flag_key=self.shaped_flag_key, **keys)
+        #: the reward the backbone's loss must read: ``("next", reward_key)`` unless ``mode="buffer"``
         self.backbone_reward_key = self.relabel.shaped_reward_key
         self.labelled = dump_filled_rows_only(TensorDictReplayBuffer(
             storage=LazyTensorStorage(int(cfg.labelled_capacity)), batch_size=int(cfg.labelled_batch_size)))
@@ -201,8 +218,8 @@ class SSRS(nn.Module):
     def from_env(cls, env, base_reward: float, *, obs_key: NestedKey = "observation", action_key: NestedKey | None = None,
                  **kwargs) -> SSRS:
         """An :class:`SSRS` sized from a TorchRL env's specs: ``obs_dim`` from ``env.observation_spec[obs_key]``,
-        ``action_dim`` and ``discrete_actions`` from its action spec (one-hot or categorical: discrete).
-        ``kwargs`` go to the constructor.
+        ``action_dim`` and ``discrete_actions`` from its action spec (one-hot or categorical: discrete), ``reward_key``
+        from ``env.reward_key``. ``kwargs`` go to the constructor.
 
         Examples:
             >>> from torchrl.testing.mocking_classes import ContinuousActionVecMockEnv
@@ -221,6 +238,7 @@ class SSRS(nn.Module):
         discrete = isinstance(action_spec, (OneHot, Categorical))
         action_dim = int(action_spec.space.n) if discrete else int(action_spec.shape[-1])
         obs_dim = int(env.observation_spec[obs_key].shape[-1])
+        kwargs.setdefault("reward_key", env.reward_key)
         return cls(obs_dim, action_dim, base_reward, obs_key=obs_key, action_key=action_key, discrete_actions=discrete,
                    **kwargs)
 
@@ -235,9 +253,41 @@ class SSRS(nn.Module):
 
     # ---- what a loop calls -------------------------------------------------------------------------------------
 
-    def transforms(self) -> list:
-        """The replay-buffer transforms to append, in order (none in ``mode="buffer"``: call :meth:`after_extend`)."""
+    def transforms(self, loss=None) -> list:
+        """The replay-buffer transforms to append, in order (none in ``mode="buffer"``: call :meth:`after_extend`).
+        Pass the backbone's torchrl loss to have its reward key checked (:meth:`check_loss`)."""
+        if loss is not None:
+            self.check_loss(loss)
         return [] if self.mode == "buffer" else [self.relabel]
+
+    def check_loss(self, loss) -> None:
+        """Refuse a torchrl loss that reads another reward than the one SSRS shapes (``loss.set_keys(reward=...)``
+        elsewhere, or ``mode="buffer"``'s persisted reward not set): it would train on the env's sparse reward.
+
+        Examples:
+            >>> from torchrl.modules import QValueActor
+            >>> from torchrl.objectives import DQNLoss
+            >>> loss = DQNLoss(QValueActor(nn.Linear(3, 2), in_keys=["observation"], action_space="one-hot"),
+            ...                action_space="one-hot")
+            >>> ssrs = SSRS(3, 2, base_reward=0.0, mode="buffer")  # the shaped reward persists at reward_shaped
+            >>> try:
+            ...     ssrs.check_loss(loss)
+            ... except ValueError as err:
+            ...     print(str(err).split(": ")[1])
+            call loss.set_keys(reward='reward_shaped'), or it trains on the unshaped env reward.
+            >>> loss.set_keys(reward="reward_shaped"); ssrs.check_loss(loss)
+        """
+        tensor_keys = getattr(loss, "tensor_keys", None)
+        if tensor_keys is None or not hasattr(tensor_keys, "reward"):
+            raise TypeError(f"SSRS.check_loss: {type(loss).__name__} has no tensor_keys.reward; pass a torchrl "
+                            "LossModule (DDPGLoss, SACLoss, DQNLoss, ...).")
+        reads = ("next", *_nested(tensor_keys.reward))
+        if reads != tuple(self.backbone_reward_key):
+            wanted = self.backbone_reward_key[1:]
+            wanted = wanted[0] if len(wanted) == 1 else tuple(wanted)
+            raise ValueError(f"the backbone's {type(loss).__name__} reads the reward at {reads}, but SSRS writes the "
+                             f"shaped reward to {tuple(self.backbone_reward_key)}: call loss.set_keys(reward={wanted!r}), "
+                             "or it trains on the unshaped env reward.")
 
     def observe(self, data: TensorDictBase) -> None:
         """Call on each collected batch: Z grows from its rewards, its rewarded transitions are kept in the labelled
@@ -245,8 +295,8 @@ class SSRS(nn.Module):
         the shaped-reward keys, so call it before ``rb.extend(data)``."""
         require_keys(data, self.source_keys, "SSRS.observe",
                      f"SSRS reads obs_key={self.obs_key!r}, ('next', obs_key), action_key={self.action_key!r} and "
-                     "('next', 'reward') of each collected transition: pass the collector's batch, and build SSRS with "
-                     "the keys your env writes")
+                     f"the reward at {self.reward_key} (reward_key) of each collected transition: pass the collector's "
+                     "batch, and build SSRS with the keys your env writes (obs_key=, action_key=, reward_key=)")
         self._check_inputs(data, "SSRS.observe")
         if self.mode == "buffer":
             self.relabel.init_keys(data)
@@ -259,7 +309,7 @@ class SSRS(nn.Module):
         if self.update_every_env_steps:  # the steps this batch made due; what earlier ones left undone is dropped,
             k = self.update_every_env_steps  # so a warm-up without step() calls does not end in a burst
             self.estimator_steps_due.fill_(int(self.env_steps) // k - before // k)
-        reward = data.get(("next", "reward")).reshape(-1)
+        reward = data.get(self.reward_key).reshape(-1)
         self._check_base_reward(reward)
         self.reward_set.update(reward)
         outside = self.reward_set.index_of(reward) < 0  # Z was full when this value first came
@@ -277,7 +327,7 @@ class SSRS(nn.Module):
             update = int(self.backbone_updates)
         self.backbone_updates.fill_(update + 1)
         if int(self.env_steps) == 0 and "observe" not in self._warned:
-            env_reward = batch.get(("next", "reward_env"), batch.get(("next", "reward"), None))
+            env_reward = batch.get(self.reward_env_key, batch.get(self.reward_key, None))
             if env_reward is not None and (~self.reward_set.is_base(env_reward)).any():
                 self._warn_once("observe", "SSRS.step() got a batch with rewarded transitions, but SSRS.observe() has "
                                 "never been called: Z holds only r0 = %g and the labelled store is empty, so nothing "
@@ -299,8 +349,8 @@ class SSRS(nn.Module):
 
     def estimator_batch(self, batch: TensorDictBase) -> TensorDictBase:
         """``batch`` and a draw from the labelled store, each with its weak and strong views: what :class:`SSRSLoss`
-        reads. ``batch`` must hold the env reward at ``("next", "reward_env")`` when its reward is shaped."""
-        keys = self.source_keys + [("next", "reward_env")]  # reward_env exists where a transform shaped the reward
+        reads. ``batch`` must hold the env reward at ``reward_env_key`` when its reward is shaped."""
+        keys = self.source_keys + [self.reward_env_key]  # it exists where a transform shaped the reward
         return torch.cat([self._with_views(batch.select(*keys, strict=False), 0),
                           self._with_views(self._labelled_sample().select(*keys, strict=False), 1)])
 
@@ -335,7 +385,7 @@ class SSRS(nn.Module):
         ``adaptive_p_u`` (the schedule reads the buffer); ``progress``: the share of the run done, in [0, 1]."""
         metrics = {}
         if self.adaptive:  # N_r: the labelled rows in the buffer now (not ever: the buffer wraps)
-            reward = rb.storage.get(slice(0, len(rb))).get(("next", "reward"))
+            reward = rb.storage.get(slice(0, len(rb))).get(self.reward_key)
             n_labelled = int((~self.reward_set.is_base(reward) & (self.reward_set.index_of(reward) >= 0)).sum())
             self.relabel.p_u = adaptive_p_u(n_labelled, len(rb), progress)
             metrics["ssrs/p_u"] = self.relabel.p_u
@@ -357,11 +407,11 @@ class SSRS(nn.Module):
             f = batch.get(self.relabel.bonus_key)
             return {"ssrs/potential_bonus": f.mean(), "ssrs/potential_bonus_abs": f.abs().mean(),
                     "ssrs/potential_mean": batch.get(self.relabel.potential_key).mean()}
-        require_keys(batch, [("next", "shaped")], "SSRS.step",
+        require_keys(batch, [self.shaped_flag_key], "SSRS.step",
                      "the flag the relabel transform writes: append ssrs.transforms() to the replay buffer and pass the "
                      "batch rb.sample() gave")
-        shaped = batch.get(("next", "shaped"))
-        env_reward = batch.get(("next", "reward_env") if self.mode == "sample" else ("next", "reward"))
+        shaped = batch.get(self.shaped_flag_key)
+        env_reward = batch.get(self.reward_env_key if self.mode == "sample" else self.reward_key)
         unlabelled = self.reward_set.is_base(env_reward)
         return {
             "ssrs/shaped_fraction": shaped.float().mean(),
@@ -405,7 +455,7 @@ class SSRS(nn.Module):
     def _labelled_sample(self) -> TensorDictBase:
         sample = self.labelled.sample()
         if self.mode != "buffer":  # the store holds env rewards only: its reward *is* the env reward
-            sample.set(("next", "reward_env"), sample.get(("next", "reward")))
+            sample.set(self.reward_env_key, sample.get(self.reward_key))
         return sample
 
     def _warn_once(self, what: str, message: str, *args) -> None:
