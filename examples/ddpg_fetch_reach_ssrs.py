@@ -59,7 +59,7 @@ def main(total_frames: int = 20_000, init_random_frames: int = 1_000, frames_per
 
     ssrs = SSRS.from_env(env, base_reward=-1.0, obs_key="state", seed=seed, **ssrs_options)  # SSRS: r0 = -1, "not reached"
     rb = TensorDictReplayBuffer(storage=LazyTensorStorage(100_000), batch_size=batch_size)
-    for transform in ssrs.transforms():  # SSRS: sampled batches carry the shaped ("next", "reward")
+    for transform in ssrs.transforms(loss):  # SSRS: sampled batches carry the shaped reward the loss reads
         rb.append_transform(transform)
 
     collector = Collector(env, explore, frames_per_batch=frames_per_batch, total_frames=total_frames,
