@@ -408,3 +408,21 @@ def test_a_backbone_loss_reading_another_reward_is_refused_with_the_fix():
         SSRS(3, 2, base_reward=0.0, mode="buffer").check_loss(loss())
     with pytest.raises(TypeError, match="tensor_keys.reward"):
         ssrs.check_loss(torch.nn.Linear(1, 1))
+
+
+def test_the_estimator_step_count_is_an_int_and_a_checkpoint_from_before_still_loads():
+    from tensordict import TensorDict
+
+    ssrs = SSRS(3, 2, base_reward=0.0, update_every=1, labelled_batch_size=4, seed=0)
+    data = TensorDict({"observation": torch.randn(8, 3), "action": torch.randn(8, 2),
+                       ("next", "observation"): torch.randn(8, 3),
+                       ("next", "reward"): torch.tensor([[1.0]] + [[0.0]] * 7)}, [8])
+    ssrs.observe(data)
+    for _ in range(3):
+        ssrs.step(ssrs.transforms()[0](data.clone()))
+    assert ssrs.estimator_updates == 3 and type(ssrs.estimator_updates) is int
+    old = ssrs.state_dict()
+    old["estimator_updates"] = old.pop("_estimator_updates")  # the key a checkpoint of the tensor attribute holds
+    fresh = SSRS(3, 2, base_reward=0.0, update_every=1, labelled_batch_size=4, seed=0)
+    fresh.load_state_dict(old)
+    assert fresh.estimator_updates == 3 and fresh.counters()["ssrs/estimator_updates"] == 3.0

@@ -115,7 +115,7 @@ class SSRS(nn.Module):
         (2, 1)
         >>> batch = ssrs.transforms()[0](data.clone())  # what rb.sample() does with the transform appended
         >>> metrics = ssrs.step(batch)
-        >>> int(ssrs.estimator_updates), sorted(k for k in metrics if k.startswith("ssrs/loss_"))
+        >>> ssrs.estimator_updates, sorted(k for k in metrics if k.startswith("ssrs/loss_"))
         (1, ['ssrs/loss_qv', 'ssrs/loss_r', 'ssrs/loss_s'])
     """
 
@@ -178,7 +178,7 @@ class SSRS(nn.Module):
         self._views = [self._make_views(weak, strong, seed, "main"), self._make_views(weak, strong, seed, "labelled")]
         # schedules and counters are buffers, so they are in the checkpoint with the rest of the module
         self.register_buffer("next_relabel", torch.tensor(self.relabel_every))
-        self.register_buffer("estimator_updates", torch.zeros((), dtype=torch.long))
+        self.register_buffer("_estimator_updates", torch.zeros((), dtype=torch.long))
         self.register_buffer("relabel_passes", torch.zeros((), dtype=torch.long))
         self.register_buffer("rewards_outside_z", torch.zeros((), dtype=torch.long))
         # the cadence's own counts (a loop that passes its update count to step() needs only the env-step ones)
@@ -205,6 +205,11 @@ class SSRS(nn.Module):
         self.backbone_reward_key = self.relabel.shaped_reward_key
         self.labelled = dump_filled_rows_only(TensorDictReplayBuffer(
             storage=LazyTensorStorage(int(cfg.labelled_capacity)), batch_size=int(cfg.labelled_batch_size)))
+
+    @property
+    def estimator_updates(self) -> int:
+        """Estimator steps taken so far (checkpointed)."""
+        return int(self._estimator_updates)
 
     # the knobs the loop reads, from the config (one copy of each)
     mode = property(lambda self: self.config.mode)
@@ -368,13 +373,13 @@ class SSRS(nn.Module):
             self.estimator.train()
             out = self.loss(est_batch)
             terms = {k: v for k, v in out.items() if k.startswith("loss_")}  # torchrl's rule: L is their sum
-            check_finite(terms, "SSRS estimator", int(self.estimator_updates) if update is None else update)
+            check_finite(terms, "SSRS estimator", self.estimator_updates if update is None else update)
             self.optimizer.zero_grad(set_to_none=True)
             loss = sum(terms.values())
             loss.backward()
             self.optimizer.step()
             self.estimator.eval()  # inference mode between steps: relabelling skips the mode round trip
-        self.estimator_updates += 1
+        self._estimator_updates += 1
         metrics = {f"ssrs/{k}": v.detach() for k, v in out.items()}
         metrics["ssrs/loss"] = loss.detach()
         metrics["ssrs/reward_set_size"] = torch.tensor(float(len(self.reward_set)))
@@ -421,7 +426,7 @@ class SSRS(nn.Module):
 
     def counters(self) -> dict:
         """Running counts, those above 0: estimator steps, buffer relabelling passes, rewards a full Z could not hold."""
-        counts = {"ssrs/estimator_updates": self.estimator_updates, "ssrs/relabel_passes": self.relabel_passes,
+        counts = {"ssrs/estimator_updates": self._estimator_updates, "ssrs/relabel_passes": self.relabel_passes,
                   "ssrs/rewards_outside_z": self.rewards_outside_z}
         return {k: float(v) for k, v in counts.items() if v > 0}
 
@@ -438,6 +443,8 @@ class SSRS(nn.Module):
         return {"shaping_optimizer": self.optimizer, "labelled_store": BufferDump(self.labelled)}
 
     def _load_from_state_dict(self, state_dict, prefix, *args, **kwargs):
+        if prefix + "estimator_updates" in state_dict:  # a checkpoint from before the count became an int property
+            state_dict[prefix + "_estimator_updates"] = state_dict.pop(prefix + "estimator_updates")
         # a checkpoint written before the cadence counts existed keeps their fresh values
         for name in ("backbone_updates", "env_steps", "estimator_steps_due"):
             state_dict.setdefault(prefix + name, getattr(self, name).clone())
