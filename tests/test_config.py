@@ -275,3 +275,11 @@ def test_validation_imports_no_torch():
 
     code = "import sys, ssrs_torchrl.train.config; print('torch' in sys.modules)"
     assert subprocess.run([sys.executable, "-c", code], capture_output=True, text=True).stdout.strip() == "False"
+
+
+def test_the_ssrs_target_arm_is_the_variant_on_ssrs_one_preset_of_the_dial():
+    arm = make_cfg("+arm=ssrs_target_0.02")
+    variant = make_cfg("shaping=ssrs", "+variant=target_0.02")
+    assert arm.shaping.target_shaped_fraction == 0.02 and arm.shaping == variant.shaping
+    assert make_cfg("+experiment=testbed_pointmaze_medium", "+arm=ssrs_target_0.02").shaping == make_cfg(
+        "+experiment=testbed_pointmaze_medium", "shaping=ssrs", "+variant=target_0.02").shaping
