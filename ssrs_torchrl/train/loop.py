@@ -231,7 +231,7 @@ def _versions() -> dict:
 
 
 @dataclass
-class Run:
+class RunParts:
     """Everything one training job is made of: the envs, the backbone, the shaping plug-in, the replay
     buffer, the loop's counters, and the checkpoint and rotation that save and restore all of it."""
 
@@ -249,7 +249,7 @@ class Run:
     probe: TensorDictBase | None = None  # the task's probe transitions, normalised as this run's states (probe.py)
 
 
-def make_run(cfg: DictConfig, run_dir: str | Path) -> Run:
+def make_run(cfg: DictConfig, run_dir: str | Path) -> RunParts:
     """Build a run's components from its config (seeded, nothing trained yet); ``run.checkpoint`` restores them."""
     run_dir = Path(run_dir)
     torch.set_num_threads(int(cfg.threads))
@@ -286,7 +286,7 @@ def make_run(cfg: DictConfig, run_dir: str | Path) -> Run:
                                   keep_best=("best_eval_return", "max"))
     probe = make_probe(cfg.env) if shaping.scores_probe else None
     probe = None if probe is None else normalise_probe(probe, obs_norm_stats(env))
-    return Run(env, eval_env, info, backbone, shaping, rb, state, checkpoint, rotation, frame_skip, shaping_rng, probe)
+    return RunParts(env, eval_env, info, backbone, shaping, rb, state, checkpoint, rotation, frame_skip, shaping_rng, probe)
 
 
 def train(cfg: DictConfig, run_dir: str | Path, *, history: dict | None = None) -> dict:
@@ -299,7 +299,7 @@ def train(cfg: DictConfig, run_dir: str | Path, *, history: dict | None = None) 
         return _train(cfg, run_dir, history)
 
 
-def _restore(cfg: DictConfig, run_dir: Path, run: Run) -> tuple[Run, Path | None]:
+def _restore(cfg: DictConfig, run_dir: Path, run: RunParts) -> tuple[RunParts, Path | None]:
     """Load the newest readable checkpoint, all or nothing: after a load that fails partway every component
     is built afresh before the next one is tried, so a run that starts over really starts from scratch."""
     fresh = [run]
@@ -342,7 +342,7 @@ def _train(cfg: DictConfig, run_dir: Path, history: dict | None) -> dict:
 
 
 class Session:
-    """One session of one run (a start or a resume): its :class:`Run`, restored where ``cfg.resume`` says,
+    """One session of one run (a start or a resume): its :class:`RunParts`, restored where ``cfg.resume`` says,
     and what the loop does around each collected batch (store it, draw the update batches, log, evaluate,
     checkpoint) and at the end (``summary.json``). :func:`train` drives one session with a torchrl collector;
     :mod:`ssrs_torchrl.train.population` drives one per seed in lockstep.

@@ -17,7 +17,7 @@ from pathlib import Path
 from omegaconf import DictConfig
 
 from ssrs_torchrl.errors import ConfigError
-from ssrs_torchrl.train.loop import Run, make_run
+from ssrs_torchrl.train.loop import RunParts, make_run
 
 log = logging.getLogger(__name__)
 
@@ -106,9 +106,9 @@ def _sync_eval_normaliser(env, eval_env) -> None:
         dst.scale.data.copy_(src.scale.data)
 
 
-@dataclass(kw_only=True)  # after Run's defaulted fields (probe): built by keyword only
-class RestoredRun(Run):
-    """A :class:`~ssrs_torchrl.train.loop.Run` restored from disk, with where it came from."""
+@dataclass(kw_only=True)  # after RunParts' defaulted fields (probe): built by keyword only
+class RestoredRun(RunParts):
+    """A :class:`~ssrs_torchrl.train.loop.RunParts` restored from disk, with where it came from."""
 
     cfg: DictConfig
     run_dir: Path
@@ -147,5 +147,5 @@ def restore_run(run_dir: str | Path, *, checkpoint: str | Path = "latest", buffe
                                     fall_back=checkpoint == "latest")
     _sync_eval_normaliser(run.env, run.eval_env)
     log.info("restored %s at env step %d", path, run.state.env_steps)
-    return RestoredRun(**{f.name: getattr(run, f.name) for f in fields(Run)}, cfg=cfg, run_dir=run_dir,
+    return RestoredRun(**{f.name: getattr(run, f.name) for f in fields(RunParts)}, cfg=cfg, run_dir=run_dir,
                        checkpoint_path=path)
