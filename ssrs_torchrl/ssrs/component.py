@@ -188,19 +188,19 @@ class SSRS(nn.Module):
         self._outside_values: set[float] = set()
         self._reward_counts: dict[float, int] = {}  # observed rows by reward value (the r0 check)
         self._warned: set[str] = set()  # each mis-wiring warning once
-        keys = {"reward_key": self.reward_key}
         relabel_seed = None if seed is None else stream_seed(seed, "relabel")
         if cfg.mode == "potential":
             self.relabel = PotentialShaping(self.estimator, gamma=float(cfg.gamma), scale=float(cfg.potential_scale),
-                                            shaped_reward_key=self.reward_key, reward_env_key=self.reward_env_key, **keys)
+                                            reward_key=self.reward_key, shaped_reward_key=self.reward_key,
+                                            reward_env_key=self.reward_env_key)
         elif cfg.mode == "sample":
             self.relabel = SSRSRelabel(self.estimator, p_u=float(cfg.p_u), controller=self.controller, seed=relabel_seed,
-                                       shaped_reward_key=self.reward_key, reward_env_key=self.reward_env_key,
-                                       shaped_flag_key=self.shaped_flag_key, **keys)
+                                       reward_key=self.reward_key, shaped_reward_key=self.reward_key,
+                                       reward_env_key=self.reward_env_key, shaped_flag_key=self.shaped_flag_key)
         else:  # the shaped reward persists beside the env's, which the buffer keeps
             self.relabel = BufferRelabel(self.estimator, p_u=float(cfg.p_u), controller=self.controller, seed=relabel_seed,
-                                         shaped_reward_key=(*self.reward_key[:-1], f"{leaf}_shaped"),
-                                         shaped_flag_key=self.shaped_flag_key, **keys)
+                                         reward_key=self.reward_key, shaped_reward_key=(*self.reward_key[:-1], f"{leaf}_shaped"),
+                                         shaped_flag_key=self.shaped_flag_key)
         #: the reward the backbone's loss must read: ``("next", reward_key)`` unless ``mode="buffer"``
         self.backbone_reward_key = self.relabel.shaped_reward_key
         self.labelled = dump_filled_rows_only(TensorDictReplayBuffer(

@@ -36,14 +36,7 @@ from torchrl.checkpoint import (
 from torchrl.checkpoint._checkpoint import _decode_state_dict_value  # the JSON schema -> state dict half of its load
 
 from ssrs_torchrl.errors import ConfigError
-from ssrs_torchrl.ssrs.buffers import (  # noqa: F401 - the checkpoint's safety rules, beside the buffer dump
-    SAFE_NAMES,
-    SAFE_SUFFIXES,
-    BufferDump,
-    IncompatibleCheckpoint,
-    UnsafeCheckpoint,
-    refuse_unsafe_files,
-)
+from ssrs_torchrl.ssrs.buffers import BufferDump, UnsafeCheckpoint, refuse_unsafe_files  # the no-pickle rule
 from ssrs_torchrl.train.rundir import path_for, write_atomic
 
 log = logging.getLogger(__name__)
