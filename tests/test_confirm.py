@@ -169,7 +169,7 @@ def test_the_committed_plan_sweeps_fresh_seeds_in_populations_of_eight_at_the_ru
     plan = OmegaConf.load(confirm.PLAN)
     width = plan.algo.hidden_sizes[0]
     assert list(plan.algo.hidden_sizes) == [width, width]
-    passing = [w for w in (64, 128) if (lambda g, n: g >= 0.2 and n >= 5)(*calibrated_gap(w))]
+    passing = [w for w, (g, n) in {w: calibrated_gap(w) for w in (64, 128)}.items() if g >= 0.2 and n >= 5]
     assert width == (passing[0] if passing else 256)
     gap, n_seeds = calibrated_gap(width)
     sweep = OverridesParser.create().parse_overrides([f"seeds={plan.hydra.sweeper.params.seeds}"])[0]
